@@ -1,0 +1,71 @@
+"""The ``rotorlab`` command line. Each subcommand is a thin layer over the Python API.
+
+Subcommand modules live in ``rotorlab/cli/<name>.py`` and define
+``register(subparsers) -> None``, which adds a parser and sets
+``func=<callable(args) -> int>`` via ``set_defaults``. Subcommand modules must
+not import heavy libraries at module level (import inside the function).
+
+Call :func:`main` in-process from tests: ``main(["campbell", ...])`` returns the
+exit code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+#: Subcommand modules, in help order.
+SUBCOMMANDS: tuple[str, ...] = (
+    "campbell",
+    "stability",
+    "response",
+    "chart",
+    "ingest",
+    "convert",
+    "track",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from rotorlab import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="rotorlab",
+        description="Rotordynamics test-rig correlation: models, Hill/Floquet solvers, recordings, order tracking.",
+    )
+    parser.add_argument("--version", action="version", version=f"rotorlab {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in SUBCOMMANDS:
+        try:
+            module = importlib.import_module(f"rotorlab.cli.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"rotorlab.cli.{name}":
+                continue  # subcommand not built yet
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the process exit code (0 ok, 1 failure, 2 usage/input error)."""
+    from rotorlab.errors import RotorlabError
+
+    parser = build_parser()
+    args = parser.parse_args(None if argv is None else list(argv))
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except RotorlabError as exc:
+        print(f"rotorlab {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except (OSError, ValueError) as exc:
+        print(f"rotorlab {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
