@@ -1,0 +1,858 @@
+"""The :class:`Recording`: one measured run, whatever file format it came from.
+
+A :class:`Recording` wraps a format-specific :class:`RecordingBackend`. Backends
+speak the file's language (sample indices, the file's declared unit, the file's
+clock in integer nanoseconds); the Recording speaks SI (metres, rad/s, seconds).
+
+Time
+----
+All times in seconds are **relative to** :attr:`Recording.start_ns`, the earliest
+time stamp of any probe, keyphasor pulse or speed sample in the file's own clock
+(often Unix epoch nanoseconds). Internally, times are kept as int64 nanoseconds so
+an hour-long recording loses no precision.
+
+Segments
+--------
+A probe's samples are uniformly spaced within a :class:`Segment`. A recording made
+of several dwells stored separately (e.g. one MATLAB file per dwell, or an MCAP
+file with gaps between sample blocks) has several segments per probe; samples are
+never fabricated across a gap. :meth:`Recording.iter_blocks` never yields a block
+that straddles a segment boundary.
+"""
+
+from __future__ import annotations
+
+import abc
+import dataclasses
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rotorlab.errors import RecordingError
+from rotorlab.units import LENGTH_UNITS, SPEED_UNITS
+
+__all__ = [
+    "ArrayBackend",
+    "Block",
+    "ProbeInfo",
+    "Recording",
+    "RecordingBackend",
+    "RecordingMetadata",
+    "Segment",
+    "Signal",
+]
+
+NS_PER_S = 1_000_000_000
+
+
+# --------------------------------------------------------------------------- data
+
+
+@dataclass(frozen=True)
+class ProbeInfo:
+    """Static description of one channel (probe or speed channel).
+
+    Attributes
+    ----------
+    name
+        Probe name, e.g. ``"disk_y"``.
+    unit
+        Unit as declared in the file (``"m"``, ``"mm"``, ``"um"``; ``"rpm"`` for speed).
+    direction_deg
+        Probe direction in the y-z plane: 0 = +y, 90 = +z (NaN for a speed channel).
+    axial_position_m
+        Axial position along the shaft, metres (NaN if not declared).
+    sample_rate_hz
+        Uniform sample rate, or ``None`` for a timestamped channel.
+    n_samples
+        Total number of samples over all segments.
+    t0_s
+        Time of the first sample, seconds relative to :attr:`Recording.start_ns`
+        (a backend may put the file-clock value here; :class:`Recording` rebases it).
+    sensor
+        Sensor description, if declared.
+    t0_ns
+        Time of the first sample, integer nanoseconds in the file's clock.
+    """
+
+    name: str
+    unit: str
+    direction_deg: float
+    axial_position_m: float
+    sample_rate_hz: float | None
+    n_samples: int
+    t0_s: float
+    sensor: str | None = None
+    t0_ns: int = 0
+
+    @property
+    def duration_s(self) -> float:
+        """Span from first sample to one period after the last (uniform), seconds."""
+        if self.sample_rate_hz:
+            return self.n_samples / self.sample_rate_hz
+        return float("nan")
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A run of uniformly spaced samples of one probe.
+
+    Attributes
+    ----------
+    start
+        Index of the segment's first sample within the probe.
+    n_samples
+        Number of samples in the segment.
+    t0_ns
+        Time of the segment's first sample, integer nanoseconds, file clock.
+    """
+
+    start: int
+    n_samples: int
+    t0_ns: int
+
+    @property
+    def stop(self) -> int:
+        """Index one past the segment's last sample."""
+        return self.start + self.n_samples
+
+
+@dataclass
+class RecordingMetadata:
+    """Descriptive metadata of a recording (MCAP metadata record ``rotorlab.recording``).
+
+    Attributes
+    ----------
+    rig
+        Test rig name.
+    rotor_model
+        Identifier of the rotor model the rig corresponds to (e.g. ``"laval_aniso"``).
+    rotation_sense
+        ``"positive_x"`` or ``"negative_x"`` (see docs/conventions.md), or ``None``.
+    gravity_direction_deg
+        Gravity direction in the y-z plane (0 = +y, 90 = +z), or ``None``.
+    dwell_setpoints_rpm
+        Dwell set-points of a stepped test, rpm, or ``None``.
+    notes
+        Free text.
+    extra
+        Further string-keyed values (kept as given; JSON-serialisable).
+    """
+
+    rig: str | None = None
+    rotor_model: str | None = None
+    rotation_sense: str | None = None
+    gravity_direction_deg: float | None = None
+    dwell_setpoints_rpm: tuple[float, ...] | None = None
+    notes: str | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-serialisable dictionary (``None`` values kept)."""
+        d = dataclasses.asdict(self)
+        if self.dwell_setpoints_rpm is not None:
+            d["dwell_setpoints_rpm"] = [float(v) for v in self.dwell_setpoints_rpm]
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> RecordingMetadata:
+        """Inverse of :meth:`to_dict`; unknown keys go to :attr:`extra`."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        kwargs = {k: v for k, v in data.items() if k in names and k != "extra"}
+        extra = dict(data.get("extra") or {})
+        extra.update({k: v for k, v in data.items() if k not in names})
+        if kwargs.get("dwell_setpoints_rpm") is not None:
+            kwargs["dwell_setpoints_rpm"] = tuple(float(v) for v in kwargs["dwell_setpoints_rpm"])
+        if kwargs.get("gravity_direction_deg") is not None:
+            kwargs["gravity_direction_deg"] = float(kwargs["gravity_direction_deg"])
+        return cls(**kwargs, extra=extra)
+
+
+@dataclass
+class Signal:
+    """Samples of one channel over a time window, in SI units.
+
+    Attributes
+    ----------
+    name
+        Channel name.
+    t0_s
+        Time of the first sample, seconds relative to the recording start.
+    sample_rate_hz
+        Nominal uniform sample rate (``None`` for a timestamped channel).
+    samples
+        float64 samples in :attr:`unit`.
+    unit
+        ``"m"`` for probes, ``"rad/s"`` for speed.
+    times_s
+        Explicit sample times (seconds, relative) when the window is not uniformly
+        spaced (timestamped channel, or a window spanning a segment gap); else ``None``.
+    breaks
+        Sample offsets within :attr:`samples` where a new segment starts (gaps).
+    """
+
+    name: str
+    t0_s: float
+    sample_rate_hz: float | None
+    samples: np.ndarray
+    unit: str = "m"
+    times_s: np.ndarray | None = None
+    breaks: tuple[int, ...] = ()
+
+    def times(self) -> np.ndarray:
+        """Sample times in seconds relative to the recording start."""
+        if self.times_s is not None:
+            return self.times_s
+        return self.t0_s + np.arange(self.samples.size) / float(self.sample_rate_hz)
+
+    def __len__(self) -> int:
+        return int(self.samples.size)
+
+
+@dataclass
+class Block:
+    """One block of :meth:`Recording.iter_blocks`: aligned samples of several probes.
+
+    Attributes
+    ----------
+    t0_s
+        Time of the block's first sample, seconds relative to the recording start.
+    sample_rate_hz
+        Common sample rate of the probes (``None`` if timestamped).
+    samples
+        Probe name -> float64 samples in metres (all the same length).
+    times_s
+        Explicit times for timestamped probes, else ``None``.
+    segment
+        Index of the segment the block belongs to.
+    start
+        Sample index (within the probe) of the block's first sample.
+    """
+
+    t0_s: float
+    sample_rate_hz: float | None
+    samples: dict[str, np.ndarray]
+    times_s: np.ndarray | None = None
+    segment: int = 0
+    start: int = 0
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples per probe in this block."""
+        return int(next(iter(self.samples.values())).size) if self.samples else 0
+
+    def times(self) -> np.ndarray:
+        """Sample times in seconds relative to the recording start."""
+        if self.times_s is not None:
+            return self.times_s
+        return self.t0_s + np.arange(self.n_samples) / float(self.sample_rate_hz)
+
+
+# ------------------------------------------------------------------------ backend
+
+
+class RecordingBackend(abc.ABC):
+    """Format-specific access to a recording; implemented once per file format.
+
+    Backends work in the file's terms: sample indices, the file's declared unit,
+    int64 nanoseconds of the file's clock. They must read only what a call needs
+    (a window of one probe must not decode the whole file) where the format allows.
+    """
+
+    #: Registry name of the format, e.g. ``"mcap"``.
+    format_name: str = "?"
+
+    @abc.abstractmethod
+    def probe_infos(self) -> dict[str, ProbeInfo]:
+        """Probe name -> :class:`ProbeInfo` (without reading samples where possible)."""
+
+    @abc.abstractmethod
+    def read_samples(self, probe: str, start: int, stop: int) -> np.ndarray:
+        """Samples ``[start, stop)`` of ``probe`` in the file's unit, as float64."""
+
+    def iter_samples(self, probe: str, start: int, stop: int, block: int) -> Iterator[np.ndarray]:
+        """Yield consecutive arrays of ``block`` samples (last shorter) of ``[start, stop)``.
+
+        Backends override this when sequential reading is cheaper than windows.
+        """
+        for a in range(start, stop, block):
+            yield self.read_samples(probe, a, min(a + block, stop))
+
+    def iter_samples_many(
+        self, probes: Sequence[str], start: int, stop: int, block: int
+    ) -> Iterator[dict[str, np.ndarray]]:
+        """Like :meth:`iter_samples` for several probes of equal layout at once."""
+        its = {p: self.iter_samples(p, start, stop, block) for p in probes}
+        for a in range(start, stop, block):
+            del a
+            yield {p: next(it) for p, it in its.items()}
+
+    def segments(self, probe: str) -> list[Segment] | None:
+        """Uniform segments of ``probe``; ``None`` means one segment from ``t0_ns``."""
+        return None
+
+    def read_times_ns(self, probe: str, start: int, stop: int) -> np.ndarray:
+        """int64 sample times (file clock) of a timestamped probe (``sample_rate_hz=None``)."""
+        raise NotImplementedError(f"{type(self).__name__} has no timestamped channels")
+
+    def tacho_times_ns(
+        self, t_start_ns: int | None = None, t_stop_ns: int | None = None
+    ) -> np.ndarray | None:
+        """Keyphasor pulse times (int64 ns, file clock) in ``[t_start_ns, t_stop_ns)``, or ``None``."""
+        return None
+
+    def speed_info(self) -> ProbeInfo | None:
+        """The speed channel (unit ``rpm`` or another speed unit), if any."""
+        return None
+
+    def read_speed(self, start: int, stop: int) -> np.ndarray:
+        """Speed samples ``[start, stop)`` in the speed channel's unit."""
+        raise NotImplementedError(f"{type(self).__name__} has no speed channel")
+
+    def metadata(self) -> RecordingMetadata:
+        """Descriptive metadata (empty if the file has none)."""
+        return RecordingMetadata()
+
+    def warnings(self) -> list[str]:
+        """Problems found while opening (reported in the summary, not fatal)."""
+        return []
+
+    @property
+    def sources(self) -> list[Path]:
+        """File(s) the recording was read from."""
+        return []
+
+    def close(self) -> None:  # noqa: B027 - optional hook
+        """Release file handles."""
+
+
+class ArrayBackend(RecordingBackend):
+    """In-memory backend (see :meth:`Recording.from_arrays`)."""
+
+    format_name = "memory"
+
+    def __init__(
+        self,
+        probes: dict[str, tuple[ProbeInfo, np.ndarray]],
+        *,
+        tacho_ns: np.ndarray | None = None,
+        speed: tuple[ProbeInfo, np.ndarray] | None = None,
+        metadata: RecordingMetadata | None = None,
+        segments: dict[str, list[Segment]] | None = None,
+    ) -> None:
+        self._probes = probes
+        self._tacho = None if tacho_ns is None else np.asarray(tacho_ns, dtype=np.int64)
+        self._speed = speed
+        self._meta = metadata or RecordingMetadata()
+        self._segments = segments or {}
+
+    def probe_infos(self) -> dict[str, ProbeInfo]:
+        return {name: info for name, (info, _) in self._probes.items()}
+
+    def read_samples(self, probe: str, start: int, stop: int) -> np.ndarray:
+        return np.asarray(self._probes[probe][1][start:stop], dtype=np.float64)
+
+    def segments(self, probe: str) -> list[Segment] | None:
+        return self._segments.get(probe)
+
+    def tacho_times_ns(self, t_start_ns=None, t_stop_ns=None):
+        if self._tacho is None:
+            return None
+        return _window_sorted(self._tacho, t_start_ns, t_stop_ns)
+
+    def speed_info(self) -> ProbeInfo | None:
+        return None if self._speed is None else self._speed[0]
+
+    def read_speed(self, start: int, stop: int) -> np.ndarray:
+        if self._speed is None:
+            raise NotImplementedError("no speed channel")
+        return np.asarray(self._speed[1][start:stop], dtype=np.float64)
+
+    def metadata(self) -> RecordingMetadata:
+        return self._meta
+
+
+def _window_sorted(times_ns: np.ndarray, t_start_ns: int | None, t_stop_ns: int | None):
+    a = 0 if t_start_ns is None else int(np.searchsorted(times_ns, t_start_ns, side="left"))
+    b = times_ns.size if t_stop_ns is None else int(np.searchsorted(times_ns, t_stop_ns, "left"))
+    return times_ns[a:b]
+
+
+# ---------------------------------------------------------------------- recording
+
+
+class Recording:
+    """One measured run: probes, speed reference and metadata, in SI units.
+
+    Open one with :func:`rotorlab.io.read_recording` or build one in memory with
+    :meth:`from_arrays`. Use as a context manager to close the file.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rec = Recording.from_arrays(probes={"disk_y": (np.zeros(100), 1000.0, 0.0, 0.2)})
+    >>> rec.read("disk_y", t_start=0.01, t_stop=0.02).samples.size
+    10
+    """
+
+    def __init__(self, backend: RecordingBackend) -> None:
+        self.backend = backend
+        src = backend.sources
+        self._where = str(src[0]) if src else "<memory>"
+        raw = backend.probe_infos()
+        self._factor: dict[str, float] = {}
+        for name, info in raw.items():
+            self._factor[name] = self._check_length_unit(name, info.unit)
+        speed = backend.speed_info()
+        self._speed_factor = None
+        if speed is not None:
+            self._speed_factor = self._check_speed_unit(speed.name, speed.unit)
+        starts = [i.t0_ns for i in raw.values() if i.n_samples > 0]
+        if speed is not None and speed.n_samples > 0:
+            starts.append(speed.t0_ns)
+        tacho = backend.tacho_times_ns()
+        self._tacho_ns = None if tacho is None else np.asarray(tacho, dtype=np.int64)
+        if self._tacho_ns is not None and self._tacho_ns.size:
+            starts.append(int(self._tacho_ns[0]))
+        #: Earliest time stamp in the file (int ns, file clock); relative times start here.
+        self.start_ns: int = int(min(starts)) if starts else 0
+        self._probes = {
+            n: dataclasses.replace(i, t0_s=(i.t0_ns - self.start_ns) / NS_PER_S)
+            for n, i in raw.items()
+        }
+        self._speed_info = (
+            None
+            if speed is None
+            else dataclasses.replace(speed, t0_s=(speed.t0_ns - self.start_ns) / NS_PER_S)
+        )
+        self._segments: dict[str, list[Segment]] = {}
+
+    # -- construction ------------------------------------------------------------
+
+    @classmethod
+    def from_arrays(
+        cls,
+        probes: Mapping[str, tuple | Mapping[str, Any]],
+        *,
+        tacho_times_s: np.ndarray | Sequence[float] | None = None,
+        speed_rpm: tuple[np.ndarray, float] | None = None,
+        metadata: RecordingMetadata | Mapping[str, Any] | None = None,
+        t0_s: float = 0.0,
+        unit: str = "m",
+    ) -> Recording:
+        """Build an in-memory recording.
+
+        Parameters
+        ----------
+        probes
+            ``{name: (samples, sample_rate_hz, direction_deg, axial_position_m)}``, or
+            ``{name: {"samples": ..., "sample_rate_hz": ..., "direction_deg": ...,
+            "axial_position_m": ..., "unit": "m", "sensor": None, "t0_s": 0.0}}``.
+            Samples are in ``unit`` (metres by default).
+        tacho_times_s
+            Keyphasor pulse times, seconds (same clock as ``t0_s``).
+        speed_rpm
+            ``(samples_rpm, sample_rate_hz)`` of a speed channel starting at ``t0_s``.
+        metadata
+            :class:`RecordingMetadata` or its dict form.
+        t0_s
+            Default time of the first sample of each probe, seconds.
+        unit
+            Default declared unit of the samples.
+        """
+        table: dict[str, tuple[ProbeInfo, np.ndarray]] = {}
+        for name, spec in probes.items():
+            if isinstance(spec, Mapping):
+                d = dict(spec)
+                samples = d.pop("samples")
+                fs = d.pop("sample_rate_hz")
+                direction = d.pop("direction_deg", float("nan"))
+                axial = d.pop("axial_position_m", float("nan"))
+                u = d.pop("unit", unit)
+                sensor = d.pop("sensor", None)
+                p_t0 = d.pop("t0_s", t0_s)
+                if d:
+                    raise TypeError(f"probe {name!r}: unknown keys {sorted(d)}")
+            else:
+                samples, fs, direction, axial = spec
+                u, sensor, p_t0 = unit, None, t0_s
+            arr = np.ascontiguousarray(samples, dtype=np.float64).reshape(-1)
+            t0_ns = _s_to_ns(p_t0)
+            info = ProbeInfo(
+                name=name,
+                unit=u,
+                direction_deg=float(direction),
+                axial_position_m=float(axial),
+                sample_rate_hz=float(fs),
+                n_samples=int(arr.size),
+                t0_s=p_t0,
+                sensor=sensor,
+                t0_ns=t0_ns,
+            )
+            table[name] = (info, arr)
+        tacho = None
+        if tacho_times_s is not None:
+            tacho = np.round(np.asarray(tacho_times_s, dtype=np.float64) * NS_PER_S).astype(
+                np.int64
+            )
+        speed = None
+        if speed_rpm is not None:
+            vals, fs = speed_rpm
+            vals = np.ascontiguousarray(vals, dtype=np.float64).reshape(-1)
+            speed = (
+                ProbeInfo(
+                    "speed",
+                    "rpm",
+                    float("nan"),
+                    float("nan"),
+                    float(fs),
+                    vals.size,
+                    t0_s,
+                    None,
+                    _s_to_ns(t0_s),
+                ),
+                vals,
+            )
+        if metadata is not None and not isinstance(metadata, RecordingMetadata):
+            metadata = RecordingMetadata.from_dict(metadata)
+        return cls(ArrayBackend(table, tacho_ns=tacho, speed=speed, metadata=metadata))
+
+    # -- properties ---------------------------------------------------------------
+
+    @property
+    def probes(self) -> dict[str, ProbeInfo]:
+        """Probe name -> :class:`ProbeInfo` (``t0_s`` relative to :attr:`start_ns`)."""
+        return dict(self._probes)
+
+    @property
+    def metadata(self) -> RecordingMetadata:
+        """Descriptive metadata."""
+        return self.backend.metadata()
+
+    @property
+    def sources(self) -> list[Path]:
+        """File(s) the recording was read from (empty for in-memory recordings)."""
+        return self.backend.sources
+
+    @property
+    def format_name(self) -> str:
+        """Registry name of the backend's format."""
+        return self.backend.format_name
+
+    @property
+    def has_tacho(self) -> bool:
+        """True if the recording has keyphasor pulses."""
+        return self._tacho_ns is not None and self._tacho_ns.size > 0
+
+    @property
+    def has_speed(self) -> bool:
+        """True if the recording has a speed channel."""
+        return self._speed_info is not None and self._speed_info.n_samples > 0
+
+    @property
+    def speed_info(self) -> ProbeInfo | None:
+        """The speed channel's :class:`ProbeInfo` (file unit), if any."""
+        return self._speed_info
+
+    @property
+    def duration_s(self) -> float:
+        """From :attr:`start_ns` to the end of the last probe sample (or last pulse), s."""
+        end = 0.0
+        for name, info in self._probes.items():
+            if info.n_samples == 0:
+                continue
+            seg = self.segments(name)[-1]
+            if info.sample_rate_hz:
+                t_end = (seg.t0_ns - self.start_ns) / NS_PER_S + seg.n_samples / info.sample_rate_hz
+            else:
+                last = self.backend.read_times_ns(name, info.n_samples - 1, info.n_samples)
+                t_end = (int(last[0]) - self.start_ns) / NS_PER_S
+            end = max(end, t_end)
+        if self.has_tacho:
+            end = max(end, (int(self._tacho_ns[-1]) - self.start_ns) / NS_PER_S)
+        return end
+
+    def segments(self, probe: str) -> list[Segment]:
+        """Uniform segments of ``probe`` (one for a gap-free probe)."""
+        self._check_probe(probe)
+        if probe not in self._segments:
+            segs = self.backend.segments(probe)
+            info = self._probes[probe]
+            if segs is None:
+                segs = [Segment(0, info.n_samples, info.t0_ns)]
+            self._segments[probe] = list(segs)
+        return self._segments[probe]
+
+    # -- reading ------------------------------------------------------------------
+
+    def index_range(
+        self, probe: str, *, t_start: float | None = None, t_stop: float | None = None
+    ) -> tuple[int, int]:
+        """Sample index range ``[start, stop)`` of the samples with ``t_start <= t < t_stop``."""
+        self._check_probe(probe)
+        info = self._probes[probe]
+        n = info.n_samples
+        if t_start is None and t_stop is None:
+            return 0, n
+        a_ns = None if t_start is None else self.start_ns + _s_to_ns(t_start)
+        b_ns = None if t_stop is None else self.start_ns + _s_to_ns(t_stop)
+        if info.sample_rate_hz is None:
+            times = self.backend.read_times_ns(probe, 0, n)
+            a = 0 if a_ns is None else int(np.searchsorted(times, a_ns, "left"))
+            b = n if b_ns is None else int(np.searchsorted(times, b_ns, "left"))
+            return a, max(a, b)
+        fs = info.sample_rate_hz
+        a, b = n, n
+        segs = self.segments(probe)
+        a = 0 if a_ns is None else _first_at_or_after(segs, fs, a_ns, n)
+        b = n if b_ns is None else _first_at_or_after(segs, fs, b_ns, n)
+        return a, max(a, b)
+
+    def read_raw(self, probe: str, *, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """Samples by index in the file's declared unit (bit-exact copy of the file's values)."""
+        self._check_probe(probe)
+        n = self._probes[probe].n_samples
+        stop = n if stop is None else min(stop, n)
+        start = max(0, min(start, stop))
+        return self.backend.read_samples(probe, start, stop)
+
+    def read(
+        self, probe: str, *, t_start: float | None = None, t_stop: float | None = None
+    ) -> Signal:
+        """Samples of one probe with ``t_start <= t < t_stop`` (seconds), in metres."""
+        a, b = self.index_range(probe, t_start=t_start, t_stop=t_stop)
+        raw = self.backend.read_samples(probe, a, b)
+        return self._signal(probe, a, b, self._to_si(probe, raw))
+
+    def read_many(
+        self,
+        probes: Sequence[str] | None = None,
+        *,
+        t_start: float | None = None,
+        t_stop: float | None = None,
+    ) -> dict[str, Signal]:
+        """:meth:`read` for several probes (all by default)."""
+        names = list(self._probes) if probes is None else list(probes)
+        return {p: self.read(p, t_start=t_start, t_stop=t_stop) for p in names}
+
+    def iter_blocks(
+        self,
+        probes: Sequence[str] | None = None,
+        *,
+        block_s: float = 1.0,
+        t_start: float | None = None,
+        t_stop: float | None = None,
+    ) -> Iterator[Block]:
+        """Stream aligned blocks of several probes in bounded memory.
+
+        All selected probes must share the sample rate and segment layout (they are
+        never resampled). Blocks hold about ``block_s`` seconds and never straddle a
+        segment boundary.
+
+        Raises
+        ------
+        RecordingError
+            If the probes have different sample rates, lengths or start times.
+        """
+        names = list(self._probes) if probes is None else list(probes)
+        if not names:
+            return
+        ref = self._check_aligned(names)
+        a, b = self.index_range(ref, t_start=t_start, t_stop=t_stop)
+        info = self._probes[ref]
+        fs = info.sample_rate_hz
+        block = max(1, int(round(block_s * (fs if fs else 1000.0))))
+        segs = self.segments(ref) if fs else [Segment(0, info.n_samples, info.t0_ns)]
+        for k, seg in enumerate(segs):
+            lo, hi = max(a, seg.start), min(b, seg.stop)
+            if lo >= hi:
+                continue
+            pos = lo
+            for chunk in self.backend.iter_samples_many(names, lo, hi, block):
+                m = next(iter(chunk.values())).size
+                samples = {p: self._to_si(p, v) for p, v in chunk.items()}
+                if fs:
+                    t0_ns = seg.t0_ns + round((pos - seg.start) * NS_PER_S / fs)
+                    yield Block((t0_ns - self.start_ns) / NS_PER_S, fs, samples, None, k, pos)
+                else:
+                    t = self.backend.read_times_ns(ref, pos, pos + m)
+                    rel = (t - self.start_ns) / NS_PER_S
+                    yield Block(float(rel[0]) if m else 0.0, None, samples, rel, k, pos)
+                pos += m
+
+    def tacho_times(
+        self, *, t_start: float | None = None, t_stop: float | None = None
+    ) -> np.ndarray | None:
+        """Keyphasor pulse times in ``[t_start, t_stop)``, seconds relative; ``None`` if absent."""
+        if self._tacho_ns is None:
+            return None
+        a = None if t_start is None else self.start_ns + _s_to_ns(t_start)
+        b = None if t_stop is None else self.start_ns + _s_to_ns(t_stop)
+        sel = _window_sorted(self._tacho_ns, a, b)
+        return (sel - self.start_ns).astype(np.float64) / NS_PER_S
+
+    def tacho_times_ns(self) -> np.ndarray | None:
+        """All keyphasor pulse times as int64 ns in the file clock (for writers)."""
+        return None if self._tacho_ns is None else self._tacho_ns.copy()
+
+    def speed(self, *, t_start: float | None = None, t_stop: float | None = None) -> Signal | None:
+        """The speed channel in rad/s over ``[t_start, t_stop)``, or ``None`` if absent."""
+        info = self._speed_info
+        if info is None:
+            return None
+        fs = info.sample_rate_hz
+        n = info.n_samples
+        a = 0 if t_start is None else _index_uniform(t_start - info.t0_s, fs, n)
+        b = n if t_stop is None else _index_uniform(t_stop - info.t0_s, fs, n)
+        raw = self.backend.read_speed(a, max(a, b))
+        return Signal(info.name, info.t0_s + a / fs, fs, raw * self._speed_factor, unit="rad/s")
+
+    def read_speed_raw(self, *, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """Speed channel samples by index in the file's unit (for writers)."""
+        info = self._speed_info
+        if info is None:
+            raise RecordingError("recording has no speed channel", path=self._where, key="speed")
+        stop = info.n_samples if stop is None else min(stop, info.n_samples)
+        return self.backend.read_speed(start, stop)
+
+    def summary(self, *, scan: bool = False) -> Any:
+        """Summarise the recording (see :class:`rotorlab.io.summary.RecordingSummary`).
+
+        Parameters
+        ----------
+        scan
+            Also stream every sample once (bounded memory) to report NaN runs.
+        """
+        from rotorlab.io.summary import summarize
+
+        return summarize(self, scan=scan)
+
+    def close(self) -> None:
+        """Close the underlying file(s)."""
+        self.backend.close()
+
+    def __enter__(self) -> Recording:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return (
+            f"Recording({self._where!r}, probes={list(self._probes)}, "
+            f"duration_s={self.duration_s:.3f}, tacho={self.has_tacho}, speed={self.has_speed})"
+        )
+
+    # -- helpers ------------------------------------------------------------------
+
+    def _check_probe(self, probe: str) -> None:
+        if probe not in self._probes:
+            raise RecordingError(
+                f"no probe {probe!r}; the recording has probes {sorted(self._probes)}",
+                path=self._where,
+                key=probe,
+            )
+
+    def _check_length_unit(self, name: str, unit: str | None) -> float:
+        if not unit:
+            raise RecordingError(
+                f"channel has no unit; expected one of {sorted(LENGTH_UNITS)}",
+                path=self._where,
+                key=name,
+            )
+        if unit not in LENGTH_UNITS:
+            raise RecordingError(
+                f"unknown unit {unit!r}; expected one of {sorted(LENGTH_UNITS)}",
+                path=self._where,
+                key=name,
+            )
+        return LENGTH_UNITS[unit]
+
+    def _check_speed_unit(self, name: str, unit: str | None) -> float:
+        if not unit or unit not in SPEED_UNITS:
+            raise RecordingError(
+                f"speed channel unit {unit!r} is missing or unknown; expected one of "
+                f"{sorted(SPEED_UNITS)}",
+                path=self._where,
+                key=name,
+            )
+        return SPEED_UNITS[unit]
+
+    def _to_si(self, probe: str, raw: np.ndarray) -> np.ndarray:
+        f = self._factor[probe]
+        out = np.asarray(raw, dtype=np.float64)
+        return out if f == 1.0 else out * f
+
+    def _signal(self, probe: str, a: int, b: int, samples: np.ndarray) -> Signal:
+        info = self._probes[probe]
+        fs = info.sample_rate_hz
+        if fs is None:
+            t = (self.backend.read_times_ns(probe, a, b) - self.start_ns) / NS_PER_S
+            return Signal(probe, float(t[0]) if t.size else 0.0, None, samples, "m", t)
+        segs = [s for s in self.segments(probe) if s.stop > a and s.start < b]
+        if not segs:
+            return Signal(probe, info.t0_s + a / fs, fs, samples)
+        t0 = (segs[0].t0_ns - self.start_ns) / NS_PER_S + (a - segs[0].start) / fs
+        if len(segs) == 1:
+            return Signal(probe, t0, fs, samples)
+        times = np.empty(b - a)
+        breaks = []
+        for s in segs:
+            lo, hi = max(a, s.start), min(b, s.stop)
+            times[lo - a : hi - a] = (s.t0_ns - self.start_ns) / NS_PER_S + (
+                np.arange(lo, hi) - s.start
+            ) / fs
+            if lo > a:
+                breaks.append(lo - a)
+        return Signal(probe, t0, fs, samples, "m", times, tuple(breaks))
+
+    def _check_aligned(self, names: Sequence[str]) -> str:
+        for p in names:
+            self._check_probe(p)
+        ref = names[0]
+        r = self._probes[ref]
+        for p in names[1:]:
+            i = self._probes[p]
+            same = (
+                i.sample_rate_hz == r.sample_rate_hz
+                and i.n_samples == r.n_samples
+                and abs(i.t0_ns - r.t0_ns) * (r.sample_rate_hz or 1.0) < 0.5 * NS_PER_S
+            )
+            if same and r.sample_rate_hz:
+                same = [(s.start, s.n_samples) for s in self.segments(p)] == [
+                    (s.start, s.n_samples) for s in self.segments(ref)
+                ]
+            if not same:
+                raise RecordingError(
+                    f"probes {ref!r} ({r.sample_rate_hz} Hz, {r.n_samples} samples, t0 "
+                    f"{r.t0_s:.6f} s) and {p!r} ({i.sample_rate_hz} Hz, {i.n_samples} samples, "
+                    f"t0 {i.t0_s:.6f} s) are not aligned; iter_blocks never resamples: "
+                    "expected equal sample rates and layout (stream them separately)",
+                    path=self._where,
+                    key=p,
+                )
+        return ref
+
+
+def _s_to_ns(t_s: float) -> int:
+    return int(round(float(t_s) * NS_PER_S))
+
+
+def _index_uniform(dt_s: float, fs: float, n: int) -> int:
+    """First index k with k/fs >= dt_s (within 1e-6 sample), clipped to [0, n]."""
+    k = math.ceil(dt_s * fs - 1e-6)
+    return int(min(max(k, 0), n))
+
+
+def _first_at_or_after(segs: list[Segment], fs: float, t_ns: int, n: int) -> int:
+    """First sample index whose time is >= t_ns over uniform segments."""
+    for s in segs:
+        end_ns = s.t0_ns + s.n_samples * NS_PER_S / fs
+        if t_ns < end_ns - 1e-6 * NS_PER_S / fs:
+            k = math.ceil((t_ns - s.t0_ns) * fs / NS_PER_S - 1e-6)
+            return s.start + int(min(max(k, 0), s.n_samples))
+    return n

@@ -1,0 +1,374 @@
+"""Summary of a :class:`~rotorlab.io.recording.Recording` (what ``rotorlab ingest`` prints).
+
+The summary reads no probe samples unless ``scan=True``: probe layout comes from
+the backend's index, speed range and dwell steps from a cheap estimate on the
+keyphasor pulse times (one int64 per revolution) or, without a keyphasor, from the
+speed channel. Problems (keyphasor dropouts, gaps, mismatched rates, NaN runs when
+scanned) are reported as warnings with times and sample offsets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from rotorlab.io.recording import Recording
+
+#: A pulse interval longer than this factor times the local median interval is a dropout.
+DROPOUT_FACTOR = 1.5
+#: Dwell detection: max relative speed spread within a dwell, and minimum dwell length.
+DWELL_REL_TOL = 0.01
+DWELL_MIN_S = 1.0
+
+
+@dataclass
+class DwellStep:
+    """A constant-speed interval found in the speed reference."""
+
+    speed_rpm: float
+    t_start_s: float
+    t_stop_s: float
+    n_revolutions: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable form."""
+        return {
+            "speed_rpm": self.speed_rpm,
+            "t_start_s": self.t_start_s,
+            "t_stop_s": self.t_stop_s,
+            "n_revolutions": self.n_revolutions,
+        }
+
+
+@dataclass
+class RecordingSummary:
+    """What is in a recording, and what is wrong with it.
+
+    Attributes
+    ----------
+    sources
+        File path(s).
+    format
+        Registry format name.
+    probes
+        One dict per probe: name, unit, direction_deg, axial_position_m,
+        sample_rate_hz, n_samples, t0_s, duration_s, sensor, n_segments.
+    duration_s
+        Total duration, seconds.
+    start_ns
+        File-clock time stamp of t = 0, ns.
+    tacho
+        ``{"n_pulses", "t_first_s", "t_last_s"}`` or ``None``.
+    speed_channel
+        Speed channel description or ``None``.
+    speed_range_rpm
+        ``(min, max)`` of the speed reference estimate, or ``None``.
+    dwell_steps
+        Constant-speed intervals.
+    gaps
+        ``{"probe", "sample", "t_s", "gap_s"}`` for each break between segments.
+    nan_runs
+        ``{"probe", "start_sample", "n_samples", "t_s"}`` (only when scanned).
+    scanned
+        Whether every sample was read.
+    warnings
+        Human-readable problems.
+    metadata
+        The recording's metadata dict.
+    """
+
+    sources: list[str]
+    format: str
+    probes: list[dict[str, Any]]
+    duration_s: float
+    start_ns: int
+    tacho: dict[str, Any] | None
+    speed_channel: dict[str, Any] | None
+    speed_range_rpm: tuple[float, float] | None
+    dwell_steps: list[DwellStep]
+    gaps: list[dict[str, Any]]
+    nan_runs: list[dict[str, Any]]
+    scanned: bool
+    warnings: list[str] = field(default_factory=list)
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable dictionary (NaN -> None)."""
+        return _clean(
+            {
+                "sources": self.sources,
+                "format": self.format,
+                "probes": self.probes,
+                "duration_s": self.duration_s,
+                "start_ns": self.start_ns,
+                "tacho": self.tacho,
+                "speed_channel": self.speed_channel,
+                "speed_range_rpm": None
+                if self.speed_range_rpm is None
+                else list(self.speed_range_rpm),
+                "dwell_steps": [d.to_dict() for d in self.dwell_steps],
+                "gaps": self.gaps,
+                "nan_runs": self.nan_runs,
+                "scanned": self.scanned,
+                "warnings": self.warnings,
+                "metadata": self.metadata,
+            }
+        )
+
+    def to_text(self) -> str:
+        """Multi-line human-readable summary."""
+        lines = [f"recording: {', '.join(self.sources) or '<memory>'} ({self.format})"]
+        lines.append(f"duration: {self.duration_s:.3f} s")
+        for p in self.probes:
+            fs = "timestamped" if p["sample_rate_hz"] is None else f"{p['sample_rate_hz']:g} Hz"
+            lines.append(
+                f"  probe {p['name']}: unit {p['unit']}, {fs}, {p['n_samples']} samples, "
+                f"t0 {p['t0_s']:.6f} s, direction {p['direction_deg']:g} deg, "
+                f"axial {p['axial_position_m']:g} m, segments {p['n_segments']}"
+            )
+        if self.tacho:
+            lines.append(
+                f"keyphasor: {self.tacho['n_pulses']} pulses, "
+                f"{self.tacho['t_first_s']:.3f}-{self.tacho['t_last_s']:.3f} s"
+            )
+        else:
+            lines.append("keyphasor: none")
+        if self.speed_channel:
+            lines.append(
+                f"speed channel: {self.speed_channel['name']} ({self.speed_channel['unit']}, "
+                f"{self.speed_channel['sample_rate_hz']:g} Hz)"
+            )
+        if self.speed_range_rpm:
+            lines.append(
+                f"speed range: {self.speed_range_rpm[0]:.1f}-{self.speed_range_rpm[1]:.1f} rpm"
+            )
+        if self.dwell_steps:
+            lines.append(f"dwell steps ({len(self.dwell_steps)}):")
+            for d in self.dwell_steps:
+                lines.append(
+                    f"  {d.speed_rpm:8.1f} rpm  {d.t_start_s:9.3f}-{d.t_stop_s:9.3f} s  "
+                    f"{d.n_revolutions} rev"
+                )
+        lines.append(f"gaps: {len(self.gaps)}")
+        if self.scanned:
+            lines.append(f"NaN runs: {len(self.nan_runs)}")
+        else:
+            lines.append("samples not scanned for NaN runs (use --scan)")
+        for w in self.warnings:
+            lines.append(f"warning: {w}")
+        return "\n".join(lines)
+
+
+def _clean(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, float | np.floating):
+        return None if not np.isfinite(obj) else float(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+def speed_from_pulses(times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-revolution speed (rpm) at interval mid-times from sorted pulse times (s)."""
+    dt = np.diff(times_s)
+    return 0.5 * (times_s[1:] + times_s[:-1]), 60.0 / dt
+
+
+def find_dropouts(times_s: np.ndarray) -> list[tuple[float, float, float]]:
+    """Pulse intervals longer than :data:`DROPOUT_FACTOR` x the local median.
+
+    Returns ``(t_s, interval_s, expected_s)`` per dropout (``t_s`` = the pulse before).
+    """
+    from scipy.ndimage import median_filter
+
+    dt = np.diff(times_s)
+    if dt.size < 3:
+        return []
+    local = median_filter(dt, size=min(9, dt.size), mode="nearest")
+    bad = np.flatnonzero(dt > DROPOUT_FACTOR * local)
+    return [(float(times_s[i]), float(dt[i]), float(local[i])) for i in bad]
+
+
+def find_dwells(t_s: np.ndarray, rpm: np.ndarray) -> list[tuple[float, float, float, int]]:
+    """Constant-speed runs: ``(mean_rpm, t_start, t_stop, n)`` of length >= DWELL_MIN_S."""
+    out = []
+    if rpm.size == 0:
+        return out
+    i = 0
+    n = rpm.size
+    while i < n:
+        j = i + 1
+        ref = rpm[i]
+        while j < n and abs(rpm[j] - ref) <= DWELL_REL_TOL * max(abs(ref), 1.0):
+            ref = np.median(rpm[i : j + 1]) if (j - i) % 16 == 0 else ref
+            j += 1
+        if t_s[j - 1] - t_s[i] >= DWELL_MIN_S:
+            out.append((float(np.mean(rpm[i:j])), float(t_s[i]), float(t_s[j - 1]), j - i))
+        i = j
+    return out
+
+
+def nan_runs(mask: np.ndarray, offset: int = 0) -> list[tuple[int, int]]:
+    """``(start, length)`` of runs of True in ``mask`` (start + offset)."""
+    if not mask.any():
+        return []
+    d = np.diff(np.concatenate(([0], mask.view(np.int8), [0])))
+    starts = np.flatnonzero(d == 1)
+    stops = np.flatnonzero(d == -1)
+    return [(int(a) + offset, int(b - a)) for a, b in zip(starts, stops, strict=True)]
+
+
+def summarize(rec: Recording, *, scan: bool = False) -> RecordingSummary:
+    """Build the :class:`RecordingSummary` of ``rec`` (see module docstring)."""
+    warnings = list(rec.backend.warnings())
+    probes = []
+    gaps = []
+    rates = {}
+    for name, info in rec.probes.items():
+        segs = rec.segments(name) if info.sample_rate_hz else []
+        probes.append(
+            {
+                "name": name,
+                "unit": info.unit,
+                "direction_deg": info.direction_deg,
+                "axial_position_m": info.axial_position_m,
+                "sample_rate_hz": info.sample_rate_hz,
+                "n_samples": info.n_samples,
+                "t0_s": info.t0_s,
+                "duration_s": info.duration_s,
+                "sensor": info.sensor,
+                "n_segments": max(1, len(segs)),
+            }
+        )
+        rates[name] = info.sample_rate_hz
+        fs = info.sample_rate_hz
+        for prev, seg in zip(segs, segs[1:], strict=False):
+            end_ns = prev.t0_ns + prev.n_samples * 1e9 / fs
+            gap = (seg.t0_ns - end_ns) / 1e9
+            gaps.append(
+                {
+                    "probe": name,
+                    "sample": seg.start,
+                    "t_s": (seg.t0_ns - rec.start_ns) / 1e9,
+                    "gap_s": gap,
+                }
+            )
+    if len(set(rates.values())) > 1:
+        warnings.append(
+            "probes have different sample rates ("
+            + ", ".join(f"{k}: {v} Hz" for k, v in rates.items())
+            + "); they are not resampled"
+        )
+    tacho = None
+    speed_range = None
+    dwells: list[DwellStep] = []
+    pulses = rec.tacho_times()
+    if pulses is not None and pulses.size:
+        tacho = {
+            "n_pulses": int(pulses.size),
+            "t_first_s": float(pulses[0]),
+            "t_last_s": float(pulses[-1]),
+        }
+        bad = np.flatnonzero(np.diff(pulses) <= 0)
+        if bad.size:
+            warnings.append(
+                f"keyphasor pulse times not increasing at pulse index {int(bad[0]) + 1} "
+                f"(t = {pulses[bad[0] + 1]:.6f} s)"
+            )
+        for t, dt, exp in find_dropouts(pulses):
+            warnings.append(
+                f"keyphasor dropout after t = {t:.6f} s: interval {dt:.6f} s, "
+                f"expected about {exp:.6f} s"
+            )
+        if pulses.size >= 2:
+            tm, rpm = speed_from_pulses(pulses)
+            keep = np.ones(rpm.size, bool)
+            for t, _dt, _e in find_dropouts(pulses):
+                keep &= ~np.isclose(tm, t + 0.5 * _dt)
+            tm, rpm = tm[keep], rpm[keep]
+            if rpm.size:
+                speed_range = (float(rpm.min()), float(rpm.max()))
+                dwells = [DwellStep(*d) for d in find_dwells(tm, rpm)]
+    else:
+        warnings.append("no keyphasor (/tacho): phase cannot be referenced to the shaft mark")
+    speed_channel = None
+    sinfo = rec.speed_info
+    if sinfo is not None:
+        speed_channel = {
+            "name": sinfo.name,
+            "unit": sinfo.unit,
+            "sample_rate_hz": sinfo.sample_rate_hz,
+            "n_samples": sinfo.n_samples,
+            "t0_s": sinfo.t0_s,
+        }
+        if speed_range is None and sinfo.n_samples and sinfo.n_samples <= 2_000_000:
+            sig = rec.speed()
+            from rotorlab.units import RAD_S_TO_RPM
+
+            rpm = sig.samples * RAD_S_TO_RPM
+            speed_range = (float(np.nanmin(rpm)), float(np.nanmax(rpm)))
+            dwells = [DwellStep(*d) for d in find_dwells(sig.times(), rpm)]
+    if tacho is None and speed_channel is None:
+        warnings.append("no speed reference: neither keyphasor nor speed channel")
+    for g in gaps:
+        warnings.append(
+            f"gap in probe {g['probe']} before sample {g['sample']} (t = {g['t_s']:.6f} s): "
+            f"{g['gap_s']:.6f} s without samples"
+        )
+    runs: list[dict[str, Any]] = []
+    if scan:
+        runs = _scan_nans(rec)
+        for r in runs:
+            warnings.append(
+                f"NaN run in probe {r['probe']}: samples {r['start_sample']}-"
+                f"{r['start_sample'] + r['n_samples'] - 1} ({r['n_samples']} samples, "
+                f"t = {r['t_s']:.6f} s); kept as NaN"
+            )
+    return RecordingSummary(
+        sources=[str(s) for s in rec.sources],
+        format=rec.format_name,
+        probes=probes,
+        duration_s=rec.duration_s,
+        start_ns=rec.start_ns,
+        tacho=tacho,
+        speed_channel=speed_channel,
+        speed_range_rpm=speed_range,
+        dwell_steps=dwells,
+        gaps=gaps,
+        nan_runs=runs,
+        scanned=scan,
+        warnings=warnings,
+        metadata=rec.metadata.to_dict(),
+    )
+
+
+def _scan_nans(rec: Recording) -> list[dict[str, Any]]:
+    out = []
+    for name, info in rec.probes.items():
+        fs = info.sample_rate_hz
+        block = int(fs) if fs else 100_000
+        pos = 0
+        open_run: list[int] | None = None
+        for arr in rec.backend.iter_samples(name, 0, info.n_samples, max(block, 1)):
+            for a, n in nan_runs(np.isnan(arr), pos):
+                if open_run is not None and a == open_run[0] + open_run[1]:
+                    open_run[1] += n
+                else:
+                    if open_run is not None:
+                        out.append(_run(rec, name, *open_run))
+                    open_run = [a, n]
+            pos += arr.size
+        if open_run is not None:
+            out.append(_run(rec, name, *open_run))
+    return out
+
+
+def _run(rec: Recording, name: str, start: int, n: int) -> dict[str, Any]:
+    sig_t = rec._signal(name, start, start + 1, np.zeros(1)).times()
+    return {"probe": name, "start_sample": start, "n_samples": n, "t_s": float(sig_t[0])}
