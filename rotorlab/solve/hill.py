@@ -1,0 +1,354 @@
+"""Hill's method for periodic-coefficient systems: eigenvalues, stability, forced responses.
+
+Thesis §3.2, §6.2 (eq. 6.58-6.77), Appendix E. The eigenproblem and the basic
+eigenvalue selection live in :mod:`rotorlab.solve.hill_basic`; this module adds
+the truncation control (U by convergence), the frame conversion and the forced
+responses, and implements the registry entries ``hill`` of
+:mod:`rotorlab.solve.methods`.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Literal
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+
+from rotorlab.errors import ConvergenceWarning, SolverError
+from rotorlab.model.system import PeriodicSystem
+from rotorlab.solve.hill_basic import (
+    hill_eigenproblem,
+    select_basic,
+    shift_vector_blocks,
+    toeplitz_blocks,
+)
+from rotorlab.solve.types import SpeedEigen, SpeedResponse, probe_orders_from_harmonics
+
+Criterion = Literal["basic", "max_real"]
+
+#: default relative tolerance on the basic eigenvalues / response harmonics between U and U + 1
+DEFAULT_TOL = 1e-6
+#: default largest truncation tried when ``harmonics="auto"``
+DEFAULT_U_MAX = 10
+
+
+def _sort_key(lam: np.ndarray) -> np.ndarray:
+    return np.lexsort((lam.real, np.round(np.abs(lam.imag), 9)))
+
+
+def _solve_once(system: PeriodicSystem, omega: float, U: int, previous: np.ndarray | None) -> dict:
+    n = system.ndof
+    A, B = hill_eigenproblem(system, omega, U)
+    if B is None:
+        lam, vec = scipy.linalg.eig(A, check_finite=False)
+    else:
+        lam, vec = scipy.linalg.eig(A, B, check_finite=False)
+        ok = np.isfinite(lam)
+        lam, vec = lam[ok], vec[:, ok]
+    prev_sys = None
+    if previous is not None:
+        prev_sys = np.asarray(previous) - (
+            1j * system.rotation_sign * omega if system.frame == "rotating" else 0.0
+        )
+    idx, shift = select_basic(lam, vec, n, U, omega, previous=prev_sys)
+    nb = 2 * U + 1
+    basic = lam[idx] + 1j * 2.0 * omega * shift
+    modes = np.empty((n, idx.size), dtype=complex)
+    for a, (i, m) in enumerate(zip(idx, shift, strict=True)):
+        v = shift_vector_blocks(vec[:, i], int(m), nb)
+        modes[:, a] = v.reshape(nb, 2 * n)[U, :n]
+    mask = np.ones(lam.size, dtype=bool)
+    mask[idx] = False
+    return {"all": lam, "basic": basic, "modes": modes, "redundant": lam[mask], "U": U}
+
+
+def _match_error(a: np.ndarray, b: np.ndarray, omega: float) -> float:
+    """Largest distance between two eigenvalue sets (optimal pairing, modulo j 2 Omega)."""
+    if a.size != b.size:
+        return np.inf
+    d = np.abs(a[:, None] - b[None, :])
+    if omega:
+        for m in (-1, 1):
+            d = np.minimum(d, np.abs(a[:, None] - b[None, :] - 1j * 2.0 * omega * m))
+    r, c = scipy.optimize.linear_sum_assignment(d)
+    return float(np.max(d[r, c], initial=0.0))
+
+
+def eigen_hill(
+    system: PeriodicSystem,
+    omega: float,
+    *,
+    harmonics: int | str = "auto",
+    criterion: Criterion = "basic",
+    tol: float = DEFAULT_TOL,
+    u_max: int = DEFAULT_U_MAX,
+    previous: SpeedEigen | None = None,
+    **_ignored,
+) -> SpeedEigen:
+    """Hill eigen-analysis of a periodic system at one speed.
+
+    Parameters
+    ----------
+    system
+        Equations of motion (fixed or rotating frame).
+    omega
+        Shaft speed [rad/s].
+    harmonics
+        Truncation ``U`` (harmonics ``-U..U`` of 2*Omega) or ``"auto"``: U is raised
+        from ``max(1, system.max_harmonic)`` (0 for constant systems) until the basic
+        eigenvalues change by less than ``tol * max|lambda|`` from U to U + 1.
+    criterion
+        ``"basic"`` (default): ``max_growth`` is the largest real part of the basic
+        eigenvalues. ``"max_real"``: the largest real part over *all* eigenvalues of
+        the truncated Hill matrix (the thesis' criterion; it has truncation-edge
+        artefacts).
+    tol
+        Relative convergence tolerance on the basic eigenvalues (auto U).
+    u_max
+        Largest U tried with ``harmonics="auto"``; a :class:`ConvergenceWarning` is
+        issued when the tolerance is not reached there.
+    previous
+        Result at a nearby speed; used to pick the continuous copy when an
+        eigenvector is spread evenly over two harmonic blocks.
+
+    Returns
+    -------
+    SpeedEigen
+        Basic eigenvalues in the fixed frame (rotating-frame eigenvalues plus
+        ``j s Omega``), redundant eigenvalues likewise, ``info`` with
+        ``harmonics``, ``converged``, ``criterion``, ``convergence_error``,
+        ``max_real_all``.
+    """
+    if criterion not in ("basic", "max_real"):
+        raise ValueError(f"criterion must be 'basic' or 'max_real', got {criterion!r}")
+    omega = float(omega)
+    prev_eigs = None if previous is None else np.asarray(previous.eigenvalues)
+    converged = True
+    err = 0.0
+    if harmonics == "auto" or harmonics is None:
+        U = 0 if not system.is_periodic else max(1, system.max_harmonic)
+        res = _solve_once(system, omega, U, prev_eigs)
+        if system.is_periodic and omega != 0.0:
+            converged = False
+            while U < u_max:
+                nxt = _solve_once(system, omega, U + 1, prev_eigs)
+                scale = max(float(np.max(np.abs(nxt["basic"]), initial=0.0)), 1e-300)
+                err = _match_error(res["basic"], nxt["basic"], omega) / scale
+                res, U = nxt, U + 1
+                if err <= tol:
+                    converged = True
+                    break
+            if not converged:
+                warnings.warn(
+                    f"Hill truncation not converged at U={U} (relative change {err:.2e} > {tol:.1e}) "
+                    f"at {omega * 60 / (2 * np.pi):.3f} rpm",
+                    ConvergenceWarning,
+                    stacklevel=2,
+                )
+    else:
+        U = int(harmonics)
+        if U < 0:
+            raise ValueError(f"harmonics must be >= 0 or 'auto', got {harmonics!r}")
+        res = _solve_once(system, omega, U, prev_eigs)
+    shift = 1j * system.rotation_sign * omega if system.frame == "rotating" else 0.0
+    basic = res["basic"] + shift
+    order = _sort_key(basic)
+    basic = basic[order]
+    modes = res["modes"][:, order]
+    red = res["redundant"] + shift
+    red = red[_sort_key(red)]
+    max_real_all = float(np.max(res["all"].real))
+    g_basic = float(np.max(basic.real))
+    return SpeedEigen(
+        omega=omega,
+        eigenvalues=basic,
+        max_growth=g_basic if criterion == "basic" else max_real_all,
+        modes=modes,
+        redundant=red,
+        method="hill",
+        info={
+            "harmonics": U,
+            "converged": converged,
+            "convergence_error": err,
+            "criterion": criterion,
+            "max_real_all": max_real_all,
+            "max_real_basic": g_basic,
+            "frame": system.frame,
+        },
+    )
+
+
+def growth_rate(system: PeriodicSystem, omega: float, **options) -> float:
+    """``eigen_hill(system, omega, **options).max_growth`` (for root finding / charts)."""
+    return eigen_hill(system, omega, **options).max_growth
+
+
+# --------------------------------------------------------------------------- forced response
+
+
+def _load_harmonics(system: PeriodicSystem, omega: float, load: str) -> dict[int, np.ndarray]:
+    names = ["unbalance", "gravity"] if load == "both" else [load]
+    total: dict[int, np.ndarray] = {}
+    for name in names:
+        if name not in system.loads:
+            if load == "both":
+                continue
+            raise SolverError(
+                f"the system has no load {name!r}; available: {sorted(system.loads)}", key=name
+            )
+        for n, f in system.loads[name].harmonics(omega).items():
+            total[n] = total[n] + f if n in total else f.astype(complex)
+    return total
+
+
+def _window_response(
+    system: PeriodicSystem, omega: float, n0: int, f: np.ndarray, U: int
+) -> dict[int, np.ndarray]:
+    """Response to ``f exp(j n0 Omega t)`` on orders ``n0 + 2u``, ``u = -U..U`` (eq. 6.69-6.77)."""
+    n = system.ndof
+    Mk, Ck, Kk = system.matrices(omega)
+    nb = 2 * U + 1
+    orders = n0 + 2 * np.arange(-U, U + 1)
+    w = orders * omega
+    H = toeplitz_blocks(Kk, n, U)
+    Cm = toeplitz_blocks(Ck, n, U)
+    Mm = toeplitz_blocks(Mk, n, U)
+    col = np.repeat(w, n)
+    H = H + 1j * Cm * col[None, :] - Mm * (col**2)[None, :]
+    rhs = np.zeros(nb * n, dtype=complex)
+    rhs[U * n : (U + 1) * n] = f
+    try:
+        x = scipy.linalg.solve(H, rhs, check_finite=False)
+    except scipy.linalg.LinAlgError as exc:
+        raise SolverError(
+            f"Hill forced-response matrix singular at {omega:.6g} rad/s (resonance)"
+        ) from exc
+    x = x.reshape(nb, n)
+    return {int(o): x[i] for i, o in enumerate(orders)}
+
+
+def _response_at_U(
+    system: PeriodicSystem, omega: float, forcing: dict[int, np.ndarray], U: int
+) -> dict[int, np.ndarray]:
+    out: dict[int, np.ndarray] = {}
+
+    def add(o: int, v: np.ndarray) -> None:
+        out[o] = out[o] + v if o in out else v.copy()
+
+    for n0, f in forcing.items():
+        if n0 < 0:
+            continue  # conjugate partner of n0 > 0
+        part = _window_response(system, omega, n0, f, U)
+        for o, v in part.items():
+            add(o, v)
+            if n0 > 0:
+                add(-o, np.conj(v))  # response to conj(f) e^{-j n0 Omega t}
+    if 0 in out:
+        # n0 = 0 forcing is real: its window is conjugate-symmetric by itself
+        pass
+    return out
+
+
+def _harm_error(a: dict[int, np.ndarray], b: dict[int, np.ndarray]) -> float:
+    keys = set(a) | set(b)
+    scale = max((float(np.max(np.abs(v))) for v in b.values()), default=0.0)
+    if scale == 0.0:
+        return 0.0
+    z = None
+    diff = 0.0
+    for k in keys:
+        va = a.get(k, z)
+        vb = b.get(k, z)
+        if va is None:
+            d = float(np.max(np.abs(vb)))
+        elif vb is None:
+            d = float(np.max(np.abs(va)))
+        else:
+            d = float(np.max(np.abs(va - vb)))
+        diff = max(diff, d)
+    return diff / scale
+
+
+def response_hill(
+    system: PeriodicSystem,
+    omega: float,
+    *,
+    load: str,
+    harmonics: int | str = "auto",
+    tol: float = DEFAULT_TOL,
+    u_max: int = DEFAULT_U_MAX,
+    drop_below: float = 1e-14,
+    **_ignored,
+) -> SpeedResponse:
+    """Steady-state forced response by harmonic balance (Hill), thesis eq. 6.69-6.77.
+
+    Each forcing order ``n0`` (unbalance: +-1 fixed / 0 rotating; gravity: 0 fixed /
+    +-1 rotating) is solved on its own window of orders ``n0 + 2u``, ``|u| <= U``
+    (the "+Omega" and "-Omega" sequences of eq. 6.69-6.72; the -n0 sequence is the
+    complex conjugate of the +n0 one) and the parts are superposed.
+
+    Parameters
+    ----------
+    system
+        Equations of motion.
+    omega
+        Shaft speed [rad/s].
+    load
+        ``"unbalance"``, ``"gravity"`` or ``"both"``.
+    harmonics
+        ``U`` or ``"auto"`` (raise U until the harmonics change by less than
+        ``tol`` relative to the largest one).
+    tol, u_max
+        Convergence tolerance and largest U for ``"auto"``.
+    drop_below
+        Orders whose amplitude is below this fraction of the largest are dropped.
+
+    Returns
+    -------
+    SpeedResponse
+        Two-sided DOF harmonics in the system frame and fixed-frame probe orders
+        (every order the solution carries: 1X, 3X ... for unbalance, 0X, 2X ... for
+        gravity in the fixed frame).
+    """
+    omega = float(omega)
+    forcing = _load_harmonics(system, omega, load)
+    converged = True
+    err = 0.0
+    if harmonics == "auto" or harmonics is None:
+        U = 0 if not system.is_periodic else max(1, system.max_harmonic)
+        res = _response_at_U(system, omega, forcing, U)
+        if system.is_periodic:
+            converged = False
+            while U < u_max:
+                nxt = _response_at_U(system, omega, forcing, U + 1)
+                err = _harm_error(res, nxt)
+                res, U = nxt, U + 1
+                if err <= tol:
+                    converged = True
+                    break
+            if not converged:
+                warnings.warn(
+                    f"Hill forced response not converged at U={U} (relative change {err:.2e} > {tol:.1e})",
+                    ConvergenceWarning,
+                    stacklevel=2,
+                )
+    else:
+        U = int(harmonics)
+        res = _response_at_U(system, omega, forcing, U)
+    big = max((float(np.max(np.abs(v))) for v in res.values()), default=0.0)
+    res = {k: v for k, v in sorted(res.items()) if float(np.max(np.abs(v))) > drop_below * big}
+    return SpeedResponse(
+        omega=omega,
+        load=load,
+        dof_harmonics=res,
+        probe_orders=probe_orders_from_harmonics(system, res),
+        method="hill",
+        info={
+            "harmonics": U,
+            "converged": converged,
+            "convergence_error": err,
+            "frame": system.frame,
+        },
+    )
