@@ -1,1 +1,44 @@
-"""rotorlab.solve"""
+"""rotorlab.solve: eigen analyses, forced responses and speed sweeps.
+
+Public names are resolved lazily (PEP 562) so ``import rotorlab.solve`` stays
+cheap; per-speed methods are dispatched through :mod:`rotorlab.solve.methods`.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_LAZY: dict[str, str] = {
+    "SpeedEigen": "rotorlab.solve.types:SpeedEigen",
+    "SpeedResponse": "rotorlab.solve.types:SpeedResponse",
+    "eigen_constant": "rotorlab.solve.modal:eigen_constant",
+    "response_constant": "rotorlab.solve.forced:response_constant",
+    "campbell": "rotorlab.solve.sweep:campbell",
+    "stability": "rotorlab.solve.sweep:stability",
+    "response_sweep": "rotorlab.solve.sweep:response_sweep",
+    "critical_speeds": "rotorlab.solve.sweep:critical_speeds",
+    "CampbellResult": "rotorlab.solve.results:CampbellResult",
+    "StabilityResult": "rotorlab.solve.results:StabilityResult",
+    "ResponseResult": "rotorlab.solve.results:ResponseResult",
+    "ResonancePeak": "rotorlab.solve.results:ResonancePeak",
+    "LavalParameters": "rotorlab.solve.laval_closed:LavalParameters",
+    "laval_system": "rotorlab.solve.laval_closed:laval_system",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name: str) -> Any:
+    try:
+        target = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module 'rotorlab.solve' has no attribute {name!r}") from None
+    mod, attr = target.split(":")
+    value = getattr(importlib.import_module(mod), attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(list(globals()) + list(_LAZY))

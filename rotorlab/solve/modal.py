@@ -1,0 +1,215 @@
+"""Constant-coefficient eigenproblem (method ``"constant"``).
+
+For a :class:`~rotorlab.model.system.PeriodicSystem` whose matrices have no
+``exp(j k 2 Omega t)`` parts (circular rotor in the fixed frame, or a
+non-circular rotor on rigid/isotropic bearings in the rotating frame), the free
+vibrations ``q = phi exp(lambda t)`` solve the first-order generalized problem::
+
+    [[I, 0], [0, M]] x' = [[0, I], [-K, -C]] x,   x = [q, q']
+
+solved with :func:`scipy.linalg.eig`.
+
+Reporting in the fixed frame
+----------------------------
+In the rotating frame a mode ``q(t) = phi exp(lambda t) + c.c.`` has, with
+``a``/``b`` the eta/zeta rows of the lateral DOFs, ``w = eta + j zeta =
+F exp(lambda t) + conj(B) exp(conj(lambda) t)`` where ``F = a.phi + j b.phi`` and
+``B = a.phi - j b.phi``. The frame relation ``y + j z = exp(j s Omega t) w``
+(s = ``rotation_sign``) gives the fixed-frame complex coordinate::
+
+    y + j z = F exp((lambda + j s Omega) t) + conj(B) exp((conj(lambda) + j s Omega) t)
+
+so a rotating-frame eigenvalue ``lambda`` is seen in the fixed frame at
+``lambda + j s Omega`` with weight ``|F|`` and (for the real motion) at
+``lambda - j s Omega`` with weight ``|B|`` (thesis eq. 4.6 is the first for
+``s = +1``). The *basic* fixed-frame eigenvalue reported is the dominant one
+(``|F| >= |B|``: ``lambda + j s Omega``, else ``lambda - j s Omega``); the other is
+returned in ``SpeedEigen.redundant``. For the conjugate pair ``(conj(lambda),
+conj(phi))`` the rule gives the conjugate value, so the reported set stays
+closed under conjugation. Real rotating-frame eigenvalues (``|F| = |B|``, the
+mode locked to the shaft: a forward whirl at exactly ``Omega`` in the fixed
+frame) are split half to ``+ j s Omega`` and half to ``- j s Omega``, largest
+real part first, for the same reason.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+
+from rotorlab.errors import SolverError
+from rotorlab.model.system import PeriodicSystem
+from rotorlab.solve.types import SpeedEigen
+
+_KNOWN_OPTIONS = {"harmonics", "tie_tol"}
+
+
+def constant_matrices(
+    system: PeriodicSystem, omega: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Real ``(M, C, K)`` of a constant-coefficient system at speed ``omega`` [rad/s].
+
+    Raises
+    ------
+    SolverError
+        If the system has periodic (k != 0) coefficient parts.
+    """
+    if system.is_periodic:
+        raise SolverError(
+            f"method 'constant' needs constant coefficients, but the {system.frame}-frame system "
+            f"of {system.name or 'the model'} has harmonics up to k = {system.max_harmonic} of 2*Omega; "
+            "use method 'hill' or 'floquet' (or 'auto')",
+            key="method",
+        )
+    M, C, K = (np.real(h[0]).astype(float) for h in system.matrices(float(omega)))
+    return M, C, K
+
+
+def whirl_weights(system: PeriodicSystem, modes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Forward/backward weights ``(|F|, |B|)`` of mode shapes (columns of ``modes``).
+
+    ``F = a.phi + j b.phi`` and ``B = a.phi - j b.phi`` summed (2-norm) over every
+    node's two lateral translations (``system.lateral_dofs``) in the system's frame.
+    """
+    lat = np.asarray(system.lateral_dofs, dtype=int).reshape(-1, 2)
+    if lat.size == 0:
+        raise SolverError(
+            "the system lists no lateral DOF pairs (lateral_dofs); cannot tell whirl direction",
+            key="lateral_dofs",
+        )
+    a = modes[lat[:, 0], :]
+    b = modes[lat[:, 1], :]
+    return np.linalg.norm(a + 1j * b, axis=0), np.linalg.norm(a - 1j * b, axis=0)
+
+
+def whirl_labels(
+    system: PeriodicSystem,
+    omega: float,
+    eigenvalues: np.ndarray,
+    modes: np.ndarray,
+    *,
+    tie_tol: float = 1e-6,
+) -> np.ndarray:
+    """``"forward"``, ``"backward"`` or ``"planar"`` for fixed-frame eigenvalues.
+
+    The dominant component of the fixed-frame complex coordinate ``y + j z`` turns at
+    the signed rate ``nu = Im(Lambda) * sign(|F| - |B|)`` (positive: about +x). A
+    whirl is *forward* when it turns with the shaft (``rotation_sign * nu > 0``).
+    Rotating-frame modes with ``|F| = |B|`` (real rotating eigenvalue) are locked
+    to the shaft: forward at ``Omega``. Fixed-frame ties are planar (linear) orbits.
+    """
+    F, B = whirl_weights(system, modes)
+    s = system.rotation_sign
+    out = np.empty(len(eigenvalues), dtype=object)
+    for i, lam in enumerate(eigenvalues):
+        tie = abs(F[i] - B[i]) <= tie_tol * max(F[i] + B[i], 1e-300)
+        if tie:
+            if system.frame == "rotating" and omega > 0:
+                out[i] = "forward"
+            else:
+                out[i] = "planar"
+            continue
+        nu = lam.imag * (1.0 if F[i] > B[i] else -1.0)
+        if nu == 0.0:
+            out[i] = "planar"
+        else:
+            out[i] = "forward" if s * nu > 0 else "backward"
+    return out
+
+
+def _fixed_frame(
+    system: PeriodicSystem, omega: float, lam: np.ndarray, modes: np.ndarray, tie_tol: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Map rotating-frame eigenvalues to basic and redundant fixed-frame ones."""
+    shift = 1j * system.rotation_sign * omega
+    F, B = whirl_weights(system, modes)
+    sign = np.where(F >= B, 1.0, -1.0)
+    tie = np.abs(F - B) <= tie_tol * np.maximum(F + B, 1e-300)
+    idx = np.flatnonzero(tie)
+    if idx.size:
+        # real eigenvalues (real modes): split +/- so the set stays conjugate-closed
+        order = idx[np.argsort(-lam[idx].real, kind="stable")]
+        sign[order] = np.where(np.arange(order.size) % 2 == 0, 1.0, -1.0)
+    basic = lam + sign * shift
+    redundant = lam - sign * shift
+    return basic, redundant
+
+
+def eigen_constant(system: PeriodicSystem, omega: float, **options: Any) -> SpeedEigen:
+    """Eigenvalues and modes of a constant-coefficient system at one speed.
+
+    Parameters
+    ----------
+    system
+        Constant-coefficient system (``not system.is_periodic``), fixed or rotating frame.
+    omega
+        Shaft speed [rad/s], >= 0.
+    **options
+        ``harmonics`` is accepted for interface compatibility and ignored (no
+        Fourier truncation is involved); ``tie_tol`` (default 1e-6) is the relative
+        tolerance below which a mode counts as having equal forward and backward
+        content.
+
+    Returns
+    -------
+    SpeedEigen
+        ``eigenvalues``: 2N fixed-frame eigenvalues (see module docstring), sorted
+        by |imag| then real; ``modes``: the matching system-frame mode shapes,
+        each scaled to unit largest component (made real positive);
+        ``redundant``: the non-dominant fixed-frame images (rotating frame only);
+        ``info["eigenvalues_system_frame"]``: the eigenvalues in the system's frame,
+        same order; ``info["whirl"]``: forward/backward/planar labels.
+
+    Raises
+    ------
+    SolverError
+        Periodic system, unknown option, or a singular problem (no finite eigenvalues).
+    """
+    unknown = set(options) - _KNOWN_OPTIONS
+    if unknown:
+        raise SolverError(
+            f"unknown option(s) {sorted(unknown)} for method 'constant'; known: {sorted(_KNOWN_OPTIONS)}"
+        )
+    tie_tol = float(options.get("tie_tol", 1e-6))
+    omega = float(omega)
+    M, C, K = constant_matrices(system, omega)
+    n = system.ndof
+    eye, zero = np.eye(n), np.zeros((n, n))
+    a_mat = np.block([[zero, eye], [-K, -C]])
+    b_mat = np.block([[eye, zero], [zero, M]])
+    lam, vec = scipy.linalg.eig(a_mat, b_mat)
+    finite = np.isfinite(lam)
+    if not np.any(finite):
+        raise SolverError(
+            f"no finite eigenvalues at Omega = {omega:g} rad/s (singular mass matrix?)"
+        )
+    lam, vec = lam[finite], vec[:n, finite]
+    # normalise: largest component = 1 (real, positive)
+    k = np.argmax(np.abs(vec), axis=0)
+    vec = vec / vec[k, np.arange(vec.shape[1])]
+    if system.frame == "rotating":
+        basic, redundant = _fixed_frame(system, omega, lam, vec, tie_tol)
+    else:
+        basic, redundant = lam, None
+    order = np.lexsort((-basic.imag, basic.real, np.round(np.abs(basic.imag), 9)))
+    basic, lam, vec = basic[order], lam[order], vec[:, order]
+    if redundant is not None:
+        redundant = redundant[order]
+    info: dict[str, Any] = {
+        "frame": system.frame,
+        "eigenvalues_system_frame": lam,
+        "n_infinite": int(np.count_nonzero(~finite)),
+    }
+    if system.lateral_dofs is not None and np.size(system.lateral_dofs):
+        info["whirl"] = whirl_labels(system, omega, basic, vec, tie_tol=tie_tol)
+    return SpeedEigen(
+        omega=omega,
+        eigenvalues=basic,
+        max_growth=float(np.max(basic.real)),
+        modes=vec,
+        redundant=redundant,
+        method="constant",
+        info=info,
+    )

@@ -1,0 +1,326 @@
+"""Result objects of speed sweeps: Campbell diagram, stability map, forced response.
+
+Every result has ``.to_dataframe()`` (pandas imported inside) and ``.to_dict()``
+(JSON-serialisable, unit suffixes in the keys). Speeds are rad/s inside and rpm
+at the boundary.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from rotorlab.units import RAD_S_TO_RPM
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+
+    from rotorlab.ordertrack import OrderTrack
+
+
+def _num(x: float) -> float | None:
+    x = float(x)
+    return None if not np.isfinite(x) else x
+
+
+@dataclass
+class CampbellResult:
+    """Tracked fixed-frame eigenvalues versus speed.
+
+    Attributes
+    ----------
+    speeds_rad_s
+        (S,) shaft speeds [rad/s].
+    eigenvalues
+        (S, B) complex fixed-frame eigenvalues [1/s]; column ``b`` is one branch
+        followed by continuity (mode-shape MAC and eigenvalue proximity).
+    whirl
+        (S, B) ``"forward"``, ``"backward"``, ``"planar"`` or ``""`` (unknown).
+    mode_numbers
+        (B,) branch numbers: 1, 2, ... for branches with mean frequency >= 0 in
+        ascending mean frequency; -1, -2, ... for their mirror images.
+    modes
+        Optional (S, ndof, B) system-frame mode shapes.
+    method, frame, model
+        Eigen method, system frame and model name.
+    info
+        Per-speed method info and sweep settings.
+    """
+
+    speeds_rad_s: np.ndarray
+    eigenvalues: np.ndarray
+    whirl: np.ndarray
+    mode_numbers: np.ndarray
+    modes: np.ndarray | None = None
+    method: str = ""
+    frame: str = ""
+    model: str = ""
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def speeds_rpm(self) -> np.ndarray:
+        return self.speeds_rad_s * RAD_S_TO_RPM
+
+    @property
+    def frequencies_rad_s(self) -> np.ndarray:
+        """(S, B) ``Im(Lambda)`` [rad/s]."""
+        return self.eigenvalues.imag
+
+    @property
+    def growth_rates(self) -> np.ndarray:
+        """(S, B) ``Re(Lambda)`` [1/s] (> 0: growing)."""
+        return self.eigenvalues.real
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """(S, B) ``-Re(Lambda) / |Lambda|`` (NaN where Lambda = 0)."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return -self.eigenvalues.real / np.abs(self.eigenvalues)
+
+    def branch(self, mode: int) -> np.ndarray:
+        """(S,) eigenvalues of branch ``mode`` (a value of :attr:`mode_numbers`)."""
+        idx = np.flatnonzero(self.mode_numbers == mode)
+        if idx.size == 0:
+            raise KeyError(f"no branch numbered {mode}; have {sorted(self.mode_numbers.tolist())}")
+        return self.eigenvalues[:, idx[0]]
+
+    def to_dataframe(self, *, all_branches: bool = False) -> pd.DataFrame:
+        """One row per (speed, branch); by default only branches numbered > 0.
+
+        Columns: ``speed_rpm, speed_rad_s, mode, frequency_rad_s, frequency_hz,
+        growth_rate_1_per_s, damping_ratio, whirl``.
+        """
+        import pandas as pd
+
+        cols = (
+            np.flatnonzero(self.mode_numbers > 0)
+            if not all_branches
+            else np.arange(self.mode_numbers.size)
+        )
+        S = self.speeds_rad_s.size
+        lam = self.eigenvalues[:, cols]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            zeta = -lam.real / np.abs(lam)
+        return pd.DataFrame(
+            {
+                "speed_rpm": np.repeat(self.speeds_rpm, cols.size),
+                "speed_rad_s": np.repeat(self.speeds_rad_s, cols.size),
+                "mode": np.tile(self.mode_numbers[cols], S),
+                "frequency_rad_s": lam.imag.ravel(),
+                "frequency_hz": lam.imag.ravel() / (2.0 * np.pi),
+                "growth_rate_1_per_s": lam.real.ravel(),
+                "damping_ratio": zeta.ravel(),
+                "whirl": self.whirl[:, cols].ravel(),
+            }
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able dict: speeds in rpm and one entry per positive branch."""
+        branches = []
+        for b in np.flatnonzero(self.mode_numbers > 0):
+            lam = self.eigenvalues[:, b]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                zeta = -lam.real / np.abs(lam)
+            branches.append(
+                {
+                    "mode": int(self.mode_numbers[b]),
+                    "frequency_rad_s": [_num(v) for v in lam.imag],
+                    "growth_rate_1_per_s": [_num(v) for v in lam.real],
+                    "damping_ratio": [_num(v) for v in zeta],
+                    "whirl": [str(w) for w in self.whirl[:, b]],
+                }
+            )
+        return {
+            "model": self.model,
+            "method": self.method,
+            "frame": self.frame,
+            "speed_rpm": [float(v) for v in self.speeds_rpm],
+            "modes": branches,
+        }
+
+
+@dataclass
+class StabilityResult:
+    """Unstable speed ranges with root-refined edges.
+
+    Attributes
+    ----------
+    speeds_rad_s, max_growth
+        (S,) grid speeds [rad/s] and the largest eigenvalue real part [1/s] there.
+    unstable_ranges_rad_s
+        ``[(lo, hi), ...]`` [rad/s]; edges refined to ``rpm_tol`` except where a
+        range is open at the end of the grid (``open_ends`` says which).
+    rpm_tol
+        Edge tolerance [rpm].
+    growth_tol
+        Growth rate [1/s] above which a speed counts as unstable.
+    critical_speeds_rad_s
+        Undamped critical speeds [rad/s] in the grid (see ``critical_speed_basis``).
+    """
+
+    speeds_rad_s: np.ndarray
+    max_growth: np.ndarray
+    unstable_ranges_rad_s: list[tuple[float, float]]
+    rpm_tol: float
+    growth_tol: float
+    method: str = ""
+    frame: str = ""
+    model: str = ""
+    critical_speeds_rad_s: list[float] = field(default_factory=list)
+    critical_speed_basis: str = ""
+    open_ends: list[tuple[bool, bool]] = field(default_factory=list)
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def unstable_ranges_rpm(self) -> list[tuple[float, float]]:
+        return [(lo * RAD_S_TO_RPM, hi * RAD_S_TO_RPM) for lo, hi in self.unstable_ranges_rad_s]
+
+    @property
+    def critical_speeds_rpm(self) -> list[float]:
+        return [w * RAD_S_TO_RPM for w in self.critical_speeds_rad_s]
+
+    def is_unstable(self, omega: float) -> bool:
+        """True when ``omega`` [rad/s] lies in one of the unstable ranges."""
+        return any(lo <= omega <= hi for lo, hi in self.unstable_ranges_rad_s)
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """Grid table: ``speed_rpm, speed_rad_s, max_growth_rate_1_per_s, unstable``."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "speed_rpm": self.speeds_rad_s * RAD_S_TO_RPM,
+                "speed_rad_s": self.speeds_rad_s,
+                "max_growth_rate_1_per_s": self.max_growth,
+                "unstable": self.max_growth > self.growth_tol,
+            }
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "model": self.model,
+            "unstable_ranges_rpm": [
+                [round(lo, 4), round(hi, 4)] for lo, hi in self.unstable_ranges_rpm
+            ],
+            "open_ends": [list(e) for e in self.open_ends],
+            "rpm_tol": self.rpm_tol,
+            "growth_tol_1_per_s": self.growth_tol,
+            "method": self.method,
+            "frame": self.frame,
+            "critical_speeds_rpm": [round(v, 4) for v in self.critical_speeds_rpm],
+            "critical_speed_basis": self.critical_speed_basis,
+            "speed_range_rpm": [
+                float(self.speeds_rad_s[0] * RAD_S_TO_RPM),
+                float(self.speeds_rad_s[-1] * RAD_S_TO_RPM),
+            ],
+            "n_speeds": int(self.speeds_rad_s.size),
+        }
+
+
+@dataclass
+class ResonancePeak:
+    """A local maximum of one probe order's amplitude, refined between grid points."""
+
+    probe: str
+    order: int
+    speed_rad_s: float
+    amplitude_m: float
+
+    @property
+    def speed_rpm(self) -> float:
+        return self.speed_rad_s * RAD_S_TO_RPM
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "probe": self.probe,
+            "order": self.order,
+            "speed_rpm": self.speed_rpm,
+            "amplitude_m": _num(self.amplitude_m),
+        }
+
+
+@dataclass
+class ResponseResult:
+    """Forced response versus speed at the fixed-frame probes.
+
+    Attributes
+    ----------
+    speeds_rad_s
+        (S,) speeds [rad/s].
+    load
+        ``"unbalance"``, ``"gravity"`` or ``"both"``.
+    probe_orders
+        ``{probe: {order: (S,) complex X_m}}`` with ``s(t) = sum Re(X_m exp(j m Omega t))``.
+    unstable
+        (S,) True where the free vibrations grow (the steady state is then not
+        what a rig would show: flagged ``unstable`` in the order track).
+    peaks
+        Resonance peaks (refined with :func:`scipy.optimize.minimize_scalar`).
+    """
+
+    speeds_rad_s: np.ndarray
+    load: str
+    probe_orders: dict[str, dict[int, np.ndarray]]
+    unstable: np.ndarray
+    peaks: list[ResonancePeak] = field(default_factory=list)
+    method: str = ""
+    frame: str = ""
+    model: str = ""
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def speeds_rpm(self) -> np.ndarray:
+        return self.speeds_rad_s * RAD_S_TO_RPM
+
+    def amplitude(self, probe: str, order: int) -> np.ndarray:
+        """(S,) 0-to-peak amplitude [m] of one probe order (order 0: signed offset)."""
+        x = self.probe_orders[probe][order]
+        return x.real if order == 0 else np.abs(x)
+
+    def to_ordertrack(self, *, label: str | None = None) -> OrderTrack:
+        """Order track (source ``"model"``) with one row per (speed, probe, order)."""
+        from rotorlab.ordertrack import OrderTrack
+
+        speed, probe, order, amp, flags = [], [], [], [], []
+        for p, orders in self.probe_orders.items():
+            for m, x in sorted(orders.items()):
+                speed.append(self.speeds_rpm)
+                probe.append(np.full(x.size, p, dtype=object))
+                order.append(np.full(x.size, m, dtype=int))
+                amp.append(x)
+                flags.append(np.where(self.unstable, "unstable", ""))
+        if not speed:
+            return OrderTrack.from_complex(
+                source="model",
+                label=label or self.model,
+                speed_rpm=[],
+                probe=[],
+                order=[],
+                amplitude=[],
+            )
+        track = OrderTrack.from_complex(
+            source="model",
+            label=self.model if label is None else label,
+            speed_rpm=np.concatenate(speed),
+            probe=np.concatenate(probe),
+            order=np.concatenate(order),
+            amplitude=np.concatenate(amp),
+            flags=np.concatenate(flags).astype(object),
+        )
+        idx = np.lexsort((track.order, track.probe.astype(str), track.speed_rpm))
+        return track._take(idx)
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The order-track table (:data:`rotorlab.ordertrack.COLUMNS`)."""
+        return self.to_ordertrack().to_dataframe()
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "model": self.model,
+            "load": self.load,
+            "method": self.method,
+            "frame": self.frame,
+            "peaks": [p.to_dict() for p in self.peaks],
+        }

@@ -1,0 +1,600 @@
+"""Speed sweeps: Campbell diagram with mode tracking, stability ranges, forced response.
+
+Each sweep evaluates a per-speed method (:mod:`rotorlab.solve.methods`) on a grid
+of speeds (optionally in parallel through any executor with ``.map(fn, iterable)``,
+e.g. :class:`concurrent.futures.ProcessPoolExecutor` or rotorlab.parallel's
+adapters) and then refines what lies between grid points with scipy:
+
+* Campbell: branches are followed by continuity (MAC of the mode shapes plus the
+  distance to the linearly extrapolated eigenvalue, assigned with
+  :func:`scipy.optimize.linear_sum_assignment`), not by sorting.
+* Stability: edges of unstable ranges by :func:`scipy.optimize.brentq` on the
+  growth rate; narrow ranges hidden between grid points are searched for at
+  local maxima of the growth rate with :func:`scipy.optimize.minimize_scalar`.
+* Response: resonance peaks refined with :func:`scipy.optimize.minimize_scalar`.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any
+
+import numpy as np
+import scipy.optimize
+
+from rotorlab.errors import SolverError
+from rotorlab.model.system import PeriodicSystem
+from rotorlab.solve.results import CampbellResult, ResonancePeak, ResponseResult, StabilityResult
+from rotorlab.solve.types import SpeedEigen, SpeedResponse
+from rotorlab.units import RPM_TO_RAD_S
+
+# --------------------------------------------------------------------------- helpers
+
+
+def resolve_system(
+    system_or_model: Any, *, frame: str = "auto", stiffness: str | None = None
+) -> PeriodicSystem:
+    """The :class:`PeriodicSystem` of a system or of a model (``model.assemble(...)``).
+
+    ``frame`` and, when given, ``stiffness`` (Laval models: ``"exact"`` or
+    ``"linearized"``) are passed to ``assemble``.
+    """
+    if isinstance(system_or_model, PeriodicSystem):
+        if frame not in ("auto", system_or_model.frame):
+            raise SolverError(
+                f"a {system_or_model.frame}-frame system was given but frame={frame!r} was asked for; "
+                "pass the model instead so that it can be assembled in that frame",
+                key="frame",
+            )
+        return system_or_model
+    assemble = getattr(system_or_model, "assemble", None)
+    if assemble is None:
+        raise SolverError(
+            f"expected a PeriodicSystem or a rotor model with .assemble(), got {type(system_or_model).__name__}"
+        )
+    kwargs: dict[str, Any] = {"frame": frame}
+    if stiffness is not None:
+        kwargs["stiffness"] = stiffness
+    try:
+        return assemble(**kwargs)
+    except TypeError as exc:
+        raise SolverError(
+            f"model.assemble does not accept {sorted(kwargs)}: {exc}", key="stiffness"
+        ) from None
+
+
+def choose_method(system: PeriodicSystem, method: str, *, kind: str = "eigen") -> str:
+    """Resolve ``"auto"``: ``"constant"`` for constant systems, else ``"hill"``."""
+    if method == "auto":
+        return "hill" if system.is_periodic else "constant"
+    return method
+
+
+def _lookup(method: str, kind: str) -> Callable:
+    from rotorlab.solve import methods
+
+    try:
+        return methods.eigen_method(method) if kind == "eigen" else methods.response_method(method)
+    except ValueError as exc:
+        raise SolverError(str(exc), key="method") from None
+    except (ModuleNotFoundError, AttributeError) as exc:
+        raise SolverError(
+            f"{kind} method {method!r} is not available in this installation ({exc}); "
+            "use --method constant for constant-coefficient systems",
+            key="method",
+        ) from None
+
+
+def _eigen_at(
+    method: str, system: PeriodicSystem, opts: dict[str, Any], omega: float
+) -> SpeedEigen:
+    return _lookup(method, "eigen")(system, float(omega), **opts)
+
+
+def _response_at(
+    method: str, system: PeriodicSystem, load: str, opts: dict[str, Any], omega: float
+) -> SpeedResponse:
+    return _lookup(method, "response")(system, float(omega), load=load, **opts)
+
+
+def _map(executor: Any, fn: Callable, items: Iterable) -> list:
+    items = list(items)
+    if executor is None:
+        return [fn(x) for x in items]
+    if hasattr(executor, "map"):
+        return list(executor.map(fn, items))
+    if hasattr(executor, "submit"):
+        futures = [executor.submit(fn, x) for x in items]
+        return [f.result() for f in futures]
+    raise SolverError(
+        f"executor {type(executor).__name__} has neither .map nor .submit", key="executor"
+    )
+
+
+def _method_opts(method: str, harmonics: Any, opts: dict[str, Any]) -> dict[str, Any]:
+    out = dict(opts)
+    if harmonics is not None:
+        out["harmonics"] = harmonics
+    return out
+
+
+def _speeds(speeds_rad_s: Sequence[float] | np.ndarray) -> np.ndarray:
+    w = np.asarray(speeds_rad_s, dtype=float).ravel()
+    if w.size == 0:
+        raise SolverError("no speeds given", key="speeds")
+    if np.any(w < 0) or np.any(np.diff(w) <= 0):
+        raise SolverError("speeds must be >= 0 and strictly increasing", key="speeds")
+    return w
+
+
+# --------------------------------------------------------------------------- Campbell
+
+
+def _mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(Ba, Bb) modal assurance criterion between the columns of a and b."""
+    num = np.abs(a.conj().T @ b) ** 2
+    den = np.outer(np.sum(np.abs(a) ** 2, axis=0), np.sum(np.abs(b) ** 2, axis=0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, num / den, 0.0)
+
+
+def track_branches(
+    speeds: np.ndarray,
+    eigenvalues: list[np.ndarray],
+    modes: list[np.ndarray | None],
+    *,
+    mac_weight: float = 1.0,
+) -> np.ndarray:
+    """Column permutations that follow each eigenvalue branch across speeds.
+
+    Parameters
+    ----------
+    speeds
+        (S,) speeds [rad/s].
+    eigenvalues
+        Per speed, the (B,) eigenvalues (B may vary; missing entries become NaN).
+    modes
+        Per speed, (ndof, B) mode shapes or None.
+    mac_weight
+        Weight of ``1 - MAC`` against the normalised eigenvalue distance.
+
+    Returns
+    -------
+    numpy.ndarray
+        (S, B) index array: ``eigenvalues[s][idx[s, b]]`` is branch ``b``
+        (-1 where a branch has no eigenvalue at that speed).
+
+    Notes
+    -----
+    The cost of pairing branch ``b`` (predicted value ``p_b`` by linear
+    extrapolation of its last two points) with a new eigenvalue ``l_k`` is
+    ``|p_b - l_k| / scale + mac_weight * (1 - MAC(phi_b, phi_k))`` with
+    ``scale`` the median spacing of the new eigenvalues, solved as a linear
+    assignment problem.
+    """
+    B = max(len(e) for e in eigenvalues)
+    S = len(eigenvalues)
+    idx = -np.ones((S, B), dtype=int)
+    idx[0, : len(eigenvalues[0])] = np.arange(len(eigenvalues[0]))
+    hist = np.full((S, B), np.nan + 0j)
+    hist[0, : len(eigenvalues[0])] = eigenvalues[0]
+    last_mode: list[np.ndarray | None] = [None] * B
+    if modes[0] is not None:
+        for b in range(len(eigenvalues[0])):
+            last_mode[b] = modes[0][:, b]
+    for s in range(1, S):
+        new = np.asarray(eigenvalues[s])
+        prev = hist[s - 1]
+        pred = prev.copy()
+        if s >= 2:
+            h0, h1 = speeds[s - 1] - speeds[s - 2], speeds[s] - speeds[s - 1]
+            slope = (hist[s - 1] - hist[s - 2]) / h0
+            ok = np.isfinite(slope)
+            pred[ok] = prev[ok] + slope[ok] * h1
+        spacing = np.diff(np.sort(np.abs(new.imag)))
+        scale = max(float(np.median(spacing[spacing > 0])) if np.any(spacing > 0) else 1.0, 1e-9)
+        scale = max(scale, 1e-6 * float(np.max(np.abs(new), initial=1.0)))
+        fill = np.where(np.isfinite(pred), pred, 0.0)
+        cost = np.abs(fill[:, None] - new[None, :]) / scale
+        cost[~np.isfinite(pred), :] = 1e6
+        if modes[s] is not None and mac_weight:
+            for b in range(B):
+                if last_mode[b] is not None and last_mode[b].shape[0] == modes[s].shape[0]:
+                    cost[b, :] += mac_weight * (1.0 - _mac(last_mode[b][:, None], modes[s])[0])
+        rows, cols = scipy.optimize.linear_sum_assignment(cost)
+        for b, k in zip(rows, cols, strict=True):
+            idx[s, b] = k
+            hist[s, b] = new[k]
+            if modes[s] is not None:
+                last_mode[b] = modes[s][:, k]
+    return idx
+
+
+def _number_branches(lam: np.ndarray) -> np.ndarray:
+    """1, 2, ... for branches with mean Im >= 0 (ascending); -1, -2, ... mirrored."""
+    mean = np.nanmean(lam.imag, axis=0)
+    mean_abs = np.nanmean(np.abs(lam), axis=0)
+    numbers = np.zeros(lam.shape[1], dtype=int)
+    pos = np.flatnonzero(mean >= 0)
+    neg = np.flatnonzero(mean < 0)
+    for rank, b in enumerate(pos[np.lexsort((mean_abs[pos], mean[pos]))]):
+        numbers[b] = rank + 1
+    for rank, b in enumerate(neg[np.lexsort((mean_abs[neg], -mean[neg]))]):
+        numbers[b] = -(rank + 1)
+    return numbers
+
+
+def _whirl_of(system: PeriodicSystem, eig: SpeedEigen) -> np.ndarray:
+    w = eig.info.get("whirl")
+    if w is not None and len(w) == len(eig.eigenvalues):
+        return np.asarray(w, dtype=object)
+    if eig.modes is not None and np.size(system.lateral_dofs):
+        from rotorlab.solve.modal import whirl_labels
+
+        try:
+            return whirl_labels(system, eig.omega, eig.eigenvalues, eig.modes)
+        except (SolverError, IndexError, ValueError):
+            pass
+    return np.full(len(eig.eigenvalues), "", dtype=object)
+
+
+def campbell(
+    system_or_model: Any,
+    speeds_rad_s: Sequence[float] | np.ndarray,
+    *,
+    method: str = "auto",
+    harmonics: Any = "auto",
+    executor: Any = None,
+    frame: str = "auto",
+    stiffness: str | None = None,
+    mac_weight: float = 1.0,
+    **opts: Any,
+) -> CampbellResult:
+    """Campbell diagram: fixed-frame eigenvalues versus speed, tracked by continuity.
+
+    Parameters
+    ----------
+    system_or_model
+        A :class:`PeriodicSystem` or a model with ``.assemble(frame=..., stiffness=...)``.
+    speeds_rad_s
+        Strictly increasing speeds [rad/s].
+    method
+        ``"auto"`` (constant if the system has constant coefficients, else
+        ``"hill"``), ``"constant"``, ``"hill"`` or ``"floquet"``.
+    harmonics
+        Passed to the eigen method (Hill truncation U or ``"auto"``).
+    executor
+        Anything with ``.map(fn, iterable)`` (or ``.submit``); None: serial.
+    frame, stiffness
+        Passed to ``model.assemble`` when a model is given.
+    mac_weight
+        Weight of the mode-shape MAC in the tracking cost.
+    **opts
+        Further options of the eigen method.
+
+    Returns
+    -------
+    CampbellResult
+    """
+    w = _speeds(speeds_rad_s)
+    system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
+    name = choose_method(system, method)
+    fn = functools.partial(_eigen_at, name, system, _method_opts(name, harmonics, opts))
+    eigs: list[SpeedEigen] = _map(executor, fn, w)
+    idx = track_branches(
+        w,
+        [e.eigenvalues for e in eigs],
+        [e.modes for e in eigs],
+        mac_weight=mac_weight,
+    )
+    S, B = idx.shape
+    lam = np.full((S, B), np.nan + 0j)
+    whirl = np.full((S, B), "", dtype=object)
+    ndof = eigs[0].modes.shape[0] if all(e.modes is not None for e in eigs) else 0
+    modes = np.full((S, ndof, B), np.nan + 0j) if ndof else None
+    for s, e in enumerate(eigs):
+        wl = _whirl_of(system, e)
+        for b in range(B):
+            k = idx[s, b]
+            if k < 0:
+                continue
+            lam[s, b] = e.eigenvalues[k]
+            whirl[s, b] = wl[k]
+            if modes is not None:
+                modes[s, :, b] = e.modes[:, k]
+    return CampbellResult(
+        speeds_rad_s=w,
+        eigenvalues=lam,
+        whirl=whirl,
+        mode_numbers=_number_branches(lam),
+        modes=modes,
+        method=name,
+        frame=system.frame,
+        model=system.name,
+        info={"per_speed": [e.info for e in eigs], "harmonics": harmonics},
+    )
+
+
+# --------------------------------------------------------------------------- stability
+
+
+def critical_speeds(system: PeriodicSystem, speeds_rad_s: np.ndarray) -> tuple[list[float], str]:
+    """Undamped synchronous critical speeds [rad/s] inside the grid.
+
+    The speeds where the synchronous dynamic stiffness (order 1 of Omega in the
+    fixed frame, order 0 in the rotating frame) without its damping part
+    (Hermitian part: keeps stiffness, inertia and gyroscopic terms) is singular:
+    a natural frequency equals the unbalance excitation. Found by the change of
+    inertia (count of negative eigenvalues) between grid points and refined with
+    :func:`scipy.optimize.brentq`. Periodic systems use their time-averaged
+    (k = 0) coefficients, which the returned basis text says.
+    """
+    n_sync = 1 if system.frame == "fixed" else 0
+    basis = (
+        "speeds where the undamped synchronous dynamic stiffness "
+        f"(order {n_sync} in the {system.frame} frame) is singular"
+    )
+    if system.is_periodic:
+        basis += " -- of the time-averaged (k = 0) coefficients: an approximation for this periodic system"
+
+    def herm(om: float) -> np.ndarray:
+        M, C, K = (np.real(h[0]) for h in system.matrices(om))
+        nu = n_sync * om
+        Z = K + 1j * nu * C - nu**2 * M
+        return 0.5 * (Z + Z.conj().T)
+
+    def eig(om: float) -> np.ndarray:
+        return np.linalg.eigvalsh(herm(om))
+
+    vals = [eig(om) for om in speeds_rad_s]
+    out: list[float] = []
+    for i in range(len(speeds_rad_s) - 1):
+        c0 = int(np.sum(vals[i] < 0))
+        c1 = int(np.sum(vals[i + 1] < 0))
+        if c0 == c1:
+            continue
+        a, b = speeds_rad_s[i], speeds_rad_s[i + 1]
+        for j in range(min(c0, c1), max(c0, c1)):
+            f = functools.partial(lambda om, jj: eig(om)[jj], jj=j)
+            try:
+                out.append(float(scipy.optimize.brentq(f, a, b, xtol=1e-6)))
+            except ValueError:
+                out.append(0.5 * (a + b))
+    return sorted(out), basis
+
+
+def stability(
+    system_or_model: Any,
+    speeds_rad_s: Sequence[float] | np.ndarray,
+    *,
+    rpm_tol: float = 0.05,
+    method: str = "auto",
+    harmonics: Any = "auto",
+    executor: Any = None,
+    frame: str = "auto",
+    stiffness: str | None = None,
+    growth_tol: float | None = None,
+    **opts: Any,
+) -> StabilityResult:
+    """Unstable speed ranges, with edges refined by root finding.
+
+    Parameters
+    ----------
+    system_or_model, speeds_rad_s, method, harmonics, executor, frame, stiffness, **opts
+        As for :func:`campbell`.
+    rpm_tol
+        Tolerance of the range edges [rpm].
+    growth_tol
+        Growth rate [1/s] above which a speed counts as unstable. Default
+        ``1e-9 * max |Lambda|`` over the grid (eigenvalue round-off of undamped
+        systems stays far below it).
+
+    Returns
+    -------
+    StabilityResult
+
+    Notes
+    -----
+    ``g(Omega) = max Re(Lambda)`` is evaluated on the grid; every change of
+    ``g > growth_tol`` between neighbours is refined by :func:`scipy.optimize.brentq`
+    to ``rpm_tol``. At each strict interior local maximum of ``g`` that stays
+    below ``growth_tol`` (a range too narrow for the grid, typical of damped
+    systems), ``g`` is maximised between the neighbouring grid points with
+    bounded :func:`scipy.optimize.minimize_scalar`; if the maximum exceeds the
+    tolerance, both edges are refined with ``brentq``. Narrow ranges of
+    *undamped* systems (where ``g`` is identically zero around them) are not
+    detectable this way: use a finer grid.
+    """
+    w = _speeds(speeds_rad_s)
+    system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
+    name = choose_method(system, method)
+    mopts = _method_opts(name, harmonics, opts)
+    fn = functools.partial(_eigen_at, name, system, mopts)
+    eigs: list[SpeedEigen] = _map(executor, fn, w)
+    g = np.array([e.max_growth for e in eigs])
+    if growth_tol is None:
+        scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
+        growth_tol = 1e-9 * max(scale, 1.0)
+    thr = float(growth_tol)
+    xtol = float(rpm_tol) * RPM_TO_RAD_S
+    n_eval = [0]
+
+    def growth(om: float) -> float:
+        n_eval[0] += 1
+        return float(fn(om).max_growth) - thr
+
+    unstable = g > thr
+    edges: list[tuple[float, bool]] = []  # (speed, rising?) interior crossings
+    for i in range(w.size - 1):
+        if unstable[i] != unstable[i + 1]:
+            root = scipy.optimize.brentq(growth, w[i], w[i + 1], xtol=xtol)
+            edges.append((float(root), bool(unstable[i + 1])))
+    ranges: list[tuple[float, float]] = []
+    open_ends: list[tuple[bool, bool]] = []
+    start = float(w[0]) if unstable[0] else None
+    open_lo = bool(unstable[0])
+    for x, rising in edges:
+        if rising:
+            start, open_lo = x, False
+        else:
+            ranges.append((start if start is not None else float(w[0]), x))
+            open_ends.append((open_lo, False))
+            start = None
+    if start is not None:
+        ranges.append((start, float(w[-1])))
+        open_ends.append((open_lo, True))
+    # narrow ranges between grid points
+    narrow = 0
+    for i in range(1, w.size - 1):
+        if unstable[i] or not (g[i] > g[i - 1] + thr and g[i] > g[i + 1] + thr):
+            continue
+        a, b = float(w[i - 1]), float(w[i + 1])
+        res = scipy.optimize.minimize_scalar(
+            lambda om: -growth(om), bounds=(a, b), method="bounded", options={"xatol": xtol}
+        )
+        x = float(res.x)
+        if -res.fun > 0:
+            lo = scipy.optimize.brentq(growth, a, x, xtol=xtol) if growth(a) < 0 else a
+            hi = scipy.optimize.brentq(growth, x, b, xtol=xtol) if growth(b) < 0 else b
+            if not any(r0 <= x <= r1 for r0, r1 in ranges):
+                ranges.append((float(lo), float(hi)))
+                open_ends.append((False, False))
+                narrow += 1
+    order = np.argsort([r[0] for r in ranges])
+    ranges = [ranges[k] for k in order]
+    open_ends = [open_ends[k] for k in order]
+    crit, basis = critical_speeds(system, w)
+    return StabilityResult(
+        speeds_rad_s=w,
+        max_growth=g,
+        unstable_ranges_rad_s=ranges,
+        rpm_tol=float(rpm_tol),
+        growth_tol=thr,
+        method=name,
+        frame=system.frame,
+        model=system.name,
+        critical_speeds_rad_s=crit,
+        critical_speed_basis=basis,
+        open_ends=open_ends,
+        info={
+            "refine_evaluations": n_eval[0],
+            "narrow_ranges_found": narrow,
+            "harmonics": harmonics,
+        },
+    )
+
+
+# --------------------------------------------------------------------------- response
+
+
+def _amplitude_at(
+    method: str,
+    system: PeriodicSystem,
+    load: str,
+    opts: dict[str, Any],
+    probe: str,
+    order: int,
+    omega: float,
+) -> float:
+    try:
+        r = _response_at(method, system, load, opts, omega)
+    except SolverError:
+        return 1e300  # exactly singular: an undamped resonance
+    x = r.probe_orders.get(probe, {}).get(order, 0.0)
+    return float(abs(x))
+
+
+def response_sweep(
+    system_or_model: Any,
+    speeds_rad_s: Sequence[float] | np.ndarray,
+    *,
+    load: str = "unbalance",
+    method: str = "auto",
+    harmonics: Any = "auto",
+    executor: Any = None,
+    frame: str = "auto",
+    stiffness: str | None = None,
+    refine_peaks: bool = True,
+    flag_unstable: bool = True,
+    rpm_tol: float = 0.01,
+    **opts: Any,
+) -> ResponseResult:
+    """Steady-state response versus speed at every probe and order.
+
+    Parameters
+    ----------
+    system_or_model, speeds_rad_s, method, harmonics, executor, frame, stiffness, **opts
+        As for :func:`campbell`; ``method`` names a response method
+        (``"constant"``, ``"hill"``, ``"timeint"``).
+    load
+        ``"unbalance"``, ``"gravity"`` or ``"both"``.
+    refine_peaks
+        Refine each grid-local maximum of ``|X_m|`` with bounded
+        :func:`scipy.optimize.minimize_scalar` to ``rpm_tol`` [rpm].
+    flag_unstable
+        Also run the eigen method (same ``method`` name when it has one, else
+        ``"auto"``) and flag speeds whose free vibrations grow.
+
+    Returns
+    -------
+    ResponseResult
+    """
+    w = _speeds(speeds_rad_s)
+    system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
+    name = choose_method(system, method)
+    mopts = _method_opts(name, harmonics, opts)
+    responses: list[SpeedResponse] = _map(
+        executor, functools.partial(_response_at, name, system, load, mopts), w
+    )
+    probe_orders: dict[str, dict[int, np.ndarray]] = {}
+    for p in system.probes:
+        orders = sorted({m for r in responses for m in r.probe_orders.get(p.name, {})})
+        probe_orders[p.name] = {
+            m: np.array([complex(r.probe_orders.get(p.name, {}).get(m, 0.0)) for r in responses])
+            for m in orders
+        }
+    unstable = np.zeros(w.size, dtype=bool)
+    growth_tol = None
+    if flag_unstable:
+        from rotorlab.solve.methods import EIGEN_METHODS
+
+        ename = name if name in EIGEN_METHODS else choose_method(system, "auto")
+        eopts = _method_opts(ename, harmonics, opts)
+        eigs = _map(executor, functools.partial(_eigen_at, ename, system, eopts), w)
+        scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
+        growth_tol = 1e-9 * max(scale, 1.0)
+        unstable = np.array([e.max_growth > growth_tol for e in eigs])
+    peaks: list[ResonancePeak] = []
+    xtol = float(rpm_tol) * RPM_TO_RAD_S
+    for p, orders in probe_orders.items():
+        for m, x in orders.items():
+            amp = np.abs(x)
+            if not np.any(amp > 0) or w.size < 3:
+                continue
+            for i in range(1, w.size - 1):
+                if not (amp[i] > amp[i - 1] and amp[i] >= amp[i + 1]):
+                    continue
+                if not refine_peaks:
+                    peaks.append(ResonancePeak(p, m, float(w[i]), float(amp[i])))
+                    continue
+                f = functools.partial(_amplitude_at, name, system, load, mopts, p, m)
+                res = scipy.optimize.minimize_scalar(
+                    lambda om, f=f: -f(om),
+                    bounds=(float(w[i - 1]), float(w[i + 1])),
+                    method="bounded",
+                    options={"xatol": xtol},
+                )
+                peaks.append(ResonancePeak(p, m, float(res.x), float(-res.fun)))
+    peaks.sort(key=lambda pk: (pk.speed_rad_s, pk.probe, pk.order))
+    return ResponseResult(
+        speeds_rad_s=w,
+        load=load,
+        probe_orders=probe_orders,
+        unstable=unstable,
+        peaks=peaks,
+        method=name,
+        frame=system.frame,
+        model=system.name,
+        info={"growth_tol": growth_tol, "harmonics": harmonics},
+    )
