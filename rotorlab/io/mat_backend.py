@@ -1,0 +1,260 @@
+"""The recording backend for one .mat file (v4, v5/v7 or v7.3), in rotorlab's layout or mapped.
+
+Open with :func:`open_mat` (or through :func:`rotorlab.io.read_recording`, format ``"mat"``,
+``"mat-v5"`` or ``"mat-v73"``). Opening reads only the header, the variable list and the small
+variables (units, sample rate, probe metadata, keyphasor times); probe samples are read on
+demand: windows of a v7.3 variable are HDF5 hyperslab reads, a v5 variable is loaded once on
+first use and cached (scipy cannot read part of a v5 variable).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rotorlab.errors import RecordingError
+from rotorlab.io.mat_common import MatStore, open_store
+from rotorlab.io.mat_layout import MatLayout, MatMapping, resolve_layout, tacho_to_ns
+from rotorlab.io.recording import ProbeInfo, RecordingBackend, RecordingMetadata, Segment
+
+NS_PER_S = 1_000_000_000
+
+
+def check_monotonic(times_ns: np.ndarray, *, path: Path, key: str, unit: str) -> None:
+    """Pulse times must increase strictly; error names the first offending index."""
+    if times_ns.size < 2:
+        return
+    bad = np.flatnonzero(np.diff(times_ns) <= 0)
+    if bad.size:
+        i = int(bad[0]) + 1
+        kind = "duplicate" if times_ns[i] == times_ns[i - 1] else "decreasing"
+        scale = {"s": 1e-9, "ms": 1e-6, "us": 1e-3}.get(unit, 1.0)
+        raise RecordingError(
+            f"keyphasor times not strictly increasing ({kind}): element {i} is "
+            f"{times_ns[i] * scale!r} {unit} after element {i - 1} = "
+            f"{times_ns[i - 1] * scale!r} {unit} ({bad.size} such steps); expected strictly "
+            "increasing once-per-revolution pulse times",
+            path=path,
+            key=key,
+            offset=i,
+            offset_unit="element",
+        )
+
+
+def mapping_from_any(mapping: Any, *, where: str | None = None) -> MatMapping | None:
+    """Accept None, a :class:`MatMapping`, a dict, or a TOML path; return a MatMapping."""
+    if mapping is None or isinstance(mapping, MatMapping):
+        return mapping
+    if isinstance(mapping, str | Path):
+        import tomllib
+
+        path = Path(mapping)
+        with open(path, "rb") as f:
+            try:
+                data = tomllib.load(f)
+            except tomllib.TOMLDecodeError as exc:
+                raise RecordingError(f"mapping is not valid TOML: {exc}", path=path) from exc
+        return MatMapping.from_dict(data.get("mat", data), where=str(path))
+    if isinstance(mapping, Mapping):
+        return MatMapping.from_dict(mapping.get("mat", mapping), where=where)
+    to_dict = getattr(mapping, "to_dict", None)
+    if callable(to_dict):
+        return MatMapping.from_dict(to_dict(), where=where)
+    raise TypeError(f"mapping must be a dict, a TOML path or a MatMapping, not {type(mapping)}")
+
+
+class MatFileBackend(RecordingBackend):
+    """One .mat file as a :class:`~rotorlab.io.recording.RecordingBackend`.
+
+    Parameters
+    ----------
+    store
+        The opened variable store (v5 or v7.3).
+    layout
+        Resolved probe layout (rotorlab's export layout or an explicit mapping).
+    """
+
+    format_name = "mat"
+
+    def __init__(self, store: MatStore, layout: MatLayout) -> None:
+        self.store = store
+        self.layout = layout
+        self.format_name = "mat-v73" if store.version == "7.3" else "mat-v5"
+        path = store.path
+        self._infos: dict[str, ProbeInfo] = {}
+        self._segments: dict[str, list[Segment]] = {}
+        self._warnings: list[str] = []
+        lengths: dict[str, int] = {}
+        for name, spec in layout.probes.items():
+            n = store.vector_length(spec.variable)
+            cls = store.info(spec.variable).mclass
+            if cls not in ("double", "single") and not cls.startswith(("int", "uint")):
+                raise RecordingError(
+                    f"probe {name!r} variable is {store.info(spec.variable).describe()}; "
+                    "expected a numeric (double) vector",
+                    path=path,
+                    key=spec.variable,
+                )
+            lengths[name] = n
+            self._infos[name] = ProbeInfo(
+                name=name,
+                unit=spec.unit,
+                direction_deg=spec.direction_deg,
+                axial_position_m=spec.axial_position_m,
+                sample_rate_hz=spec.sample_rate_hz,
+                n_samples=n,
+                t0_s=spec.t0_ns / NS_PER_S,
+                sensor=spec.sensor,
+                t0_ns=spec.t0_ns,
+            )
+            if spec.segment_starts:
+                stops = list(spec.segment_starts[1:]) + [n]
+                if any(b < a for a, b in zip(spec.segment_starts, stops, strict=True)):
+                    raise RecordingError(
+                        f"segment starts {list(spec.segment_starts)} are not increasing "
+                        f"within 0..{n}; expected sorted segment start indices",
+                        path=path,
+                        key=f"probes.{name}.segment_start",
+                    )
+                self._segments[name] = [
+                    Segment(a, b - a, t)
+                    for a, b, t in zip(spec.segment_starts, stops, spec.segment_t0_ns, strict=True)
+                ]
+        if layout.source == "rotorlab" and len(set(lengths.values())) > 1:
+            shared = [n for n, s in layout.probes.items() if not store.exists(f"probes.{n}.fs")]
+            if len({lengths[n] for n in shared}) > 1:
+                desc = ", ".join(f"{layout.probes[n].variable} has {lengths[n]}" for n in shared)
+                first = shared[0]
+                odd = next(n for n in shared if lengths[n] != lengths[first])
+                raise RecordingError(
+                    f"probe arrays sharing 'fs' and 't0' have different lengths ({desc} "
+                    "samples); expected equal lengths (samples k of all probes are "
+                    "simultaneous). Use probes.<name>.fs / t0_ns for probes on other clocks",
+                    path=path,
+                    key=layout.probes[odd].variable,
+                    offset=min(lengths[first], lengths[odd]),
+                    offset_unit="sample",
+                )
+        self._tacho: np.ndarray | None = None
+        if layout.tacho is not None:
+            raw = store.read_vector(layout.tacho.variable)
+            ns = tacho_to_ns(raw, layout.tacho.unit) + layout.tacho.offset_ns
+            check_monotonic(ns, path=path, key=layout.tacho.variable, unit=layout.tacho.unit)
+            self._tacho = ns
+        self._speed: ProbeInfo | None = None
+        if layout.speed is not None:
+            sp = layout.speed
+            self._speed = ProbeInfo(
+                name="speed",
+                unit=sp.unit,
+                direction_deg=float("nan"),
+                axial_position_m=float("nan"),
+                sample_rate_hz=sp.sample_rate_hz,
+                n_samples=store.vector_length(sp.variable),
+                t0_s=sp.t0_ns / NS_PER_S,
+                t0_ns=sp.t0_ns,
+            )
+        if store.version == "5" or store.version == "4":
+            self._warnings.append(
+                f"{path.name}: MATLAB v{store.version} file - a probe's samples are loaded "
+                "whole on first read (scipy cannot read part of a v5 variable)"
+            )
+
+    # -- RecordingBackend -------------------------------------------------------------------
+
+    def probe_infos(self) -> dict[str, ProbeInfo]:
+        return dict(self._infos)
+
+    def read_samples(self, probe: str, start: int, stop: int) -> np.ndarray:
+        spec = self.layout.probes[probe]
+        return np.asarray(self.store.read_vector(spec.variable, start, stop), dtype=np.float64)
+
+    def segments(self, probe: str) -> list[Segment] | None:
+        return self._segments.get(probe)
+
+    def tacho_times_ns(self, t_start_ns=None, t_stop_ns=None):
+        if self._tacho is None:
+            return None
+        a = 0 if t_start_ns is None else int(np.searchsorted(self._tacho, t_start_ns))
+        b = self._tacho.size if t_stop_ns is None else int(np.searchsorted(self._tacho, t_stop_ns))
+        return self._tacho[a:b]
+
+    def speed_info(self) -> ProbeInfo | None:
+        return self._speed
+
+    def read_speed(self, start: int, stop: int) -> np.ndarray:
+        if self.layout.speed is None:
+            raise RecordingError("no speed channel", path=self.store.path, key="rpm")
+        return np.asarray(
+            self.store.read_vector(self.layout.speed.variable, start, stop), dtype=np.float64
+        )
+
+    def metadata(self) -> RecordingMetadata:
+        meta = dict(self.layout.metadata)
+        extra = dict(meta.pop("extra", {}) or {})
+        extra.setdefault("mat_version", self.store.version)
+        extra.setdefault("mat_layout", self.layout.source)
+        return RecordingMetadata.from_dict({**meta, "extra": extra})
+
+    def warnings(self) -> list[str]:
+        return list(self._warnings)
+
+    @property
+    def sources(self) -> list[Path]:
+        return [self.store.path]
+
+    def close(self) -> None:
+        self.store.close()
+
+
+def open_mat_backend(
+    path: str | Path, *, version: str | None = None, mapping: Any = None
+) -> MatFileBackend:
+    """Open one .mat file as a backend.
+
+    Parameters
+    ----------
+    path
+        The .mat file (never modified).
+    version
+        ``None`` (detect from the header), ``"5"`` (force the scipy path) or ``"7.3"``.
+    mapping
+        ``None`` for rotorlab's export layout, else a :class:`MatMapping`, a dict or a TOML path.
+    """
+    mat_mapping = mapping_from_any(mapping)
+    store = open_store(path, version=version)
+    try:
+        layout = resolve_layout(store, mat_mapping)
+        return MatFileBackend(store, layout)
+    except BaseException:
+        store.close()
+        raise
+
+
+def open_mat(path: str | Path, *, version: str | None = None, mapping: Any = None):
+    """Open one .mat file as a :class:`~rotorlab.io.recording.Recording`.
+
+    Parameters
+    ----------
+    path
+        The .mat file (never modified).
+    version
+        ``None`` (detect), ``"5"`` or ``"7.3"`` to force a reader.
+    mapping
+        Explicit variable mapping (see docs/matlab-files.md), or ``None``.
+
+    Returns
+    -------
+    Recording
+    """
+    from rotorlab.io.recording import Recording
+
+    backend = open_mat_backend(path, version=version, mapping=mapping)
+    try:
+        return Recording(backend)
+    except BaseException:
+        backend.close()
+        raise
