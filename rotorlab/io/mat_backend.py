@@ -34,8 +34,8 @@ def check_monotonic(times_ns: np.ndarray, *, path: Path, key: str, unit: str) ->
         scale = {"s": 1e-9, "ms": 1e-6, "us": 1e-3}.get(unit, 1.0)
         raise RecordingError(
             f"keyphasor times not strictly increasing ({kind}): element {i} is "
-            f"{times_ns[i] * scale!r} {unit} after element {i - 1} = "
-            f"{times_ns[i - 1] * scale!r} {unit} ({bad.size} such steps); expected strictly "
+            f"{float(times_ns[i]) * scale:.9g} {unit} after element {i - 1} = "
+            f"{float(times_ns[i - 1]) * scale:.9g} {unit} ({bad.size} such steps); expected strictly "
             "increasing once-per-revolution pulse times",
             path=path,
             key=key,

@@ -121,7 +121,7 @@ def _setpoint(
         m = pattern.fullmatch(path.name)
         if m is None:
             raise RecordingError(
-                f"file name does not match the speed pattern {pattern.pattern!r}; expected "
+                f"file name does not match the speed pattern '{pattern.pattern}'; expected "
                 "every .mat file name in the folder to match it (named group 'rpm')",
                 path=path,
                 key=path.name,

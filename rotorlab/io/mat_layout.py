@@ -172,9 +172,9 @@ def resolve_rotorlab_layout(store: MatStore) -> MatLayout:
     """
     if not looks_like_rotorlab_layout(store):
         raise MappingError(
-            "not in rotorlab's .mat export layout (needs 'fs', a 'units' struct and probe "
-            "arrays 'y'/'z' or a 'probes' struct) and no mapping was given; pass a mapping "
-            "(--map FILE) naming the probe variables. Variables in the file: "
+            "no mapping given and the file is not in rotorlab's .mat export layout; expected "
+            "'fs', a 'units' struct and probe arrays 'y'/'z' (or a 'probes' struct), or pass "
+            "a mapping (--map FILE) naming the probe variables. Variables in the file: "
             + describe_variables(store.variables()),
             path=store.path,
         )

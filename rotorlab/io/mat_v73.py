@@ -19,6 +19,7 @@ only the chunks covering the window are read and decompressed.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -49,9 +50,19 @@ class V73Store(MatStore):
         try:
             self._file = h5py.File(self.path, "r")
         except OSError as exc:
+            m = re.search(r"eof = (\d+).*stored_eof = (\d+)", str(exc))
+            if m:  # HDF5 addresses count from the superblock at byte 512
+                have, want = int(m.group(1)) + 512, int(m.group(2)) + 512
+                raise RecordingError(
+                    f"truncated: the file ends at byte {have} but its HDF5 superblock "
+                    f"declares {want} bytes ({want - have} bytes missing); expected a "
+                    "complete MATLAB 7.3 file",
+                    path=self.path,
+                    offset=have,
+                ) from exc
             raise RecordingError(
                 f"HDF5 layer cannot open the file ({exc}); expected a complete MATLAB 7.3 "
-                "file (truncated or corrupt?)",
+                "file (HDF5 after a 512-byte user block) - corrupt?",
                 path=self.path,
                 offset=512,
             ) from exc
