@@ -1,0 +1,226 @@
+"""MCAP reader/writer: round trips, laziness, foreign layouts, third-party tools."""
+
+import json
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from rotorlab.errors import MappingError
+from rotorlab.io import Recording, read_recording, write_recording
+from rotorlab.io import mcap_schema as ms
+
+FS = 5000.0
+
+
+@pytest.fixture(scope="module")
+def rec():
+    rng = np.random.default_rng(7)
+    n = 123_457  # not a multiple of the message size
+    y = rng.normal(size=n) * 1e-5
+    z = rng.normal(size=n) * 1e-2  # mm
+    t0 = 1_765_000_000.0  # Unix-epoch clock: relative times must stay exact
+    pulses = t0 + np.arange(0.013, n / FS, 0.04)
+    return Recording.from_arrays(
+        probes={
+            "disk_y": (y, FS, 0.0, 0.2),
+            "disk_z": {
+                "samples": z,
+                "sample_rate_hz": FS,
+                "direction_deg": 90.0,
+                "axial_position_m": 0.2,
+                "unit": "mm",
+                "sensor": "laser",
+            },
+        },
+        tacho_times_s=pulses,
+        speed_rpm=(np.linspace(1490.0, 1510.0, 240), 10.0),
+        metadata={
+            "rig": "laval",
+            "rotor_model": "laval_aniso",
+            "dwell_setpoints_rpm": [1500.0],
+            "gravity_direction_deg": 90.0,
+            "extra": {"operator": "x"},
+        },
+        t0_s=t0,
+    )
+
+
+def _same(a, b):
+    for name in a.probes:
+        np.testing.assert_array_equal(a.read_raw(name), b.read_raw(name))  # bit-exact
+        pa, pb = a.probes[name], b.probes[name]
+        assert (pa.unit, pa.direction_deg, pa.axial_position_m, pa.sample_rate_hz, pa.sensor) == (
+            pb.unit,
+            pb.direction_deg,
+            pb.axial_position_m,
+            pb.sample_rate_hz,
+            pb.sensor,
+        )
+        assert pa.t0_ns == pb.t0_ns
+    np.testing.assert_array_equal(a.tacho_times_ns(), b.tacho_times_ns())
+    np.testing.assert_array_equal(a.speed().samples, b.speed().samples)
+    assert a.metadata == b.metadata
+
+
+@pytest.mark.parametrize(
+    "encoding,compression", [("protobuf", "zstd"), ("protobuf", "lz4"), ("json", "zstd")]
+)
+def test_round_trip_bit_exact(rec, tmp_path, encoding, compression):
+    p = write_recording(rec, tmp_path / "r.mcap", encoding=encoding, compression=compression)
+    with read_recording(p) as back:
+        _same(rec, back)
+        assert back.backend.warnings() == []  # rotorlab file: opened from its index
+
+
+def test_window_reads_only_needed_chunks(rec, tmp_path):
+    p = write_recording(rec, tmp_path / "r.mcap", message_samples=1000, chunk_messages=8)
+    with read_recording(p) as back:
+        f = back.backend.file
+        opened = []
+        orig = f.chunk_data
+        f.chunk_data = lambda k: (opened.append(k), orig(k))[1]
+        s = back.read("disk_y", t_start=10.0, t_stop=10.5)
+        # 0.5 s = 2500 samples = 3 messages of 1000, inside one 8-message chunk (1.6 s) or two
+        assert 1 <= len(set(opened)) <= 2
+        topics = {f._chunk_topics(f.chunks[k]) for k in opened}
+        assert topics == {"/probe/disk_y"}  # no chunk of another channel decompressed
+        np.testing.assert_array_equal(
+            s.samples, rec.read("disk_y", t_start=10.0, t_stop=10.5).samples
+        )
+        assert s.t0_s == pytest.approx(10.0, abs=1e-12)
+
+
+def test_decoders_agree_with_protobuf_runtime():
+    x = np.random.default_rng(1).normal(size=4321)
+    data = ms.encode_sample_block(-5, 20000.0, x)
+    fast = ms.decode_sample_block(data)
+    ref = ms.decode_sample_block_upb(data)
+    assert fast[0] == ref[0] == -5 and fast[1] == ref[1] == 20000.0
+    np.testing.assert_array_equal(fast[2], ref[2])
+
+
+def test_third_party_json_without_index_or_summary(rec, tmp_path):
+    """A simple logger: JSON messages, no rotorlab.index, no summary section."""
+    from mcap.writer import IndexType, Writer
+
+    p = tmp_path / "logger.mcap"
+    y = rec.read_raw("disk_y")[:20000]
+    with open(p, "wb") as f:
+        w = Writer(
+            f,
+            use_summary_offsets=False,
+            index_types=IndexType.NONE,
+            use_statistics=False,
+            repeat_channels=False,
+            repeat_schemas=False,
+        )
+        w.start()
+        sid = w.register_schema(
+            ms.SAMPLE_BLOCK, "jsonschema", json.dumps(ms.SAMPLE_BLOCK_JSONSCHEMA).encode()
+        )
+        cid = w.register_channel(
+            "/probe/disk_y",
+            "json",
+            sid,
+            {"unit": "m", "direction_deg": "0", "axial_position_m": "0.2"},
+        )
+        for k in range(0, 20000, 2500):
+            t0 = 1_000_000_000 + k * 200_000
+            body = {"t0_ns": str(t0), "sample_rate_hz": FS, "samples": y[k : k + 2500].tolist()}
+            w.add_message(cid, t0, json.dumps(body).encode(), t0)
+        w.finish()
+    with read_recording(p) as back:
+        np.testing.assert_array_equal(back.read_raw("disk_y"), y)
+        assert back.tacho_times() is None
+        warns = back.summary().warnings
+        assert any("scanning" in w or "no summary" in w for w in warns), warns
+        assert any("no keyphasor" in w for w in warns)
+
+
+def test_foreign_layout_needs_mapping_and_mapping_reads_it(tmp_path):
+    """One value per message, protobuf-free JSON with other topic/field names."""
+    from mcap.writer import Writer
+
+    p = tmp_path / "foreign.mcap"
+    vals = np.round(np.sin(np.arange(500) * 0.1), 6)
+    with open(p, "wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema("Reading", "jsonschema", b'{"type":"object"}')
+        cid = w.register_channel("/laser/h", "json", sid)
+        kid = w.register_channel("/kp", "json", sid)
+        for i, v in enumerate(vals):
+            t = 2_000_000_000 + i * 1_000_000  # 1 kHz
+            w.add_message(
+                cid,
+                t,
+                json.dumps({"value_mm": v, "stamp": {"sec": 2, "nsec": i * 1_000_000}}).encode(),
+                t,
+            )
+        for i in range(5):
+            t = 2_000_000_000 + i * 100_000_000
+            w.add_message(kid, t, b"{}", t)
+        w.finish()
+    with pytest.raises(MappingError) as exc:
+        read_recording(p)
+    msg = str(exc.value)
+    assert str(p) in msg and "/laser/h [Reading (jsonschema), json, 500 messages]" in msg
+    mapping = {
+        "probes": {
+            "disk_y": {
+                "topic": "/laser/h",
+                "field": "value_mm",
+                "time_field": "stamp",
+                "unit": "mm",
+                "direction_deg": 0,
+                "sample_rate_hz": 1000,
+            }
+        },
+        "tacho": {"topic": "/kp"},
+    }
+    with read_recording(p, mapping=mapping) as back:
+        s = back.read("disk_y")
+        np.testing.assert_array_equal(s.samples, vals * 1e-3)
+        assert back.probes["disk_y"].sample_rate_hz == 1000.0
+        np.testing.assert_allclose(back.tacho_times(), np.arange(5) * 0.1, atol=1e-12)
+    bad = dict(mapping, probes={"disk_y": dict(mapping["probes"]["disk_y"], topic="/nope")})
+    with pytest.raises(MappingError, match=r"names topics \['/nope'\].*topics found: .*/laser/h"):
+        read_recording(p, mapping=bad)
+
+
+def test_mapping_file_errors_name_the_key(tmp_path):
+    m = tmp_path / "map.toml"
+    m.write_text('[probes.disk_y]\ntopic = "/a"\nfield = "v"\nunit = "inch"\ndirection_deg = 0\n')
+    from rotorlab.io.mcap_mapping import load_mapping
+
+    with pytest.raises(
+        MappingError, match=r"map.toml \[probes.disk_y.unit\].*'inch'.*expected one of"
+    ):
+        load_mapping(m)
+
+
+@pytest.mark.skipif(shutil.which("rerun") is None, reason="rerun CLI not installed")
+def test_rerun_accepts_rotorlab_files(rec, tmp_path):
+    p = write_recording(rec, tmp_path / "r.mcap")
+    out = tmp_path / "r.rrd"
+    env = {"RERUN_ANALYTICS": "0", "PATH": "/usr/bin:/bin"}
+    r = subprocess.run(
+        [shutil.which("rerun"), "mcap", "check", str(p)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+    )
+    assert r.returncode == 0, r.stderr
+    assert all(f"ok       {i}" in r.stdout for i in (1, 2, 3, 4)), r.stdout  # 4 channels, no issues
+    r = subprocess.run(
+        [shutil.which("rerun"), "mcap", "convert", str(p), "-o", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+    )
+    assert r.returncode == 0 and out.stat().st_size > 0, r.stderr
+    assert "/probe/disk_y" in r.stderr + r.stdout
