@@ -8,8 +8,9 @@ boundaries (:class:`~rotorlab.io.recording.Segment`), never joined by invented s
   (``pattern=r"run_(?P<rpm>\\d+)rpm\\.mat"``), from a variable (``speed_variable="rpm_set"``:
   a scalar, or a vector whose median is taken), or, for files in rotorlab's export layout,
   from ``meta.dwell_setpoints_rpm``.
-- Order: ``"speed"`` (ascending set-point, the default), ``"time"`` (by each file's start
-  time ``t0``/``t0_ns``, which must then exist) or ``"name"``.
+- Order: ``"time"`` (by each file's start time ``t0``/``t0_ns``; the default when every file
+  has a distinct one), ``"speed"`` (ascending set-point; the default otherwise) or ``"name"``.
+  Files with start times can only be laid out in time order.
 - Time: files that carry absolute start times keep them (the pauses between dwells are
   gaps between segments); files without any start time are placed end to end and a warning
   says so (the real pauses are unknown).
@@ -185,8 +186,8 @@ class MatFolderBackend(RecordingBackend):
                 "ignore": ignore,
             },
         )
-        order = opts.get("order", "speed")
-        if order not in _ORDERS:
+        order = opts.get("order")
+        if order is not None and order not in _ORDERS:
             raise MappingError(
                 f"unknown order {order!r}; expected one of {_ORDERS}", path=self.folder, key="order"
             )
@@ -257,10 +258,24 @@ class MatFolderBackend(RecordingBackend):
                 path=self.folder,
                 key="t0_ns",
             )
+        if order is None:
+            order = "time" if absolute and len(entries) > 1 else "speed"
         if order == "speed":
             entries.sort(key=lambda e: (e[0], e[2].store.path.name))
         elif order == "time":
             entries.sort(key=lambda e: e[2].probe_infos()[first_probe].t0_ns)
+        if absolute and order != "time":
+            t = [e[2].probe_infos()[first_probe].t0_ns for e in entries]
+            k = next((i for i in range(1, len(t)) if t[i] < t[i - 1]), None)
+            if k is not None:
+                raise RecordingError(
+                    f"order={order!r} puts {entries[k][2].store.path.name} (t0 {t[k]} ns) after "
+                    f"{entries[k - 1][2].store.path.name} (t0 {t[k - 1]} ns), but the files carry "
+                    "start times and a recording's time runs forward; expected order='time' "
+                    "(the default for files with distinct start times)",
+                    path=entries[k][2].store.path,
+                    key="t0_ns",
+                )
         if not absolute:
             self._warnings.append(
                 "dwell files carry no distinct start times (t0/t0_ns): dwells placed end to "
@@ -435,7 +450,8 @@ def open_backend(
     speed_variable
         Variable holding the dwell speed in rpm (scalar, or vector: median).
     order
-        ``"speed"`` (default), ``"time"`` or ``"name"``.
+        ``"time"``, ``"speed"`` or ``"name"``; default ``"time"`` when every file has a
+        distinct start time, else ``"speed"``.
     ignore
         Glob(s) of folder entries to skip (reported in the warnings).
     version
