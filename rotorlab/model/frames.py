@@ -1,0 +1,158 @@
+"""Exact change of frame of equations of motion (thesis App. B, eq. 6.18-6.26, 6.39, 6.41).
+
+Every element is constant in its *native* frame (shaft and disks: rotating; bearings
+and external dampers: fixed). With ``phi = s Omega t`` and the block-diagonal rotation
+``T(phi) = cos(phi) I + sin(phi) Jn`` (``Jn`` = 90-degree rotation of every (a, b) DOF
+pair), ``q_fixed = T q_rot`` and, for constant native matrices,
+
+* rotating -> fixed:  ``M' = T M T^T``, ``C' = T (C - 2 s Omega M Jn) T^T``,
+  ``K' = T (K - Omega^2 M - s Omega C Jn) T^T``;
+* fixed -> rotating:  ``M' = T^T M T``, ``C' = T^T (C + 2 s Omega M Jn) T``,
+  ``K' = T^T (K - Omega^2 M + s Omega C Jn) T``.
+
+With the projectors ``P± = (I ∓ j Jn) / 2`` (``T = e^{j phi} P+ + e^{-j phi} P-``) a
+sandwich splits exactly into the harmonics k = 0, ±1 of ``2 Omega``::
+
+    T X T^T = (P+ X P+ + P- X P-) + e^{2 j phi} P+ X P- + e^{-2 j phi} P- X P+
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+Poly = Mapping[int, np.ndarray]  # power of Omega -> constant matrix
+Terms = dict[tuple[int, int], np.ndarray]
+
+
+def pair_rotation_generator(n: int) -> np.ndarray:
+    """``Jn``: block-diagonal ``[[0, -1], [1, 0]]`` on consecutive DOF pairs (n even)."""
+    if n % 2:
+        raise ValueError("DOF count must be even (pairs of lateral DOFs)")
+    return np.kron(np.eye(n // 2), np.array([[0.0, -1.0], [1.0, 0.0]]))
+
+
+def _projectors(n: int) -> tuple[np.ndarray, np.ndarray]:
+    jn = pair_rotation_generator(n)
+    p_plus = 0.5 * (np.eye(n) - 1j * jn)
+    return p_plus, np.conj(p_plus)
+
+
+def _sandwich(
+    x: np.ndarray, s: int, to: str, pp: np.ndarray, pm: np.ndarray
+) -> dict[int, np.ndarray]:
+    """Harmonics ``{k: X_k}`` of ``T X T^T`` (to fixed) or ``T^T X T`` (to rotating)."""
+    x0 = (pp @ x @ pp + pm @ x @ pm).real
+    up = pp @ x @ pm  # multiplies e^{+2j phi} (to fixed) / e^{-2j phi} (to rotating)
+    if to == "fixed":
+        return {0: x0, s: up, -s: np.conj(up)}
+    return {0: x0, -s: up, s: np.conj(up)}
+
+
+def _add(terms: Terms, key: tuple[int, int], a: np.ndarray) -> None:
+    terms[key] = terms[key] + a if key in terms else a
+
+
+def convert_matrices(
+    M: Poly, C: Poly, K: Poly, *, native: str, target: str, rotation_sign: int
+) -> tuple[Terms, Terms, Terms]:
+    """Express constant native-frame ``M, C, K`` (polynomials in Omega) in ``target``.
+
+    Returns three ``{(p, k): matrix}`` term dicts for :class:`PeriodicMatrix`.
+    """
+    if native == target:
+        conv = [{(p, 0): np.asarray(a, dtype=float) for p, a in poly.items()} for poly in (M, C, K)]
+        return conv[0], conv[1], conv[2]
+    if {native, target} != {"fixed", "rotating"}:
+        raise ValueError(f"unknown frames {native!r} -> {target!r}")
+    s = int(rotation_sign)
+    n = next(iter(a.shape[0] for poly in (M, C, K) for a in poly.values()))
+    jn = pair_rotation_generator(n)
+    pp, pm = _projectors(n)
+    sign = -1.0 if target == "fixed" else 1.0  # sign of the Jn terms
+    m_out: Terms = {}
+    c_out: Terms = {}
+    k_out: Terms = {}
+
+    def put(out: Terms, p: int, x: np.ndarray) -> None:
+        for k, a in _sandwich(x, s, target, pp, pm).items():
+            _add(out, (p, k), a)
+
+    for p, a in M.items():
+        put(m_out, p, a)
+        put(c_out, p + 1, sign * 2.0 * s * (a @ jn))
+        put(k_out, p + 2, -a)
+    for p, a in C.items():
+        put(c_out, p, a)
+        put(k_out, p + 1, sign * s * (a @ jn))
+    for p, a in K.items():
+        put(k_out, p, a)
+    return m_out, c_out, k_out
+
+
+def convert_force(
+    terms: Mapping[tuple[int, int], np.ndarray], *, native: str, target: str, rotation_sign: int
+) -> dict[tuple[int, int], np.ndarray]:
+    """Express a native-frame force ``{(p, n): f}`` (orders n of Omega) in ``target``.
+
+    ``T f``: order ``n + s`` gets ``P+ f`` and ``n - s`` gets ``P- f`` (to fixed);
+    ``T^T f``: order ``n - s`` gets ``P+ f`` and ``n + s`` gets ``P- f`` (to rotating).
+    """
+    if native == target:
+        return {k: np.asarray(v) for k, v in terms.items()}
+    s = int(rotation_sign)
+    out: dict[tuple[int, int], np.ndarray] = {}
+    for (p, order), f in terms.items():
+        n = f.shape[0]
+        pp, pm = _projectors(n)
+        plus, minus = (order + s, order - s) if target == "fixed" else (order - s, order + s)
+        for key, vec in (((p, plus), pp @ f), ((p, minus), pm @ f)):
+            out[key] = out[key] + vec if key in out else vec
+    return out
+
+
+def clean_terms(terms: Terms, *, rtol: float = 1e-12) -> Terms:
+    """Drop harmonic terms that are round-off (relative to the largest term of the same power).
+
+    Make k = 0 terms real (they are real up to round-off by construction).
+    """
+    scale: dict[int, float] = {}
+    for (p, _), a in terms.items():
+        scale[p] = max(scale.get(p, 0.0), float(np.max(np.abs(a), initial=0.0)))
+    out: Terms = {}
+    for (p, k), a in terms.items():
+        tol = rtol * scale[p]
+        if k == 0:
+            a = np.real(a).copy()
+            a[np.abs(a) <= tol] = 0.0
+            out[(p, k)] = a
+        else:
+            a = np.array(a, dtype=complex)
+            a.real[np.abs(a.real) <= tol] = 0.0
+            a.imag[np.abs(a.imag) <= tol] = 0.0
+            out[(p, k)] = a
+    # restore exact conjugate pairing after thresholding
+    for (p, k), a in list(out.items()):
+        if k > 0:
+            out[(p, -k)] = np.conj(a)
+    return out
+
+
+def clean_force(terms: Mapping[tuple[int, int], np.ndarray], *, rtol: float = 1e-12) -> dict:
+    """Round-off cleaning of force terms; order 0 made real, exact conjugate pairs."""
+    scale = max((float(np.max(np.abs(f), initial=0.0)) for f in terms.values()), default=0.0)
+    tol = rtol * scale
+    out = {}
+    for (p, n), f in terms.items():
+        f = np.real(f).copy() if n == 0 else np.array(f, dtype=complex)
+        if n == 0:
+            f[np.abs(f) <= tol] = 0.0
+        else:
+            f.real[np.abs(f.real) <= tol] = 0.0
+            f.imag[np.abs(f.imag) <= tol] = 0.0
+        out[(p, n)] = f
+    for (p, n), f in list(out.items()):
+        if n > 0:
+            out[(p, -n)] = np.conj(f)
+    return out

@@ -1,0 +1,81 @@
+"""The shipped model files load, assemble in the expected frame and carry thesis data."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.linalg import eig
+
+from rotorlab.model import load_model
+from rotorlab.model.laval import LavalRotor
+from rotorlab.model.rotor import Rotor
+
+MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
+
+
+def _rotating_frequencies(system, omega):
+    M, C, K = (
+        system.M.harmonics(omega)[0],
+        system.C.harmonics(omega)[0],
+        system.K.harmonics(omega)[0],
+    )
+    n = M.shape[0]
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+    b = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
+    lam = eig(a, b, right=False)
+    return np.sort(np.abs(lam.imag))[::2], lam
+
+
+def test_every_model_file_loads_and_assembles():
+    files = sorted(MODELS.glob("*.toml"))
+    assert len(files) >= 4
+    for f in files:
+        model = load_model(f)
+        sysm = model.assemble()
+        assert sysm.ndof > 0 and sysm.name == f.stem
+        assert {"unbalance", "gravity"} <= set(sysm.loads)
+
+
+def test_laval2dof_rigid_table_f3():
+    r = load_model(MODELS / "laval2dof_rigid.toml")
+    assert isinstance(r, LavalRotor) and r.mass == 2.125
+    # Table F.3 prints 2 decimals (rad/s) and 4 for mu_s: half a unit of the last digit
+    assert np.sqrt(r.k_eta_s / r.mass) == pytest.approx(102.31, abs=0.005)
+    assert np.sqrt(r.k_zeta_s / r.mass) == pytest.approx(86.77, abs=0.005)
+    assert r.mu_s == pytest.approx(0.1632, abs=5e-5)
+    assert r.assemble().frame == "rotating" and not r.assemble().is_periodic
+
+
+def test_laval2dof_aniso_uses_series_model():
+    r = load_model(MODELS / "laval2dof_aniso.toml")
+    assert r.k_yb == 11520.0 and r.k_zb == 9.33e7
+    s = r.assemble()
+    assert s.is_periodic  # non-circular shaft on anisotropic bearings: periodic in both frames
+
+
+def test_laval_rigid_fe_matches_table_7_1_euler_bernoulli():
+    r = load_model(MODELS / "laval_rigid.toml")
+    assert isinstance(r, Rotor) and r.n_elements == 6
+    assert r.disks[0].mass == pytest.approx(2.12336, abs=5e-6)
+    s = r.assemble()
+    assert s.frame == "rotating" and not s.is_periodic
+    # Table 7.1, E-B column (rotating-frame natural frequencies, 2 decimals printed):
+    # 0.01 rad/s tolerance as in the issue
+    for rpm, (w1, w2) in {
+        500: (39.58, 145.92),
+        700: (17.97, 166.74),
+        800: (4.98, 177.17),
+        1000: (9.00, 198.06),
+    }.items():
+        f, _ = _rotating_frequencies(s, rpm * np.pi / 30)
+        assert f[0] == pytest.approx(w1, abs=0.01)
+        assert f[1] == pytest.approx(w2, abs=0.01)
+    # 900 rpm is inside the unstable range: one eigenvalue with positive real part
+    _, lam = _rotating_frequencies(s, 900 * np.pi / 30)
+    assert lam.real.max() > 1.0
+
+
+def test_laval_aniso_fe_is_periodic_in_both_frames():
+    r = load_model(MODELS / "laval_aniso.toml")
+    assert r.auto_frame() == "fixed"
+    assert r.assemble("fixed").max_harmonic == 1 and r.assemble("rotating").max_harmonic == 1
