@@ -212,6 +212,7 @@ class McapFile:
             return
         what, at, need = end_of_data
         t_end = max((c.message_end_time for c in self.chunks), default=None)
+        t_beg = min((c.message_start_time for c in self.chunks), default=None)
         msg = (
             f"file is truncated: a {what} record starts at byte {at} and needs {need} bytes, "
             f"but the file ends at byte {self.size}; expected a complete MCAP file "
@@ -228,11 +229,17 @@ class McapFile:
             "valid_bytes": at,
             "file_bytes": self.size,
             "dropped_bytes": self.size - at,
+            "first_message_time_ns": t_beg,
             "last_message_time_ns": t_end,
         }
+        span = (
+            "no messages"
+            if t_end is None
+            else f"messages logged from {t_beg} to {t_end} ns ({(t_end - t_beg) / 1e9:.6f} s)"
+        )
         self.warnings.append(
             f"recovered: {msg}; salvaged bytes 0-{at} ({len(self.chunks)} complete chunks, "
-            f"{n_records} records), dropped the last {self.size - at} bytes"
+            f"{n_records} records, {span}), dropped the last {self.size - at} bytes"
         )
 
     # ---------------------------------------------------------------- access

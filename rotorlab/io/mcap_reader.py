@@ -305,8 +305,6 @@ class McapBackend(RecordingBackend):
         f = self.file
         cid_key = {cid: key for key, (_k, cid, _c) in roles.items()}
         rows: dict[str, list] = {key: [] for key in roles}
-        if f.has_summary:
-            self._warnings.append(f"indexed by scanning all {len(f.chunks)} chunks")
         from rotorlab.io.mcap_file import OP_MESSAGE
 
         def handle(k, off, cid, lt, data, idx):

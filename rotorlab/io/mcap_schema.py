@@ -153,12 +153,17 @@ def sample_block_layout(fds_bytes: bytes, full_name: str = SAMPLE_BLOCK) -> Samp
     }
     for name, (types, label) in want.items():
         f = fields.get(name)
-        if f is None or f.type not in types or f.label != label:
+        expect = {"samples": "repeated double", "t0_ns": "int64"}.get(name, "double")
+        if f is None:
             raise SchemaMismatch(
-                f"message {full_name} needs field {name!r} "
-                f"({'repeated double' if name == 'samples' else 'int64' if name == 't0_ns' else 'double'}); "
-                f"schema has fields {sorted(fields)}"
+                f"message {full_name} has no field {name!r} ({expect}); schema has fields "
+                f"{sorted(fields)}"
             )
+        if f.type not in types or f.label != label:
+            got = F.Type.Name(f.type).removeprefix("TYPE_").lower()
+            if f.label == F.LABEL_REPEATED:
+                got = "repeated " + got
+            raise SchemaMismatch(f"message {full_name} field {name!r} is {got}; expected {expect}")
     if fields["t0_ns"].type != F.TYPE_INT64:
         raise SchemaMismatch(f"message {full_name}: t0_ns must be int64 (varint) in profile v1")
     return SampleBlockLayout(

@@ -201,7 +201,17 @@ def write_recording(
             w.add_metadata(INDEX_RECORD, {"version": "1", "channels": json.dumps(index)})
         w.add_metadata(META_RECORD, _metadata_record(rec))
         w.finish()
+    _default_mode(path)
     return path
+
+
+def _default_mode(path: Path) -> None:
+    """Give the output the permissions a plain ``open(path, "w")`` would (mkstemp uses 0600)."""
+    import os
+
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
 
 
 def _plan(segments, fs: float, per_msg: int) -> list[tuple[int, int, int]]:
