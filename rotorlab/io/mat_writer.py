@@ -204,7 +204,7 @@ def _write_value(group, name: str, value: Any, compress: bool) -> None:
     data = np.ascontiguousarray(arr.reshape(mat_shape).T)
     opts: dict[str, Any] = {}
     if compress and data.size > 1024:
-        opts = {"compression": "gzip", "compression_opts": 3, "shuffle": True}
+        opts = {"compression": "gzip", "compression_opts": 1, "shuffle": True}
     ds = group.create_dataset(name, data=data, **opts)
     _set_class(ds, mclass)
 
@@ -216,7 +216,7 @@ def _write_probe_v73(f, rec: Recording, name: str, compress: bool) -> None:
         return
     opts: dict[str, Any] = {"chunks": (1, min(n, CHUNK))}
     if compress:
-        opts.update(compression="gzip", compression_opts=3, shuffle=True)
+        opts.update(compression="gzip", compression_opts=1, shuffle=True)
     ds = f.create_dataset(name, shape=(1, n), dtype="<f8", **opts)  # MATLAB N x 1
     _set_class(ds, "double")
     for a in range(0, n, WRITE_BLOCK):

@@ -161,3 +161,25 @@ def test_folder_probes_must_agree(tmp_path):
     write_mat(rec, tmp_path / "run_0200rpm.mat")
     with pytest.raises(Exception, match=r"run_0200rpm.mat.*expected the same probes"):
         read_recording(tmp_path, pattern=PATTERN)
+
+
+def test_folder_converts_to_mcap_with_segments(tmp_path):
+    """Folder -> MCAP (what `rotorlab convert dwells/ out.mcap` does): dwells stay segments."""
+    folder = tmp_path / "dwells"
+    folder.mkdir()
+    for rpm, t0 in ((400.0, 10.0), (450.0, 20.0)):
+        _write_dwell(folder / f"run_{int(rpm):04d}rpm.mat", rpm, t0_s=t0)
+    from rotorlab.io import write_recording
+
+    with read_recording(folder, pattern=PATTERN) as rec:
+        out = write_recording(rec, tmp_path / "stepped.mcap")
+        y = rec.read_raw("y")
+        segs = rec.segments("y")
+        tacho = rec.tacho_times_ns()
+    with read_recording(out) as back:
+        np.testing.assert_array_equal(back.read_raw("y"), y)
+        assert [(s.start, s.n_samples, s.t0_ns) for s in back.segments("y")] == [
+            (s.start, s.n_samples, s.t0_ns) for s in segs
+        ]
+        np.testing.assert_array_equal(back.tacho_times_ns(), tacho)
+        assert back.metadata.dwell_setpoints_rpm == (400.0, 450.0)

@@ -190,3 +190,42 @@ def test_written_files_are_atomic_and_inputs_unchanged(tmp_path, version):
         write_mat(rec, target, version=version)
     assert target.read_bytes() == b"old"  # untouched
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.mat"]  # no temp file left
+
+
+def test_v5_summary_reads_no_probe_samples(tmp_path, monkeypatch):
+    """Opening + summarising a v5 file loads only the small variables, never the probes."""
+    rec, _, _ = _recording(n=20_000)
+    out = write_mat(rec, tmp_path / "s.mat", version="5")
+    loaded = []
+    real = scipy.io.loadmat
+
+    def spy(*a, **k):
+        loaded.extend(k.get("variable_names") or ["<all>"])
+        return real(*a, **k)
+
+    monkeypatch.setattr(scipy.io, "loadmat", spy)
+    with read_recording(out) as back:
+        summary = back.summary()
+        assert not {"disk_y", "disk_z", "<all>"} & set(loaded), loaded
+        assert [p["n_samples"] for p in summary.probes] == [20_000, 20_000]  # from whosmat
+        back.read("disk_y", t_start=0.0, t_stop=0.001)
+    assert loaded.count("disk_y") == 1 and "disk_z" not in loaded  # loaded on demand, once
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_mcap_to_mat_to_mcap_is_lossless(tmp_path, version):
+    """Conversion through the registry (what `rotorlab convert` does) keeps every bit."""
+    rec, y, z = _recording(n=7_000)
+    a = write_recording(rec, tmp_path / "a.mcap")
+    with read_recording(a) as from_mcap:
+        b = write_recording(from_mcap, tmp_path / "b.mat", version=version)
+    with read_recording(b) as from_mat:
+        c = write_recording(from_mat, tmp_path / "c.mcap")
+        assert from_mat.probes == rec.probes
+    with read_recording(c) as back:
+        np.testing.assert_array_equal(_bits(back.read_raw("disk_y")), _bits(y))
+        np.testing.assert_array_equal(_bits(back.read_raw("disk_z")), _bits(z))
+        np.testing.assert_array_equal(back.tacho_times_ns(), rec.tacho_times_ns())
+        np.testing.assert_array_equal(back.read_speed_raw(), rec.read_speed_raw())
+        assert back.metadata.rig == rec.metadata.rig
+        assert back.metadata.dwell_setpoints_rpm == (1500.0,)
