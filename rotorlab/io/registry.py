@@ -185,3 +185,15 @@ register_format(
     directory=True,
     description="folder of one-file-per-dwell MATLAB .mat files",
 )
+register_format(
+    "mat-v5",
+    reader="rotorlab.io.mat_v5:open_backend_v5",
+    writer="rotorlab.io.mat_writer:write_recording",
+    description="MATLAB v4/v5/v7 .mat forced through scipy.io (no header detection)",
+)
+register_format(
+    "mat-v73",
+    reader="rotorlab.io.mat_v73:open_backend_v73",
+    writer="rotorlab.io.mat_writer:write_recording_v73",
+    description="MATLAB v7.3 (HDF5) .mat through h5py",
+)
