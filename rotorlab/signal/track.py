@@ -1,0 +1,757 @@
+"""The order-tracking driver: Recording -> :class:`MeasuredTrack` (design.md §1, §3).
+
+``track(recording, orders=(0, 1, 2), slow_roll_rpm=None, ...)``
+
+1. **Speed reference**, in order of preference: keyphasor pulses (cleaned, see
+   :mod:`rotorlab.signal.keyphasor`); a speed channel (pulses integrated from it);
+   dwell set-points with the probe segments (one segment per dwell file) refined
+   from the 1X line; the 1X line alone. Everything but the keyphasor has no
+   angular mark, so phases are relative to an arbitrary origin and every row
+   carries the ``tacholess`` flag.
+2. **Segmentation** into settled dwells and ramps (:mod:`rotorlab.signal.segment`).
+3. **Dwells**: the window is cut to whole revolutions (keyphasor pulse to pulse),
+   at most the last ``max_window_s`` seconds of the settled dwell (bounded
+   memory); the orders are fitted by least squares (:mod:`rotorlab.signal.orders`);
+   the residual gives the non-synchronous RMS and dominant frequency and the
+   envelope growth rate (Hilbert envelope averaged per revolution, slope of its
+   log vs time); flags per :mod:`rotorlab.signal.flags`.
+4. **Ramps**: computed order tracking in windows of ``ramp_window_s`` (padded
+   for the filters), blocks of ``revs_per_block`` revolutions
+   (:mod:`rotorlab.signal.angle`).
+5. ``no_data`` rows for set-points in the metadata without a dwell; slow-roll
+   vector subtraction; unstable speed ranges and resonance speeds.
+
+Samples are read per window with ``Recording.read(t_start=, t_stop=)``: memory
+is bounded by the window, not by the recording.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from rotorlab.errors import RecordingError
+from rotorlab.ordertrack import PHASE_CONVENTION, OrderTrack, phase_lag_deg
+from rotorlab.signal.flags import FlagOptions, clip_fraction, growth_rate, point_flags
+from rotorlab.signal.keyphasor import (
+    PulseRepair,
+    SpeedTrace,
+    clean_pulses,
+    pulses_from_speed,
+    speed_from_pulses,
+    tacholess_speed,
+)
+from rotorlab.signal.nonsync import nonsync_content
+from rotorlab.signal.orbit import OrderOrbit, order_orbit, to_yz
+from rotorlab.signal.orders import fit_orders, shaft_angle
+from rotorlab.signal.segment import Segment, segment_speed
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+
+    from rotorlab.io import Recording
+
+TWO_PI = 2.0 * np.pi
+
+#: Extra (evidence) columns of every measured row, in order.
+EXTRA_COLUMNS = (
+    "segment",
+    "t_start_s",
+    "t_stop_s",
+    "speed_std_rpm",
+    "n_revolutions",
+    "amplitude_std_m",
+    "phase_std_deg",
+    "nonsync_rms_m",
+    "nonsync_freq_hz",
+    "growth_rate_1_per_s",
+    "clip_fraction",
+    "slow_roll_rpm",
+)
+
+
+@dataclass
+class TrackOptions:
+    """Options of :func:`track` (see its docstring)."""
+
+    orders: tuple[int, ...] = (0, 1, 2)
+    slow_roll_rpm: float | None = None
+    probes: tuple[str, ...] | None = None
+    max_window_s: float = 60.0
+    min_rpm: float = 30.0
+    ramps: bool = True
+    ramp_window_s: float = 5.0
+    samples_per_rev: int = 64
+    revs_per_block: int = 8
+    ramp_overlap: float = 0.5
+    setpoint_tol_rpm: float = 10.0
+    tacholess_rpm_range: tuple[float, float] | None = None
+    flags: FlagOptions = field(default_factory=FlagOptions)
+    segment: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class Resonance:
+    """A 1X amplitude peak vs speed (peak-amplitude method).
+
+    Attributes
+    ----------
+    speed_rpm, probe, amplitude_m
+        Where, at which probe, how large (0-peak).
+    phase_change_deg
+        Phase-lag change between the neighbouring points below and above the peak
+        (a resonance turns the phase by up to 180 deg).
+    """
+
+    speed_rpm: float
+    probe: str
+    amplitude_m: float
+    phase_change_deg: float
+
+
+@dataclass
+class MeasuredTrack:
+    """Result of :func:`track`.
+
+    Attributes
+    ----------
+    label
+        Recording name.
+    rows
+        Column name -> array (one row per window, probe, order); see
+        :meth:`to_dataframe`.
+    segments
+        Dwell and ramp segments of the speed trace.
+    speed
+        Speed trace used for segmentation.
+    speed_source
+        ``"keyphasor"``, ``"speed_channel"``, ``"setpoint"`` or ``"tacholess"``.
+    pulse_repair
+        What the keyphasor cleaner repaired (``None`` without keyphasor).
+    unstable_ranges_rpm
+        ``(low, high)`` speed ranges of consecutive unstable (or skipped, ``no_data``) dwells
+        containing at least one unstable dwell.
+    resonances
+        1X amplitude peaks (stable, unclipped dwell points; ramp points if fewer
+        than 3 dwells).
+    slow_roll
+        ``None`` or a dict with the dwell speed used (``speed_rpm``) and the
+        subtracted complex amplitudes per (probe, order).
+    orbits
+        1X/2X filtered orbits per dwell for each orthogonal probe pair.
+    notes
+        Human-readable notes (what was assumed).
+    """
+
+    label: str
+    rows: dict[str, np.ndarray]
+    segments: list[Segment]
+    speed: SpeedTrace
+    speed_source: str
+    pulse_repair: PulseRepair | None
+    unstable_ranges_rpm: list[tuple[float, float]]
+    resonances: list[Resonance]
+    slow_roll: dict[str, Any] | None
+    orbits: list[OrderOrbit]
+    notes: list[str]
+    phase_convention: str = PHASE_CONVENTION
+
+    def to_ordertrack(self) -> OrderTrack:
+        """The rows as an :class:`~rotorlab.ordertrack.OrderTrack` (``source="measured"``)."""
+        r = self.rows
+        return OrderTrack(
+            source="measured",
+            label=self.label,
+            speed_rpm=r["speed_rpm"],
+            probe=r["probe"],
+            order=r["order"],
+            amplitude_m=r["amplitude_m"],
+            phase_deg=r["phase_deg"],
+            flags=r["flags"],
+            extra={k: r[k] for k in EXTRA_COLUMNS},
+        )
+
+    def to_dataframe(self, *, um_pp: bool = False) -> pd.DataFrame:
+        """Order-track table; ``um_pp=True`` adds ``amplitude_um_pp`` (pk-pk micrometres)."""
+        df = self.to_ordertrack().to_dataframe()
+        if um_pp:
+            amp = df["amplitude_m"].to_numpy(float)
+            pp = np.where(df["order"].to_numpy() == 0, amp * 1e6, 2e6 * amp)
+            df.insert(df.columns.get_loc("amplitude_m") + 1, "amplitude_um_pp", pp)
+        df["phase_convention"] = self.phase_convention
+        return df
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-serialisable summary (speed source, repair, ranges, resonances, slow roll)."""
+        rep = self.pulse_repair
+        return {
+            "label": self.label,
+            "phase_convention": self.phase_convention,
+            "speed_source": self.speed_source,
+            "pulse_repair": None
+            if rep is None
+            else {
+                "n_input": rep.n_input,
+                "n_output": rep.n_output,
+                "n_doubles_removed": rep.n_doubles_removed,
+                "n_missed_inserted": rep.n_missed_inserted,
+                "n_outliers_removed": rep.n_outliers_removed,
+                "n_gaps": rep.n_gaps,
+                "jitter_rms_s": rep.jitter_rms_s,
+            },
+            "n_dwells": sum(s.kind == "dwell" for s in self.segments),
+            "n_ramps": sum(s.kind == "ramp" for s in self.segments),
+            "unstable_ranges_rpm": [[float(a), float(b)] for a, b in self.unstable_ranges_rpm],
+            "resonances": [
+                {
+                    "speed_rpm": r.speed_rpm,
+                    "probe": r.probe,
+                    "amplitude_m": r.amplitude_m,
+                    "phase_change_deg": r.phase_change_deg,
+                }
+                for r in self.resonances
+            ],
+            "slow_roll_rpm": None if self.slow_roll is None else self.slow_roll["speed_rpm"],
+            "notes": list(self.notes),
+        }
+
+
+class _Rows:
+    """Row accumulator."""
+
+    def __init__(self) -> None:
+        self.cols: dict[str, list] = {
+            k: []
+            for k in (
+                "speed_rpm",
+                "probe",
+                "order",
+                "amplitude_m",
+                "phase_deg",
+                "flags",
+                "_complex",
+            )
+        }
+        for k in EXTRA_COLUMNS:
+            self.cols[k] = []
+
+    def add(self, **kw: Any) -> None:
+        for k, v in self.cols.items():
+            v.append(kw.get(k, np.nan if k not in ("probe", "flags", "segment") else ""))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        out = {}
+        for k, v in self.cols.items():
+            if k in ("probe", "flags", "segment"):
+                out[k] = np.asarray(v, dtype=object)
+            elif k == "order":
+                out[k] = np.asarray(v, dtype=int)
+            elif k == "_complex":
+                out[k] = np.asarray(v, dtype=complex)
+            else:
+                out[k] = np.asarray(v, dtype=float)
+        return out
+
+
+def track(
+    recording: Recording,
+    *,
+    orders: Sequence[int] = (0, 1, 2),
+    slow_roll_rpm: float | None = None,
+    probes: Sequence[str] | None = None,
+    options: TrackOptions | None = None,
+    label: str | None = None,
+) -> MeasuredTrack:
+    """Measured order track of a recording (dwells and ramps), with flags and evidence.
+
+    Parameters
+    ----------
+    recording
+        A :class:`rotorlab.io.Recording`.
+    orders
+        Orders to estimate (0 = static offset).
+    slow_roll_rpm
+        Subtract the order vectors of the dwell nearest this speed (runout
+        compensation, orders >= 1); the dwell used is reported.
+    probes
+        Probes to track (default: all).
+    options
+        Further :class:`TrackOptions` (``orders``/``slow_roll_rpm``/``probes`` given
+        here override it).
+    label
+        Label of the track (default: the recording's file name).
+
+    Returns
+    -------
+    MeasuredTrack
+
+    Raises
+    ------
+    RecordingError
+        If no speed reference can be established or a probe is unknown.
+    """
+    import dataclasses
+
+    opt = dataclasses.replace(
+        options or TrackOptions(),
+        orders=tuple(int(n) for n in orders),
+        slow_roll_rpm=slow_roll_rpm,
+        probes=None if probes is None else tuple(probes),
+    )
+    where = str(recording.sources[0]) if recording.sources else "<memory>"
+    names = list(opt.probes) if opt.probes is not None else list(recording.probes)
+    for p in names:
+        if p not in recording.probes:
+            raise RecordingError(
+                f"no probe {p!r}; the recording has probes {sorted(recording.probes)}",
+                path=where,
+                key=p,
+            )
+    if not names:
+        raise RecordingError("recording has no probes to track", path=where)
+    notes: list[str] = []
+    pulses, repair, speed, source, segments = _speed_reference(recording, names, opt, where, notes)
+    tacholess = source != "keyphasor"
+    rows = _Rows()
+    orbits: list[OrderOrbit] = []
+    pairs = _orthogonal_pairs(recording, names)
+    rot_sign = -1 if (recording.metadata.rotation_sense or "positive_x") == "negative_x" else 1
+    for seg in segments:
+        if seg.mean_rpm < opt.min_rpm:
+            continue
+        if seg.kind == "dwell":
+            _track_dwell(
+                recording, names, seg, pulses, opt, rows, orbits, pairs, rot_sign, tacholess
+            )
+        elif opt.ramps:
+            _track_ramp(recording, names, seg, pulses, opt, rows, tacholess)
+    _no_data_rows(recording, names, segments, opt, rows)
+    arr = rows.arrays()
+    slow = _slow_roll(arr, opt, notes) if opt.slow_roll_rpm is not None else None
+    arr.pop("_complex")
+    result = MeasuredTrack(
+        label=label or (recording.sources[0].name if recording.sources else "memory"),
+        rows=arr,
+        segments=segments,
+        speed=speed,
+        speed_source=source,
+        pulse_repair=repair,
+        unstable_ranges_rpm=_unstable_ranges(arr),
+        resonances=_resonances(arr),
+        slow_roll=slow,
+        orbits=orbits,
+        notes=notes,
+    )
+    return result
+
+
+# ----------------------------------------------------------------- speed reference
+
+
+def _speed_reference(rec, names, opt, where, notes):
+    seg_opts = dict(opt.segment)
+    if rec.has_tacho:
+        raw = rec.tacho_times()
+        pulses, repair = clean_pulses(raw, key="/tacho")
+        speed = speed_from_pulses(pulses, gap_after=repair.gap_after)
+        if repair.repaired:
+            notes.append(repair.summary())
+        return pulses, repair, speed, "keyphasor", segment_speed(speed, **seg_opts)
+    if rec.has_speed:
+        sig = rec.speed()
+        t = sig.times()
+        pulses = pulses_from_speed(t, sig.samples)
+        speed = speed_from_pulses(pulses)
+        speed.source = "speed_channel"
+        notes.append(
+            "no keyphasor: angle integrated from the speed channel; phases have no mark (tacholess)"
+        )
+        return pulses, None, speed, "speed_channel", segment_speed(speed, **seg_opts)
+    # No speed reference in the file: per-segment constant speed from the 1X line.
+    ref = names[0]
+    info = rec.probes[ref]
+    segs = rec.segments(ref)
+    setp = rec.metadata.dwell_setpoints_rpm
+    use_set = setp is not None and len(setp) == len(segs)
+    if not use_set and opt.tacholess_rpm_range is None:
+        raise RecordingError(
+            "no keyphasor, no speed channel and no dwell set-points matching the probe segments; "
+            "expected /tacho or /speed, meta.dwell_setpoints_rpm, or a tacho-less rpm range "
+            "(--tacholess-rpm LOW:HIGH)",
+            path=where,
+            key="/tacho",
+        )
+    fs = info.sample_rate_hz
+    all_p, tt, ww, out = [], [], [], []
+    for k, s in enumerate(segs):
+        t0 = (s.t0_ns - rec.start_ns) / 1e9
+        t1 = t0 + s.n_samples / fs
+        sig = rec.read(ref, t_start=t0, t_stop=min(t1, t0 + opt.max_window_s))
+        if use_set:
+            lo, hi = 0.95 * setp[k], 1.05 * setp[k]
+        else:
+            lo, hi = opt.tacholess_rpm_range
+        w = tacholess_speed(sig.samples, fs, rpm_min=lo, rpm_max=hi)
+        n = int(np.floor((t1 - t0) * w / TWO_PI))
+        p = t0 + np.arange(n + 1) * TWO_PI / w
+        all_p.append(p)
+        tt.append(0.5 * (p[1:] + p[:-1]))
+        ww.append(np.full(n, w))
+        nrev = float(n)
+        rpm = w * 60.0 / TWO_PI
+        out.append(Segment("dwell", float(p[0]), float(p[-1]), rpm, 0.0, rpm, rpm, nrev, 0.0, 0.0))
+    src = "setpoint" if use_set else "tacholess"
+    notes.append(
+        f"no keyphasor or speed channel: constant speed per segment from the 1X line "
+        f"({'within 5 % of the set-points' if use_set else 'in the given rpm range'}); "
+        "phases have no mark (tacholess)"
+    )
+    speed = SpeedTrace(np.concatenate(tt), np.concatenate(ww), src)
+    return np.concatenate(all_p), None, speed, src, out
+
+
+def _orthogonal_pairs(rec, names) -> list[tuple[str, str]]:
+    """Probe pairs at the same axial position with directions >= 60 deg apart."""
+    pairs = []
+    used = set()
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            pa, pb = rec.probes[a], rec.probes[b]
+            if a in used or b in used:
+                continue
+            if not (np.isfinite(pa.direction_deg) and np.isfinite(pb.direction_deg)):
+                continue
+            same_x = (
+                not np.isfinite(pa.axial_position_m) and not np.isfinite(pb.axial_position_m)
+            ) or (abs(pa.axial_position_m - pb.axial_position_m) < 1e-6)
+            sep = abs((pb.direction_deg - pa.direction_deg + 180.0) % 360.0 - 180.0)
+            if same_x and 60.0 <= sep <= 120.0:
+                pairs.append((a, b))
+                used.update((a, b))
+    return pairs
+
+
+# ------------------------------------------------------------------------- dwells
+
+
+def _window_pulses(pulses, t_a, t_b):
+    i0 = int(np.searchsorted(pulses, t_a, side="left"))
+    i1 = int(np.searchsorted(pulses, t_b, side="right"))
+    return pulses[i0:i1]
+
+
+def _track_dwell(rec, names, seg, pulses, opt, rows, orbits, pairs, rot_sign, tacholess):
+    pw = _window_pulses(pulses, seg.t_start_s, seg.t_stop_s)
+    if pw.size < 3:
+        return
+    if pw[-1] - pw[0] > opt.max_window_s:  # keep the last max_window_s (most settled)
+        pw = pw[pw >= pw[-1] - opt.max_window_s]
+    t_a, t_b = float(pw[0]), float(pw[-1])
+    nrev = pw.size - 1
+    rpm = 60.0 * nrev / (t_b - t_a)
+    f_rot = rpm / 60.0
+    sigs = rec.read_many(names, t_start=t_a, t_stop=t_b)
+    complex_by_probe: dict[str, dict[int, complex]] = {}
+    groups: dict[tuple, list[str]] = {}
+    for p, s in sigs.items():
+        groups.setdefault((s.t0_s, s.sample_rate_hz, s.samples.size, s.times_s is None), []).append(
+            p
+        )
+    for members in groups.values():
+        s0 = sigs[members[0]]
+        if s0.samples.size < 4 * (1 + 2 * len(opt.orders)):
+            continue
+        t = s0.times()
+        th = shaft_angle(t, pw)
+        X = np.column_stack([sigs[p].samples for p in members])
+        fit, resid = fit_orders(X, th, orders=opt.orders, n_revolutions=nrev, return_residual=True)
+        fs = s0.sample_rate_hz or (t.size - 1) / (t[-1] - t[0])
+        for j, p in enumerate(members):
+            x = X[:, j]
+            ns = nonsync_content(resid[:, j], fs, rotation_hz=f_rot, orders=opt.orders)
+            env_t, env = _envelope_per_rev(resid[:, j], th, t, fs=fs, f_rot=f_rot, nonsync=ns)
+            g = growth_rate(env_t, env)
+            pos = [k for k, n in enumerate(fit.orders) if n > 0]
+            sync_rms = float(np.sqrt(0.5 * np.sum(fit.amplitude_m[j, pos] ** 2))) if pos else 0.0
+            cf = clip_fraction(x)
+            words = point_flags(
+                growth_1_per_s=g,
+                nonsync_rms_m=ns.rms_m,
+                sync_rms_m=sync_rms,
+                clip_frac=cf,
+                x_min_m=float(x.min()),
+                x_max_m=float(x.max()),
+                options=opt.flags,
+                tacholess=tacholess,
+                steady=True,
+            )
+            complex_by_probe[p] = {}
+            for k, n in enumerate(fit.orders):
+                complex_by_probe[p][n] = fit.complex_m[j, k]
+                rows.add(
+                    speed_rpm=rpm,
+                    probe=p,
+                    order=n,
+                    amplitude_m=fit.amplitude_m[j, k],
+                    phase_deg=fit.phase_deg[j, k],
+                    flags=",".join(words),
+                    _complex=fit.complex_m[j, k],
+                    segment="dwell",
+                    t_start_s=t_a,
+                    t_stop_s=t_b,
+                    speed_std_rpm=seg.std_rpm,
+                    n_revolutions=nrev,
+                    amplitude_std_m=fit.amplitude_std_m[j, k],
+                    phase_std_deg=fit.phase_std_deg[j, k],
+                    nonsync_rms_m=ns.rms_m,
+                    nonsync_freq_hz=ns.freq_hz,
+                    growth_rate_1_per_s=g,
+                    clip_fraction=cf,
+                )
+    for a, b in pairs:
+        if a not in complex_by_probe or b not in complex_by_probe:
+            continue
+        pa, pb = rec.probes[a], rec.probes[b]
+        for n in (n for n in opt.orders if n > 0):
+            ya, yb = complex_by_probe[a][n], complex_by_probe[b][n]
+            Y, Z = to_yz(
+                np.array([ya]),
+                np.array([yb]),
+                direction1_deg=pa.direction_deg,
+                direction2_deg=pb.direction_deg,
+            )
+            orbits.append(
+                order_orbit(
+                    complex(Y[0]), complex(Z[0]), order=n, speed_rpm=rpm, rotation_sign=rot_sign
+                )
+            )
+
+
+def _envelope_per_rev(resid, theta, t, *, fs, f_rot, nonsync):
+    """Hilbert envelope of the residual, averaged per revolution.
+
+    When the dominant non-synchronous line stands out of the residual spectrum
+    (prominence >= 10, see :class:`~rotorlab.signal.nonsync.NonSync`), the residual is first band-passed (zero-phase Butterworth,
+    +-f_rot/8 around the line) so that the broadband noise floor does not flatten
+    the envelope of a decaying or growing component. Revolutions within the
+    filter's settling (8 revolutions, or 1 for short windows) are dropped at both ends.
+    """
+    from scipy.fft import next_fast_len
+    from scipy.signal import butter, hilbert, sosfiltfilt
+
+    r = resid
+    narrow = (
+        np.isfinite(nonsync.freq_hz)
+        and nonsync.prominence >= 10.0
+        and nonsync.freq_hz + f_rot / 8.0 < 0.45 * fs
+    )
+    if narrow:
+        lo, hi = max(nonsync.freq_hz - f_rot / 8.0, 1e-3 * f_rot), nonsync.freq_hz + f_rot / 8.0
+        r = sosfiltfilt(butter(4, [lo, hi], btype="bandpass", fs=fs, output="sos"), r)
+    n = r.shape[0]
+    env = np.abs(hilbert(r, N=next_fast_len(n)))[:n]
+    rev = np.floor(theta / TWO_PI).astype(np.int64)
+    rev -= rev.min()
+    cnt = np.bincount(rev).astype(float)
+    tm = np.bincount(rev, weights=t) / np.maximum(cnt, 1)
+    e = np.bincount(rev, weights=env) / np.maximum(cnt, 1)
+    keep = cnt > 0
+    edge = 8 if (narrow and keep.sum() >= 40) else 1
+    keep[:edge] = False
+    keep[-edge:] = False
+    return tm[keep], e[keep]
+
+
+# -------------------------------------------------------------------------- ramps
+
+
+def _track_ramp(rec, names, seg, pulses, opt, rows, tacholess):
+    from rotorlab.signal.angle import angle_resample, block_orders
+
+    t = seg.t_start_s
+    R = opt.revs_per_block
+    while t < seg.t_stop_s:
+        t_end = min(t + opt.ramp_window_s, seg.t_stop_s)
+        pw = _window_pulses(pulses, t, t_end)
+        if pw.size < R + 1:
+            break
+        if pw.size - 1 < 2 * R and t_end < seg.t_stop_s:
+            t_end = seg.t_stop_s
+            pw = _window_pulses(pulses, t, t_end)
+        # pad for the anti-alias filters: two revolutions on either side
+        pad = 2.0 * (pw[1] - pw[0]) + 2.0 * (pw[-1] - pw[-2])
+        sigs = rec.read_many(names, t_start=pw[0] - pad, t_stop=pw[-1] + pad)
+        for p, s in sigs.items():
+            if s.times_s is not None or s.samples.size < 16:
+                continue  # windows across a gap are not resampled
+            if s.t0_s > pw[0] or s.t0_s + (s.samples.size - 1) / s.sample_rate_hz < pw[-1]:
+                continue
+            sig = angle_resample(
+                s.samples,
+                t0_s=s.t0_s,
+                sample_rate_hz=s.sample_rate_hz,
+                pulse_times_s=pw,
+                samples_per_rev=opt.samples_per_rev,
+            )
+            bo = block_orders(sig, orders=opt.orders, revs_per_block=R, overlap=opt.ramp_overlap)
+            cf = clip_fraction(s.samples)
+            words = point_flags(
+                growth_1_per_s=np.nan,
+                nonsync_rms_m=0.0,
+                sync_rms_m=1.0,
+                clip_frac=cf,
+                x_min_m=float(s.samples.min()),
+                x_max_m=float(s.samples.max()),
+                options=opt.flags,
+                tacholess=tacholess,
+                steady=True,
+            )
+            amp, ph = bo.amplitude_m, bo.phase_deg
+            for b in range(bo.speed_rpm.size):
+                for k, n in enumerate(bo.orders):
+                    rows.add(
+                        speed_rpm=bo.speed_rpm[b],
+                        probe=p,
+                        order=n,
+                        amplitude_m=amp[b, k],
+                        phase_deg=ph[b, k],
+                        flags=",".join(words),
+                        _complex=bo.complex_m[b, k],
+                        segment="ramp",
+                        t_start_s=bo.t_mid_s[b],
+                        t_stop_s=bo.t_mid_s[b],
+                        speed_std_rpm=abs(bo.speed_span_rpm[b]) / np.sqrt(12.0),
+                        n_revolutions=R,
+                        clip_fraction=cf,
+                    )
+        t = float(pw[-1])
+
+
+# ------------------------------------------------------------ no data, slow roll
+
+
+def _no_data_rows(rec, names, segments, opt, rows):
+    setp = rec.metadata.dwell_setpoints_rpm
+    if not setp:
+        return
+    dw = np.array([s.mean_rpm for s in segments if s.kind == "dwell"])
+    for sp in setp:
+        tol = max(opt.setpoint_tol_rpm, 0.01 * sp)
+        if dw.size and np.min(np.abs(dw - sp)) <= tol:
+            continue
+        for p in names:
+            for n in opt.orders:
+                rows.add(
+                    speed_rpm=float(sp),
+                    probe=p,
+                    order=n,
+                    amplitude_m=np.nan,
+                    phase_deg=np.nan,
+                    flags="no_data",
+                    _complex=np.nan,
+                    segment="setpoint",
+                    n_revolutions=0,
+                )
+
+
+def _slow_roll(arr, opt, notes):
+    dwell = (arr["segment"] == "dwell") & np.isfinite(arr["amplitude_m"])
+    if not np.any(dwell):
+        notes.append("slow roll requested but there are no dwells; not compensated")
+        return None
+    speeds = np.unique(arr["speed_rpm"][dwell])
+    sr = float(speeds[np.argmin(np.abs(speeds - opt.slow_roll_rpm))])
+    ref = {}
+    sel = dwell & (arr["speed_rpm"] == sr)
+    for i in np.flatnonzero(sel):
+        if arr["order"][i] > 0:
+            ref[(arr["probe"][i], int(arr["order"][i]))] = (
+                arr["_complex"][i],
+                arr["amplitude_std_m"][i],
+            )
+    for i in range(arr["order"].size):
+        key = (arr["probe"][i], int(arr["order"][i]))
+        if key not in ref or not np.isfinite(arr["amplitude_m"][i]):
+            continue
+        c0, sd0 = ref[key]
+        c = arr["_complex"][i] - c0
+        arr["_complex"][i] = c
+        arr["amplitude_m"][i] = abs(c)
+        arr["phase_deg"][i] = float(phase_lag_deg(c)) if abs(c) > 0 else np.nan
+        sd = (
+            np.hypot(arr["amplitude_std_m"][i], sd0)
+            if np.isfinite(arr["amplitude_std_m"][i])
+            else np.nan
+        )
+        arr["amplitude_std_m"][i] = sd
+        arr["phase_std_deg"][i] = np.degrees(sd / abs(c)) if abs(c) > 0 else np.nan
+        arr["slow_roll_rpm"][i] = sr
+    notes.append(
+        f"slow-roll compensation: order vectors (orders >= 1) of the dwell at {sr:.1f} rpm "
+        f"(nearest to the requested {opt.slow_roll_rpm:.1f} rpm) subtracted from every row"
+    )
+    return {"speed_rpm": sr, "vectors": {f"{p}:{n}": complex(v[0]) for (p, n), v in ref.items()}}
+
+
+# ------------------------------------------------------------ ranges, resonances
+
+
+def _has(flags, word):
+    return np.array([word in str(f).split(",") for f in flags], dtype=bool)
+
+
+def _unstable_ranges(arr) -> list[tuple[float, float]]:
+    pts = (arr["segment"] == "dwell") | (arr["segment"] == "setpoint")
+    if not np.any(pts):
+        return []
+    sp = arr["speed_rpm"][pts]
+    uns = _has(arr["flags"][pts], "unstable")
+    nod = _has(arr["flags"][pts], "no_data")
+    speeds = np.unique(sp)
+    state = []
+    for s in speeds:
+        m = sp == s
+        state.append("u" if np.any(uns[m]) else ("n" if np.all(nod[m]) else "s"))
+    ranges = []
+    i = 0
+    while i < len(speeds):
+        if state[i] == "s":
+            i += 1
+            continue
+        j = i
+        while j + 1 < len(speeds) and state[j + 1] != "s":
+            j += 1
+        if "u" in state[i : j + 1]:
+            ranges.append((float(speeds[i]), float(speeds[j])))
+        i = j + 1
+    return ranges
+
+
+def _resonances(arr) -> list[Resonance]:
+    from scipy.signal import find_peaks
+
+    out = []
+    base = (arr["order"] == 1) & np.isfinite(arr["amplitude_m"])
+    bad = _has(arr["flags"], "unstable") | _has(arr["flags"], "clipped")
+    for p in sorted(set(arr["probe"][base])):
+        m = base & (arr["probe"] == p) & ~bad
+        dm = m & (arr["segment"] == "dwell")
+        use = dm if dm.sum() >= 3 else m & (arr["segment"] == "ramp")
+        if use.sum() < 3:
+            continue
+        idx = np.flatnonzero(use)
+        order = idx[np.argsort(arr["speed_rpm"][idx])]
+        a = arr["amplitude_m"][order]
+        peaks, _ = find_peaks(a, prominence=0.25 * a.max())  # interior maxima only
+        for k in peaks:
+            lo, hi = max(k - 1, 0), min(k + 1, a.size - 1)
+            dphi = (
+                arr["phase_deg"][order[hi]] - arr["phase_deg"][order[lo]] + 180.0
+            ) % 360.0 - 180.0
+            out.append(
+                Resonance(float(arr["speed_rpm"][order[k]]), str(p), float(a[k]), float(dphi))
+            )
+    return out
