@@ -154,13 +154,22 @@ class V5Store(MatStore):
         value = self._resolve(name)
         if value is None:
             self.require(name, expected="a char array")
+        return self._text(value, name)
+
+    def _text(self, value: np.ndarray, name: str) -> str:
+        """Char rows joined by newlines; a cell array of char: items in MATLAB order."""
+        if value.dtype.kind == "O":
+            return "\n".join(
+                self._text(np.asarray(item), name) for item in value.reshape(-1, order="F")
+            )
         if value.dtype.kind not in "US":
             raise RecordingError(
-                f"variable is {self.info(name).describe()}; expected a char array (text)",
+                f"variable is {self.info(name).describe()}; expected a char array (text) "
+                "or a cell array of char",
                 path=self.path,
                 key=name,
             )
-        return "".join(str(s) for s in value.reshape(-1))
+        return "\n".join(str(s) for s in value.reshape(-1))
 
     def read_vector(self, name: str, start: int = 0, stop: int | None = None) -> np.ndarray:
         n = self.vector_length(name)

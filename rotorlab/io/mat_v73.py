@@ -150,10 +150,20 @@ class V73Store(MatStore):
         return value.T
 
     def read_string(self, name: str) -> str:
+        """A char array (rows joined by newlines) or a cell array of char (items joined)."""
         ds = self._dataset(name, "a char array")
-        if self._class(ds) != "char":
+        return self._text(ds, name)
+
+    def _text(self, ds, name: str) -> str:
+        cls = self._class(ds)
+        if cls == "cell":  # object references into #refs#, MATLAB column-major order
+            if int(np.asarray(ds.attrs.get("MATLAB_empty", 0)).reshape(-1)[0]):
+                return ""
+            return "\n".join(self._text(self._file[ref], name) for ref in ds[()].reshape(-1))
+        if cls != "char":
             raise RecordingError(
-                f"variable is {self.info(name).describe()}; expected a char array (text)",
+                f"variable is {self.info(name).describe()}; expected a char array (text) "
+                "or a cell array of char",
                 path=self.path,
                 key=name,
             )

@@ -208,3 +208,36 @@ def test_v5_variable_is_loaded_once_and_cached(tmp_path, monkeypatch):
             )
     assert len(calls) == n_open  # 'data' (one struct holding everything) was loaded at open
     assert all(c == ["data"] for c in calls)
+
+
+def test_cell_array_of_text_in_meta_v73_and_v5(tmp_path):
+    """meta.notes as a MATLAB cell {'line one'; 'line two'}: v7.3 object refs and v5 cells."""
+    n = 100
+    y = np.arange(n, dtype=float)
+    p73 = tmp_path / "cell73.mat"
+    with h5py.File(p73, "w", userblock_size=512) as f:
+        _double(f, "y", y.reshape(-1, 1))
+        _double(f, "fs", [[100.0]])
+        units = f.create_group("units")
+        units.attrs["MATLAB_class"] = np.bytes_("struct")
+        _char(units, "y", "m")
+        meta = f.create_group("meta")
+        meta.attrs["MATLAB_class"] = np.bytes_("struct")
+        refs = f.create_group("#refs#")
+        _char(refs, "a", "line one")
+        _char(refs, "b", "line two")
+        cell = meta.create_dataset(
+            "notes", data=np.array([[refs["a"].ref, refs["b"].ref]], dtype=h5py.ref_dtype)
+        )  # HDF5 shape (1, 2) = MATLAB 2 x 1 cell
+        cell.attrs["MATLAB_class"] = np.bytes_("cell")
+    _matlab_header(p73)
+    p5 = tmp_path / "cell5.mat"
+    notes = np.empty((2, 1), dtype=object)
+    notes[0, 0], notes[1, 0] = "line one", "line two"
+    scipy.io.savemat(
+        p5, {"y": y[:, None], "fs": 100.0, "units": {"y": "m"}, "meta": {"notes": notes}}
+    )
+    for path in (p73, p5):
+        with read_recording(path) as rec:
+            assert rec.metadata.notes == "line one\nline two", path.name
+            np.testing.assert_array_equal(rec.read_raw("y"), y)
