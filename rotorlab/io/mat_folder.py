@@ -19,6 +19,8 @@ boundaries (:class:`~rotorlab.io.recording.Segment`), never joined by invented s
 
 Each file is read as by the single-file reader (rotorlab's layout or the same explicit
 mapping for every file); all files must have the same probes, units and sample rates.
+Keyphasor pulses of all files are concatenated; per-file speed channels are joined when they
+continue each other in time (as :func:`rotorlab.io.mat_writer.write_mat_folder` writes them).
 """
 
 from __future__ import annotations
@@ -325,11 +327,7 @@ class MatFolderBackend(RecordingBackend):
             check_monotonic(
                 self._tacho, path=self.folder, key="tacho_times (across files)", unit="ns"
             )
-        if any(b.speed_info() is not None for b in self._backends):
-            self._warnings.append(
-                "per-file speed channels are not concatenated (a speed channel cannot carry "
-                "gaps); the dwell set-points are in the metadata"
-            )
+        self._speed, self._speed_starts = self._join_speed()
         self._infos = {
             name: ProbeInfo(
                 name=name,
@@ -346,7 +344,64 @@ class MatFolderBackend(RecordingBackend):
         }
         self._active: int | None = None
 
+    def _join_speed(self) -> tuple[ProbeInfo | None, list[int]]:
+        """One speed channel if every file has one and they follow each other without gaps."""
+        infos = [b.speed_info() for b in self._backends]
+        if all(i is None for i in infos):
+            return None, []
+        why = None
+        if any(i is None for i in infos):
+            why = "only some dwell files have one"
+        elif len({(i.unit, i.sample_rate_hz) for i in infos}) > 1:
+            why = "units or sample rates differ between files"
+        else:
+            fs = infos[0].sample_rate_hz
+            for k in range(1, len(infos)):
+                prev = infos[k - 1].t0_ns + self._dwells[k - 1].shift_ns
+                end = prev + infos[k - 1].n_samples * NS_PER_S / fs
+                start = infos[k].t0_ns + self._dwells[k].shift_ns
+                if abs(start - end) > 0.01 * NS_PER_S / fs:
+                    why = f"{self._dwells[k].path.name} does not continue the previous one"
+                    break
+        if why is not None:
+            self._warnings.append(
+                f"per-file speed channels not joined ({why}; a speed channel cannot carry gaps); "
+                "the dwell set-points are in the metadata"
+            )
+            return None, []
+        starts = [0]
+        for i in infos:
+            starts.append(starts[-1] + i.n_samples)
+        first = infos[0]
+        t0 = first.t0_ns + self._dwells[0].shift_ns
+        joined = ProbeInfo(
+            name=first.name,
+            unit=first.unit,
+            direction_deg=first.direction_deg,
+            axial_position_m=first.axial_position_m,
+            sample_rate_hz=first.sample_rate_hz,
+            n_samples=starts[-1],
+            t0_s=t0 / NS_PER_S,
+            sensor=first.sensor,
+            t0_ns=t0,
+        )
+        return joined, starts
+
     # -- RecordingBackend -------------------------------------------------------------------
+
+    def speed_info(self) -> ProbeInfo | None:
+        return self._speed
+
+    def read_speed(self, start: int, stop: int) -> np.ndarray:
+        if self._speed is None:
+            raise RecordingError("no joined speed channel", path=self.folder, key="rpm")
+        parts = []
+        for k, b in enumerate(self._backends):
+            lo, hi = max(start, self._speed_starts[k]), min(stop, self._speed_starts[k + 1])
+            if lo < hi:
+                off = self._speed_starts[k]
+                parts.append(b.read_speed(lo - off, hi - off))
+        return np.concatenate(parts) if parts else np.zeros(0)
 
     def probe_infos(self) -> dict[str, ProbeInfo]:
         return dict(self._infos)

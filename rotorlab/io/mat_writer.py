@@ -302,3 +302,151 @@ def write_recording_v73(recording: Recording, path: str | Path, **options: Any) 
     """Registry entry of format ``"mat-v73"``: :func:`write_mat` with ``version="7.3"``."""
     options["version"] = "7.3"
     return write_recording(recording, path, **options)
+
+
+# --------------------------------------------------------------------------- dwell folder
+
+
+def _dwell_backend(rec: Recording, k: int, pulses, speed, setpoint: float | None):
+    import dataclasses
+
+    from rotorlab.io.recording import ArrayBackend, RecordingMetadata
+
+    probes = {}
+    for name, info in rec.probes.items():
+        seg = rec.segments(name)[k]
+        samples = np.asarray(rec.read_raw(name, start=seg.start, stop=seg.stop), dtype=np.float64)
+        probes[name] = (
+            dataclasses.replace(info, n_samples=seg.n_samples, t0_ns=seg.t0_ns, t0_s=0.0),
+            samples,
+        )
+    meta = rec.metadata.to_dict()
+    meta["dwell_setpoints_rpm"] = None if setpoint is None else [setpoint]
+    return ArrayBackend(
+        probes, tacho_ns=pulses, speed=speed, metadata=RecordingMetadata.from_dict(meta)
+    )
+
+
+def write_mat_folder(
+    recording: Recording,
+    folder: str | Path,
+    *,
+    version: str = "5",
+    compress: bool = True,
+    name: str = "dwell_{index:03d}_{rpm:g}rpm.mat",
+) -> Path:
+    """Write a stepped recording as a folder of one-file-per-dwell .mat files.
+
+    Each segment (dwell) becomes one file in rotorlab's layout with its absolute start time,
+    its keyphasor pulses (pulses between two dwells go with the earlier one, so none is lost)
+    and its slice of the speed channel, so :func:`rotorlab.io.read_recording` on the folder
+    gives back the same samples, segments, pulses and speed. The folder is written next to the
+    target under a temporary name and renamed at the end (atomic); an existing non-empty
+    folder is never overwritten.
+
+    Parameters
+    ----------
+    recording
+        A recording whose probes share one segment layout.
+    folder
+        Output folder (must not exist, or be empty).
+    version, compress
+        As for :func:`write_mat`.
+    name
+        File name template; fields ``index`` (0-based) and ``rpm`` (the dwell set-point, or
+        NaN if the metadata has none).
+
+    Returns
+    -------
+    Path
+        The folder.
+    """
+    import os
+    import shutil
+    import tempfile
+
+    from rotorlab.io.recording import ProbeInfo
+
+    folder = Path(folder)
+    if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+        raise RecordingError(
+            "output folder exists and is not empty; expected a new or empty folder "
+            "(existing files are never overwritten)",
+            path=folder,
+        )
+    if not recording.probes:
+        raise RecordingError("recording has no probes; nothing to write", path=folder)
+    _check_names(recording, folder)
+    names = list(recording.probes)
+    layout = [(s.start, s.n_samples, s.t0_ns) for s in recording.segments(names[0])]
+    for other in names[1:]:
+        if [(s.start, s.n_samples, s.t0_ns) for s in recording.segments(other)] != layout:
+            raise RecordingError(
+                f"probe segments differ from those of {names[0]!r}; expected one dwell layout "
+                "shared by all probes to split the recording into dwell files",
+                path=folder,
+                key=other,
+            )
+    setpoints = recording.metadata.dwell_setpoints_rpm
+    if setpoints is not None and len(setpoints) != len(layout):
+        raise RecordingError(
+            f"recording has {len(layout)} segments but {len(setpoints)} dwell set-points; "
+            "expected one set-point per segment (or none)",
+            path=folder,
+            key="dwell_setpoints_rpm",
+        )
+    seg_t0 = np.array([t for _, _, t in layout], dtype=np.int64)
+    tacho = recording.tacho_times_ns()
+    owner = None
+    if tacho is not None:
+        owner = np.clip(np.searchsorted(seg_t0, tacho, side="right") - 1, 0, len(layout) - 1)
+    sp = recording.speed_info
+    sp_cut = None
+    if sp is not None:
+        sp_times = sp.t0_ns + np.round(np.arange(sp.n_samples) * (NS_PER_S / sp.sample_rate_hz))
+        sp_cut = np.searchsorted(sp_times, seg_t0, side="left")
+        sp_cut[0] = 0
+        sp_cut = np.append(sp_cut, sp.n_samples)
+        sp_values = np.asarray(recording.read_speed_raw(), dtype=np.float64)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
+    try:
+        for k in range(len(layout)):
+            rpm = float("nan") if setpoints is None else float(setpoints[k])
+            pulses = None if tacho is None else tacho[owner == k]
+            speed = None
+            if sp is not None:
+                a, b = int(sp_cut[k]), int(sp_cut[k + 1])
+                t0 = sp.t0_ns + round(a * NS_PER_S / sp.sample_rate_hz)
+                speed = (
+                    ProbeInfo(
+                        sp.name,
+                        sp.unit,
+                        sp.direction_deg,
+                        sp.axial_position_m,
+                        sp.sample_rate_hz,
+                        b - a,
+                        0.0,
+                        sp.sensor,
+                        t0,
+                    ),
+                    sp_values[a:b],
+                )
+            from rotorlab.io.recording import Recording as _Recording
+
+            part = _Recording(
+                _dwell_backend(recording, k, pulses, speed, None if setpoints is None else rpm)
+            )
+            write_mat(part, tmp / name.format(index=k, rpm=rpm), version=version, compress=compress)
+        if folder.exists():
+            folder.rmdir()
+        os.replace(tmp, folder)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return folder
+
+
+def write_recording_folder(recording: Recording, path: str | Path, **options: Any) -> Path:
+    """Registry entry for writing format ``"mat-folder"``: :func:`write_mat_folder`."""
+    return write_mat_folder(recording, path, **options)

@@ -183,3 +183,52 @@ def test_folder_converts_to_mcap_with_segments(tmp_path):
         ]
         np.testing.assert_array_equal(back.tacho_times_ns(), tacho)
         assert back.metadata.dwell_setpoints_rpm == (400.0, 450.0)
+
+
+@pytest.mark.parametrize("version", ["5", "7.3"])
+def test_stepped_recording_to_dwell_folder_and_back_is_lossless(tmp_path, version):
+    """Three dwells with pauses; keyphasor and speed run on through the pauses (like an MCAP
+    logger). Written as one file per dwell and read back: every sample, pulse and speed value."""
+    from rotorlab.io.mat_writer import write_mat_folder
+    from rotorlab.io.recording import ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+
+    t0 = 1_765_000_000 * NS
+    segs = [
+        Segment(0, 1500, t0),
+        Segment(1500, 1500, t0 + 4 * NS),
+        Segment(3000, 1000, t0 + 9 * NS),
+    ]
+    rng = np.random.default_rng(3)
+    y, z = rng.standard_normal(4000), rng.standard_normal(4000)
+    probes = {
+        "y": (ProbeInfo("y", "um", 0.0, 0.25, FS, 4000, 0.0, None, t0), y),
+        "z": (ProbeInfo("z", "um", 90.0, 0.25, FS, 4000, 0.0, None, t0), z),
+    }
+    tacho = t0 + np.cumsum(rng.integers(90_000_000, 110_000_000, 100))  # ~10 s of pulses
+    speed = (
+        ProbeInfo("speed", "rpm", np.nan, np.nan, 10.0, 105, 0.0, None, t0),
+        rng.uniform(500, 700, 105),
+    )
+    meta = RecordingMetadata(rig="Laval rig", dwell_setpoints_rpm=(500.0, 600.0, 700.0))
+    rec = Recording(
+        ArrayBackend(
+            probes, tacho_ns=tacho, speed=speed, metadata=meta, segments={"y": segs, "z": segs}
+        )
+    )
+    out = write_mat_folder(rec, tmp_path / "dwells", version=version)
+    assert sorted(p.name for p in out.iterdir()) == [
+        "dwell_000_500rpm.mat",
+        "dwell_001_600rpm.mat",
+        "dwell_002_700rpm.mat",
+    ]
+    with read_recording(out) as back:
+        for name, data in (("y", y), ("z", z)):
+            np.testing.assert_array_equal(back.read_raw(name), data)
+            assert back.segments(name) == segs
+        np.testing.assert_array_equal(back.tacho_times_ns(), tacho)
+        np.testing.assert_array_equal(back.read_speed_raw(), speed[1])
+        assert back.speed_info.t0_ns == t0 and back.speed_info.sample_rate_hz == 10.0
+        assert back.metadata.dwell_setpoints_rpm == (500.0, 600.0, 700.0)
+        assert back.start_ns == rec.start_ns
+    with pytest.raises(Exception, match=r"dwells.*not empty.*expected"):
+        write_mat_folder(rec, out)  # never overwrites
