@@ -33,18 +33,33 @@ def pair_rotation_generator(n: int) -> np.ndarray:
     return np.kron(np.eye(n // 2), np.array([[0.0, -1.0], [1.0, 0.0]]))
 
 
-def _projectors(n: int) -> tuple[np.ndarray, np.ndarray]:
-    jn = pair_rotation_generator(n)
-    p_plus = 0.5 * (np.eye(n) - 1j * jn)
-    return p_plus, np.conj(p_plus)
+def _jl(x: np.ndarray) -> np.ndarray:
+    """``Jn @ x`` by row permutation (rows 2i <- -x[2i+1], 2i+1 <- x[2i])."""
+    out = np.empty_like(x)
+    out[0::2] = -x[1::2]
+    out[1::2] = x[0::2]
+    return out
 
 
-def _sandwich(
-    x: np.ndarray, s: int, to: str, pp: np.ndarray, pm: np.ndarray
-) -> dict[int, np.ndarray]:
-    """Harmonics ``{k: X_k}`` of ``T X T^T`` (to fixed) or ``T^T X T`` (to rotating)."""
-    x0 = (pp @ x @ pp + pm @ x @ pm).real
-    up = pp @ x @ pm  # multiplies e^{+2j phi} (to fixed) / e^{-2j phi} (to rotating)
+def _jr(x: np.ndarray) -> np.ndarray:
+    """``x @ Jn`` by column permutation."""
+    out = np.empty_like(x)
+    out[:, 0::2] = x[:, 1::2]
+    out[:, 1::2] = -x[:, 0::2]
+    return out
+
+
+def _sandwich(x: np.ndarray, s: int, to: str) -> dict[int, np.ndarray]:
+    """Harmonics ``{k: X_k}`` of ``T X T^T`` (to fixed) or ``T^T X T`` (to rotating).
+
+    ``P+ X P+ + P- X P- = (X - Jn X Jn) / 2`` and
+    ``P+ X P- = (X + Jn X Jn + j (X Jn - Jn X)) / 4`` (real X).
+    """
+    jxj = _jl(_jr(x))
+    x0 = 0.5 * (x - jxj)
+    up = 0.25 * ((x + jxj) + 1j * (_jr(x) - _jl(x)))
+    if not np.any(up):
+        return {0: x0}
     if to == "fixed":
         return {0: x0, s: up, -s: np.conj(up)}
     return {0: x0, -s: up, s: np.conj(up)}
@@ -67,25 +82,24 @@ def convert_matrices(
     if {native, target} != {"fixed", "rotating"}:
         raise ValueError(f"unknown frames {native!r} -> {target!r}")
     s = int(rotation_sign)
-    n = next(iter(a.shape[0] for poly in (M, C, K) for a in poly.values()))
-    jn = pair_rotation_generator(n)
-    pp, pm = _projectors(n)
     sign = -1.0 if target == "fixed" else 1.0  # sign of the Jn terms
     m_out: Terms = {}
     c_out: Terms = {}
     k_out: Terms = {}
 
     def put(out: Terms, p: int, x: np.ndarray) -> None:
-        for k, a in _sandwich(x, s, target, pp, pm).items():
+        if not np.any(x):
+            return
+        for k, a in _sandwich(x, s, target).items():
             _add(out, (p, k), a)
 
     for p, a in M.items():
         put(m_out, p, a)
-        put(c_out, p + 1, sign * 2.0 * s * (a @ jn))
+        put(c_out, p + 1, sign * 2.0 * s * _jr(a))
         put(k_out, p + 2, -a)
     for p, a in C.items():
         put(c_out, p, a)
-        put(k_out, p + 1, sign * s * (a @ jn))
+        put(k_out, p + 1, sign * s * _jr(a))
     for p, a in K.items():
         put(k_out, p, a)
     return m_out, c_out, k_out
@@ -104,10 +118,10 @@ def convert_force(
     s = int(rotation_sign)
     out: dict[tuple[int, int], np.ndarray] = {}
     for (p, order), f in terms.items():
-        n = f.shape[0]
-        pp, pm = _projectors(n)
+        jf = _jl(np.asarray(f)[:, None])[:, 0]
+        fp, fm = 0.5 * (f - 1j * jf), 0.5 * (f + 1j * jf)  # P+ f, P- f
         plus, minus = (order + s, order - s) if target == "fixed" else (order - s, order + s)
-        for key, vec in (((p, plus), pp @ f), ((p, minus), pm @ f)):
+        for key, vec in (((p, plus), fp), ((p, minus), fm)):
             out[key] = out[key] + vec if key in out else vec
     return out
 

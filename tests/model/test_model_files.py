@@ -33,7 +33,13 @@ def test_every_model_file_loads_and_assembles():
         model = load_model(f)
         sysm = model.assemble()
         assert sysm.ndof > 0 and sysm.name == f.stem
-        assert {"unbalance", "gravity"} <= set(sysm.loads)
+        assert "gravity" in sysm.loads
+        has_unbalance = (
+            model.unbalance > 0
+            if isinstance(model, LavalRotor)
+            else any(d.unbalance for d in model.disks)
+        )
+        assert ("unbalance" in sysm.loads) == has_unbalance
 
 
 def test_laval2dof_rigid_table_f3():
