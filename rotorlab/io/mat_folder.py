@@ -217,6 +217,8 @@ class MatFolderBackend(RecordingBackend):
                 rpm, source = _setpoint(path, self._files[-1], regex, opts.get("speed_variable"))
                 entries.append((rpm, source, self._files[-1]))
             self._build(entries, order)
+            for b in self._files:  # layouts are resolved: free what opening loaded
+                b.store.drop_cache()
         except BaseException:
             self.close()
             raise

@@ -232,3 +232,15 @@ def test_stepped_recording_to_dwell_folder_and_back_is_lossless(tmp_path, versio
         assert back.start_ns == rec.start_ns
     with pytest.raises(Exception, match=r"dwells.*not empty.*expected"):
         write_mat_folder(rec, out)  # never overwrites
+
+
+def test_streaming_a_v5_folder_keeps_one_file_cached(tmp_path):
+    """Bounded memory: while streaming, only the current dwell file's variables stay loaded."""
+    for rpm in (300.0, 400.0, 500.0, 600.0):
+        _write_dwell(tmp_path / f"run_{int(rpm):04d}rpm.mat", rpm, version="5")
+    with read_recording(tmp_path, pattern=PATTERN) as rec:
+        stores = [b.store for b in rec.backend._backends]
+        most = 0
+        for _ in rec.iter_blocks(["y"], block_s=0.5):
+            most = max(most, sum(bool(s._cache) for s in stores))
+        assert most == 1  # one file at a time (4 files, 2.5 s each, 0.5 s blocks)
