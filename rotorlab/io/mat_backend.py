@@ -195,8 +195,8 @@ class MatFileBackend(RecordingBackend):
     def metadata(self) -> RecordingMetadata:
         meta = dict(self.layout.metadata)
         extra = dict(meta.pop("extra", {}) or {})
-        extra.setdefault("mat_version", self.store.version)
-        extra.setdefault("mat_layout", self.layout.source)
+        extra["mat_version"] = self.store.version  # this file's, not an earlier source's
+        extra["mat_layout"] = self.layout.source
         return RecordingMetadata.from_dict({**meta, "extra": extra})
 
     def warnings(self) -> list[str]:

@@ -251,7 +251,17 @@ def resolve_rotorlab_layout(store: MatStore) -> MatLayout:
     if store.exists("tacho_times_ns"):
         tacho = TachoSpec("tacho_times_ns", "ns")
     elif store.exists("tacho_times"):
-        tacho = TachoSpec("tacho_times", "s")
+        unit = "s"
+        if store.exists("units.tacho_times"):
+            unit = store.read_string("units.tacho_times").strip()
+            if unit not in _TIME_UNITS:
+                raise RecordingError(
+                    f"unknown time unit {unit!r} for the keyphasor times; expected one of "
+                    f"{sorted(_TIME_UNITS)}",
+                    path=store.path,
+                    key="units.tacho_times",
+                )
+        tacho = TachoSpec("tacho_times", unit)
     speed = None
     if store.exists("rpm"):
         unit, _ = _unit_of(store, "rpm", "speed") if store.exists("units.rpm") else ("rpm", "")

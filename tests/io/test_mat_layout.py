@@ -241,3 +241,22 @@ def test_cell_array_of_text_in_meta_v73_and_v5(tmp_path):
         with read_recording(path) as rec:
             assert rec.metadata.notes == "line one\nline two", path.name
             np.testing.assert_array_equal(rec.read_raw("y"), y)
+
+
+def test_tacho_time_unit_from_units_struct(tmp_path):
+    """units.tacho_times = 'ms' is honoured; an unknown time unit is an error naming it."""
+    y = np.zeros(1000)
+    kp = np.array([0.0, 40.0, 80.0, 120.0])  # ms: 1500 rpm
+    content = {
+        "fs": 1000.0,
+        "y": y[:, None],
+        "tacho_times": kp[:, None],
+        "units": {"y": "m", "tacho_times": "ms"},
+    }
+    scipy.io.savemat(tmp_path / "ms.mat", content)
+    with read_recording(tmp_path / "ms.mat") as rec:
+        np.testing.assert_array_equal(rec.tacho_times_ns(), (kp * 1e6).astype(np.int64))  # exact
+    content["units"]["tacho_times"] = "min"
+    scipy.io.savemat(tmp_path / "bad.mat", content)
+    with pytest.raises(Exception, match=r"bad.mat \[units.tacho_times\].*'min'.*expected"):
+        read_recording(tmp_path / "bad.mat")
