@@ -38,12 +38,18 @@ class FlagOptions:
         Fraction of samples at the extreme value above which a point is ``clipped``.
     sensor_range_m
         Optional (low, high) sensor range [m]; reaching it flags ``clipped``.
+    min_nonsync_ratio
+        Growth rates are judged (``unstable``/``transient``) only when the
+        non-synchronous RMS is at least this fraction of the synchronous RMS;
+        below it the residual is rounding or quantization noise whose
+        "envelope" has no meaning.
     """
 
     growth_threshold_1_per_s: float = 0.2
     dominance: float = 1.0
     clip_fraction: float = 0.01
     sensor_range_m: tuple[float, float] | None = None
+    min_nonsync_ratio: float = 1e-3
 
 
 def growth_rate(t_s: np.ndarray, envelope: np.ndarray) -> float:
@@ -81,6 +87,8 @@ def point_flags(
     """Flag words of one (window, probe) from its evidence."""
     words = []
     g = growth_1_per_s
+    if nonsync_rms_m < options.min_nonsync_ratio * sync_rms_m:
+        g = float("nan")
     if (np.isfinite(g) and g > options.growth_threshold_1_per_s) or (
         nonsync_rms_m > options.dominance * sync_rms_m
     ):

@@ -16,6 +16,11 @@ than half of the intervals are bad):
 * an interval that is neither close to one nor to an integer number of
   periods is an outlier and the pulse is dropped.
 
+The local period follows ramps by extrapolating the trend of the last two
+intervals; the cleaner assumes the speed changes by clearly less than ``tol``
+(30 %) from one revolution to the next, which any real rotor satisfies except
+at a few rpm.
+
 What was repaired is returned in a :class:`PulseRepair` report.
 """
 
@@ -165,8 +170,9 @@ def clean_pulses(
     d = d[d > 0]
     if d.size == 0:
         raise RecordingError("all keyphasor pulses have the same time", key=key)
-    # Seed: the median of the first intervals (robust while < 50 % of them are bad).
-    period = float(np.median(d[: max(4 * history, 16)]))
+    # Seed: the median of the first `history` intervals (robust while < half of them are
+    # bad; short so that it is local even when the speed changes quickly).
+    period = float(np.median(d[: max(history, 5)]))
     recent = [period]
     out = [t[0]]
     inserted: list[float] = []
@@ -224,7 +230,10 @@ def clean_pulses(
         recent.append(interval)
         if len(recent) > history:
             recent.pop(0)
-        period = float(np.median(recent))
+        # Local period: the median of recent intervals, extrapolated by the latest trend
+        # (ratio of the last two intervals, limited to +-30 %) so fast ramps are followed.
+        trend = recent[-1] / recent[-2] if len(recent) >= 2 else 1.0
+        period = float(np.median(recent[-3:])) * min(max(trend, 0.7), 1.3)
         i = nxt
     times = np.asarray(out)
     report = PulseRepair(

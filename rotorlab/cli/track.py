@@ -1,0 +1,201 @@
+"""``rotorlab track RECORDING``: the measured order track with flags, unstable ranges, resonances."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def _orders(text: str) -> tuple[int, ...]:
+    try:
+        vals = tuple(int(v) for v in text.split(",") if v.strip() != "")
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--orders {text!r}: expected a comma list of integers >= 0, e.g. 0,1,2"
+        ) from None
+    if not vals or min(vals) < 0 or len(set(vals)) != len(vals):
+        raise argparse.ArgumentTypeError(
+            f"--orders {text!r}: expected distinct integers >= 0, e.g. 0,1,2"
+        )
+    return vals
+
+
+def _rpm_range(text: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--tacholess-rpm {text!r}: expected LOW:HIGH in rpm, e.g. 300:3000"
+        ) from None
+    if not 0 < lo < hi:
+        raise argparse.ArgumentTypeError(f"--tacholess-rpm {text!r}: need 0 < LOW < HIGH (rpm)")
+    return lo, hi
+
+
+def register(subparsers) -> None:
+    """Add the ``track`` subcommand."""
+    p = subparsers.add_parser(
+        "track",
+        help="measured order track (orders 0/1X/2X amplitude and phase lag per dwell and ramp) with flags",
+        description=(
+            "Order tracking of a recording: speed from the keyphasor (repaired), dwell/ramp "
+            "segmentation, per-dwell least-squares orders over whole revolutions, computed "
+            "order tracking on ramps, non-synchronous content, flags (unstable, clipped, "
+            "transient, no_data, tacholess), unstable speed ranges and resonance speeds. "
+            "Amplitudes are 0-peak metres unless --units um-pp; phases are phase lags "
+            "(deg, keyphasor mark to positive peak)."
+        ),
+    )
+    p.add_argument("recording", help="recording file (.mcap, .mat) or folder of .mat dwell files")
+    p.add_argument("--orders", type=_orders, default=(0, 1, 2), help="orders, e.g. 0,1,2 (default)")
+    p.add_argument(
+        "--slow-roll",
+        type=float,
+        metavar="RPM",
+        help="subtract the order vectors of the dwell nearest RPM (runout compensation)",
+    )
+    p.add_argument("--probes", help="comma list of probes (default: all)")
+    out = p.add_mutually_exclusive_group()
+    out.add_argument("--csv", metavar="FILE", help="write the order track as CSV (atomically)")
+    out.add_argument(
+        "--json",
+        nargs="?",
+        const="-",
+        metavar="FILE",
+        help="JSON (rows + summary) to FILE, or to stdout without FILE",
+    )
+    p.add_argument("--map", dest="mapping", metavar="FILE", help="TOML mapping of a foreign layout")
+    p.add_argument("--format", dest="format", metavar="F", help="format name (default: by suffix)")
+    p.add_argument(
+        "--units",
+        choices=("m", "um-pp"),
+        default="m",
+        help="display amplitudes as 0-peak metres (m, default) or pk-pk micrometres (um-pp; "
+        "an extra column amplitude_um_pp; amplitude_m stays)",
+    )
+    p.add_argument("--no-ramps", action="store_true", help="dwells only (skip ramp tracking)")
+    p.add_argument(
+        "--growth-threshold",
+        type=float,
+        default=0.2,
+        metavar="1/S",
+        help="envelope growth rate above which a dwell is flagged unstable (default 0.2 1/s)",
+    )
+    p.add_argument(
+        "--tacholess-rpm",
+        type=_rpm_range,
+        metavar="LOW:HIGH",
+        help="without keyphasor/speed/set-points: search the 1X line in this rpm band",
+    )
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Track the recording and print or write the result; returns 0."""
+    import json
+
+    import numpy as np
+
+    from rotorlab.fileutil import atomic_write
+    from rotorlab.io import read_recording
+    from rotorlab.signal.flags import FlagOptions
+    from rotorlab.signal.track import TrackOptions, track
+
+    opt = TrackOptions(
+        ramps=not args.no_ramps,
+        tacholess_rpm_range=args.tacholess_rpm,
+        flags=FlagOptions(growth_threshold_1_per_s=args.growth_threshold),
+    )
+    probes = None if not args.probes else [s.strip() for s in args.probes.split(",")]
+    with read_recording(args.recording, format=args.format, mapping=args.mapping) as rec:
+        result = track(
+            rec, orders=args.orders, slow_roll_rpm=args.slow_roll, probes=probes, options=opt
+        )
+    um = args.units == "um-pp"
+    df = result.to_dataframe(um_pp=um)
+    summary = result.summary()
+    if args.csv:
+        with atomic_write(args.csv, "w", newline="") as f:
+            f.write(f"# {result.phase_convention}\n")
+            df.drop(columns=["phase_convention"]).to_csv(f, index=False)
+        print(f"wrote {len(df)} rows to {args.csv}")
+        _print_summary(summary, sys.stdout)
+        return 0
+    if args.json is not None:
+        payload = _finite(dict(summary))
+        payload["rows"] = json.loads(
+            df.drop(columns=["phase_convention"]).to_json(orient="records", double_precision=15)
+        )
+        text = json.dumps(payload, indent=1, allow_nan=False)
+        if args.json == "-":
+            print(text)
+        else:
+            with atomic_write(args.json, "w") as f:
+                f.write(text + "\n")
+            print(f"wrote {len(df)} rows to {args.json}")
+        return 0
+    show = df[df["segment"] != "ramp"] if (df["segment"] == "ramp").any() else df
+    cols = ["speed_rpm", "probe", "order", "amplitude_um_pp" if um else "amplitude_m", "phase_deg"]
+    cols += ["flags", "n_revolutions", "amplitude_std_m", "phase_std_deg", "nonsync_rms_m"]
+    cols += ["nonsync_freq_hz", "growth_rate_1_per_s"]
+    import pandas as pd
+
+    with pd.option_context(
+        "display.width", 200, "display.max_columns", 20, "display.max_rows", 500
+    ):
+        print(f"# {result.phase_convention}")
+        print(show[cols].to_string(index=False, float_format=lambda v: f"{v:.6g}"))
+    n_ramp = int(np.sum(df["segment"] == "ramp"))
+    if n_ramp:
+        print(f"({n_ramp} ramp rows not shown; use --csv or --json)")
+    _print_summary(summary, sys.stdout)
+    return 0
+
+
+def _finite(obj):
+    """Replace NaN/inf floats by None (strict JSON)."""
+    import math
+
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def _print_summary(s: dict, out) -> None:
+    print(
+        f"speed source: {s['speed_source']}; dwells {s['n_dwells']}, ramps {s['n_ramps']}", file=out
+    )
+    rep = s["pulse_repair"]
+    if rep:
+        print(
+            f"keyphasor: {rep['n_doubles_removed']} doubled removed, {rep['n_missed_inserted']} "
+            f"missed inserted, {rep['n_outliers_removed']} outliers, {rep['n_gaps']} gaps; "
+            f"jitter {rep['jitter_rms_s'] * 1e6:.2f} us rms",
+            file=out,
+        )
+    rng = s["unstable_ranges_rpm"]
+    print(
+        "unstable ranges: "
+        + (", ".join(f"{a:.1f}-{b:.1f} rpm" for a, b in rng) if rng else "none"),
+        file=out,
+    )
+    res = s["resonances"]
+    print(
+        "resonance speeds (1X peaks): "
+        + (
+            ", ".join(
+                f"{r['speed_rpm']:.1f} rpm at {r['probe']} ({r['amplitude_m'] * 1e6:.3g} um 0-pk, "
+                f"phase change {r['phase_change_deg']:.0f} deg)"
+                for r in res
+            )
+            if res
+            else "none"
+        ),
+        file=out,
+    )
+    for n in s["notes"]:
+        print(f"note: {n}", file=out)

@@ -1,0 +1,119 @@
+"""Driver paths: slow roll, orbits, speed channel, tacho-less, errors, OrderTrack output."""
+
+import numpy as np
+import pytest
+
+from rotorlab.errors import RecordingError
+from rotorlab.io import Recording
+from rotorlab.ordertrack import OrderTrack
+from rotorlab.signal.track import TrackOptions, track
+
+FS = 5000.0
+RUNOUT = 4e-6 * np.exp(-1j * np.radians(250.0))  # mechanical/electrical runout, 1X
+
+
+def _x1(rpm):  # 1X response: single-DOF magnification, resonance 1000 rpm, zeta 0.1
+    r = rpm / 1000.0
+    return 30e-6 * r**2 / (1 - r**2 + 2j * 0.1 * r)
+
+
+def _stepped(synth, rpms, *, runout=RUNOUT, speed_channel=False, tacho=True, noise=0.0):
+    prof = synth.stepped(rpms, dwell_s=5.0, ramp_s=2.0)
+    t = np.arange(int(prof.kt[-1] * FS)) / FS
+    th = prof.theta(t)
+    X = _x1(prof.rpm(t)) + runout
+    # forward circular 1X whirl: y = Re(X e^{j th}), z = Re(-j X e^{j th}) (rotation +y -> +z)
+    y = (X * np.exp(1j * th)).real
+    z = (-1j * X * np.exp(1j * th)).real
+    if noise:
+        rng = np.random.default_rng(0)
+        y, z = y + rng.normal(0, noise, t.size), z + rng.normal(0, noise, t.size)
+    kw = {}
+    if tacho:
+        kw["tacho_times_s"] = prof.pulses()
+    if speed_channel:
+        ts = np.arange(int(prof.kt[-1] * 100)) / 100.0
+        kw["speed_rpm"] = (prof.rpm(ts), 100.0)
+    rec = Recording.from_arrays(
+        probes={"disk_y": (y, FS, 0.0, 0.3), "disk_z": (z, FS, 90.0, 0.3)}, **kw
+    )
+    return prof, rec
+
+
+def test_slow_roll_vector_subtraction(synth):
+    rpms = [300.0, 600.0, 900.0, 1200.0]
+    prof, rec = _stepped(synth, rpms)
+    raw = track(rec, orders=(1,), options=TrackOptions(ramps=False)).to_dataframe()
+    comp_tr = track(rec, orders=(1,), slow_roll_rpm=320.0, options=TrackOptions(ramps=False))
+    comp = comp_tr.to_dataframe()
+    assert comp_tr.slow_roll["speed_rpm"] == pytest.approx(300.0, abs=0.01)  # nearest dwell
+    for rpm in rpms[1:]:
+        r = comp[(comp.probe == "disk_y") & (np.abs(comp.speed_rpm - rpm) < 1)].iloc[0]
+        # noise-free: compensated = X(rpm) - X(300 rpm) exactly (runout cancels)
+        truth = _x1(rpm) - _x1(300.0)
+        assert r.amplitude_m == pytest.approx(abs(truth), rel=1e-6)
+        assert r.phase_deg == pytest.approx(np.degrees(-np.angle(truth)) % 360, abs=1e-4)
+        assert r.slow_roll_rpm == pytest.approx(300.0, abs=0.01)
+        r0 = raw[(raw.probe == "disk_y") & (np.abs(raw.speed_rpm - rpm) < 1)].iloc[0]
+        assert r0.amplitude_m == pytest.approx(abs(_x1(rpm) + RUNOUT), rel=1e-6)
+    assert any("slow-roll" in n for n in comp_tr.notes)
+
+
+def test_orbits_forward_and_resonance(synth):
+    rpms = [600.0, 800.0, 950.0, 1000.0, 1050.0, 1200.0, 1400.0]
+    _, rec = _stepped(synth, rpms, runout=0.0)
+    tr = track(rec, orders=(1,), options=TrackOptions(ramps=False))
+    orbs = [o for o in tr.orbits if o.order == 1]
+    assert len(orbs) == len(rpms)
+    for o in orbs:  # circular forward whirl of radius |X|
+        assert o.whirl == "forward"
+        assert o.forward_m == pytest.approx(abs(_x1(o.speed_rpm)), rel=1e-6)
+        assert o.backward_m < 1e-6 * o.forward_m
+    # resonance speed: the dwell with the largest 1X (1000 rpm), phase turning through ~90
+    res = [r for r in tr.resonances if r.probe == "disk_y"]
+    assert len(res) == 1 and res[0].speed_rpm == pytest.approx(1000.0, abs=1.0)
+    # phase lag of X = 30 r^2/(1 - r^2 + 0.2 j r): 950 -> 1050 rpm changes by
+    # arg terms: exact difference from the formula
+    expect = np.degrees(np.angle(_x1(950.0)) - np.angle(_x1(1050.0)))
+    assert res[0].phase_change_deg == pytest.approx(expect, abs=1e-3)
+    ot = tr.to_ordertrack()
+    assert isinstance(ot, OrderTrack) and ot.source == "measured"
+    assert {"n_revolutions", "nonsync_rms_m", "growth_rate_1_per_s"} <= set(ot.extra)
+    back = OrderTrack.from_dataframe(ot.to_dataframe())
+    assert np.allclose(back.amplitude_m, ot.amplitude_m, equal_nan=True)
+
+
+def test_speed_channel_and_tacholess_are_marked(synth):
+    prof, rec = _stepped(synth, [600.0, 1200.0], speed_channel=True, tacho=False, noise=1e-7)
+    tr = track(rec, orders=(1,), options=TrackOptions(ramps=False))
+    assert tr.speed_source == "speed_channel"
+    df = tr.to_dataframe()
+    d = df[(df.segment == "dwell") & (df.probe == "disk_y")].sort_values("speed_rpm")
+    assert all("tacholess" in f for f in d["flags"])
+    # amplitude from the integrated speed channel (100 Hz samples of the exact profile):
+    # angle error over a dwell ~1e-4 rad -> amplitude to 1e-4
+    for rpm, (_, r) in zip((600.0, 1200.0), d.iterrows(), strict=True):
+        assert r.speed_rpm == pytest.approx(rpm, abs=0.05)
+        assert r.amplitude_m == pytest.approx(abs(_x1(rpm) + RUNOUT), rel=1e-3)
+    # pure tacho-less: one constant-speed segment; speed from the 1X line
+    t = np.arange(int(10 * FS)) / FS
+    y = 20e-6 * np.cos(2 * np.pi * 1234.0 / 60 * t - 1.0) + 5e-6 * np.cos(
+        4 * np.pi * 1234.0 / 60 * t
+    )
+    rec2 = Recording.from_arrays(probes={"p": (y, FS, 0.0, 0.0)})
+    with pytest.raises(RecordingError, match="tacho-less rpm range"):
+        track(rec2)
+    tr2 = track(rec2, orders=(1, 2), options=TrackOptions(tacholess_rpm_range=(600.0, 1800.0)))
+    assert tr2.speed_source == "tacholess"
+    d2 = tr2.to_dataframe()
+    # 10 s record, zero padded 4x + parabolic peak: speed within 0.05 rpm; amplitudes 0.1 %
+    assert d2.speed_rpm.iloc[0] == pytest.approx(1234.0, abs=0.05)
+    assert d2[d2.order == 1].amplitude_m.iloc[0] == pytest.approx(20e-6, rel=1e-3)
+    assert d2[d2.order == 2].amplitude_m.iloc[0] == pytest.approx(5e-6, rel=1e-3)
+    assert all("tacholess" in f for f in d2["flags"])
+
+
+def test_unknown_probe_error(synth):
+    _, rec = _stepped(synth, [600.0])
+    with pytest.raises(RecordingError, match="no probe 'nope'"):
+        track(rec, probes=["nope"])
