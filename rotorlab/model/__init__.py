@@ -7,9 +7,21 @@ from typing import Any
 
 from rotorlab.model.system import PeriodicForce, PeriodicMatrix, PeriodicSystem, ProbeMap
 
-__all__ = ["PeriodicForce", "PeriodicMatrix", "PeriodicSystem", "ProbeMap", "load_model"]
+__all__ = [
+    "LavalRotor",
+    "PeriodicForce",
+    "PeriodicMatrix",
+    "PeriodicSystem",
+    "ProbeMap",
+    "Rotor",
+    "load_model",
+]
 
-_LAZY = {"load_model": "rotorlab.model.toml_io:load_model"}
+_LAZY = {
+    "load_model": "rotorlab.model.toml_io:load_model",
+    "Rotor": "rotorlab.model.rotor:Rotor",
+    "LavalRotor": "rotorlab.model.laval:LavalRotor",
+}
 
 
 def __getattr__(name: str) -> Any:

@@ -126,12 +126,16 @@ def convert_force(
     return out
 
 
-def clean_terms(terms: Terms, *, rtol: float = 1e-12) -> Terms:
-    """Drop harmonic terms that are round-off (relative to the largest term of the same power).
+def clean_terms(
+    terms: Terms, *, rtol: float = 1e-12, floor: Mapping[int, float] | None = None
+) -> Terms:
+    """Zero entries that are round-off, relative to the largest term of the same power of
+    Omega or to ``floor[p]`` (a physical scale for that power, e.g. the mass matrix for the
+    Coriolis and centrifugal terms), whichever is larger.
 
     Make k = 0 terms real (they are real up to round-off by construction).
     """
-    scale: dict[int, float] = {}
+    scale: dict[int, float] = dict(floor or {})
     for (p, _), a in terms.items():
         scale[p] = max(scale.get(p, 0.0), float(np.max(np.abs(a), initial=0.0)))
     out: Terms = {}

@@ -213,7 +213,13 @@ class LavalRotor:
             for i in range(3):
                 for key, a in part[i].items():
                     terms[i][key] = terms[i][key] + a if key in terms[i] else a
-        M, C, K = (PeriodicMatrix(2, frames.clean_terms(t)) for t in terms)
+        kscale = max(self.k_eta_s, self.k_zeta_s)
+        dscale = max(self.d_ext_y, self.d_ext_z, self.d_int)
+        floors = ({0: self.mass}, {0: dscale, 1: self.mass}, {0: kscale, 1: dscale, 2: self.mass})
+        M, C, K = (
+            PeriodicMatrix(2, frames.clean_terms(t, floor=f))
+            for t, f in zip(terms, floors, strict=True)
+        )
         return PeriodicSystem(
             frame=frame,
             M=M,

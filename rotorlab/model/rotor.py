@@ -315,8 +315,21 @@ class Rotor:
         keep = np.setdiff1d(np.arange(n), self.constrained_dofs)
         sub = np.ix_(keep, keep)
 
-        def pm(t: dict) -> PeriodicMatrix:
-            t = frames.clean_terms({k: v[sub] for k, v in t.items()})
+        # physical scales per power of Omega, so that exact cancellations (Coriolis vs
+        # transformed inertia, P+ X P- of isotropic parts) leave no round-off terms
+        m_scale = float(np.max(np.abs(m_r)))
+        floors = {
+            "M": {0: m_scale},
+            "C": {0: float(np.max(np.abs(c_f), initial=0.0)), 1: m_scale},
+            "K": {
+                0: float(np.max(np.abs(k0_r + k_f))),
+                1: float(np.max(np.abs(c_f), initial=0.0)),
+                2: m_scale,
+            },
+        }
+
+        def pm(name: str) -> PeriodicMatrix:
+            t = frames.clean_terms({k: v[sub] for k, v in terms[name].items()}, floor=floors[name])
             return PeriodicMatrix(len(keep), t)
 
         loads = {}
@@ -332,9 +345,9 @@ class Rotor:
         probes = tuple(self._probe_map(p, frame, keep, el) for p in self.probes)
         return PeriodicSystem(
             frame=frame,
-            M=pm(terms["M"]),
-            C=pm(terms["C"]),
-            K=pm(terms["K"]),
+            M=pm("M"),
+            C=pm("C"),
+            K=pm("K"),
             loads=loads,
             probes=probes,
             dof_labels=labels,

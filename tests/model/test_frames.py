@@ -150,3 +150,19 @@ def test_laval_frames_consistent(sign):
             T @ rt.loads["unbalance"].evaluate(om, t),
             atol=1e-12,
         )
+
+
+def test_circular_shaft_without_disk_has_no_roundoff_harmonics():
+    # exact cancellations (Coriolis vs transformed inertia) must not leave round-off terms
+    # that would make a circular rotor look periodic in the fixed frame
+    steel = Material("steel", 2.1e11, 7850.0, 8.1e10)
+    for theory in ("euler-bernoulli", "rayleigh", "timoshenko"):
+        r = Rotor(
+            (ShaftSection(1.0, 5, circle(diameter=0.04, nu=0.3), steel),),
+            bearings=(Bearing(0.0, rigid=True), Bearing(1.0, k=np.diag([1e6, 3e6]))),
+            beam_theory=theory,
+        )
+        s = r.assemble("fixed")
+        assert not s.is_periodic
+        if theory == "euler-bernoulli":
+            assert not s.C.terms  # no gyroscopic, no damping
