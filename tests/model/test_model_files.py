@@ -1,5 +1,6 @@
 """The shipped model files load, assemble in the expected frame and carry thesis data."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -85,3 +86,68 @@ def test_laval_aniso_fe_is_periodic_in_both_frames():
     r = load_model(MODELS / "laval_aniso.toml")
     assert r.auto_frame() == "fixed"
     assert r.assemble("fixed").max_harmonic == 1 and r.assemble("rotating").max_harmonic == 1
+
+
+# Table 7.1, FEM columns (rotating-frame natural frequencies [rad/s], 6 elements, rigid bearings)
+TABLE_7_1 = {
+    "euler-bernoulli": {
+        500: (39.58, 145.92),
+        600: (28.94, 156.32),
+        700: (17.97, 166.74),
+        800: (4.98, 177.17),
+        1000: (9.00, 198.06),
+        1100: (20.89, 208.52),
+    },
+    "rayleigh": {
+        500: (39.58, 145.92),
+        600: (28.94, 156.32),
+        700: (17.97, 166.74),
+        800: (4.97, 177.17),
+        1000: (9.00, 198.06),
+        1100: (20.89, 208.52),
+    },
+    "timoshenko": {
+        500: (39.55, 145.89),
+        600: (28.91, 156.29),
+        700: (17.94, 166.70),
+        800: (4.92, 177.14),
+        1000: (9.04, 198.03),
+        1100: (20.92, 208.48),
+    },
+}
+
+
+@pytest.mark.parametrize("theory", sorted(TABLE_7_1))
+def test_laval_rigid_table_7_1_all_theories(theory):
+    # 0.01 rad/s (issue tolerance; the table prints 2 decimals). Timoshenko uses the file's
+    # shear coefficient 0.82 (fitted, see the file header) and G = E/2.6.
+    r = dataclasses.replace(load_model(MODELS / "laval_rigid.toml"), beam_theory=theory)
+    s = r.assemble("rotating")
+    for rpm, (w1, w2) in TABLE_7_1[theory].items():
+        f, _ = _rotating_frequencies(s, rpm * np.pi / 30)
+        assert f[0] == pytest.approx(w1, abs=0.01), rpm
+        assert f[1] == pytest.approx(w2, abs=0.01), rpm
+    for rpm in (850, 900, 950):  # Table 7.1: first frequency 0 (unstable range)
+        f, lam = _rotating_frequencies(s, rpm * np.pi / 30)
+        assert f[0] < 1e-6 and lam.real.max() > 1.0
+
+
+def test_f2_uniform_rigid_zero_frequency_speeds():
+    # With rigid bearings the rotating-frame system is constant; a rotating-frame natural
+    # frequency vanishes where det(K0 + Omega^2 K2) = 0. Section 7.2.1.1: these speeds are the
+    # unbalance resonances 1190/1540 and 2.2e4/2.8e4 rpm and the edges of the unstable ranges
+    # 1190-1540, 1.9e4-2.5e4, 2.2e4-2.8e4 rpm. Tolerance 1 % (issue), Timoshenko with assumed
+    # G = E/2.6 and Cowper's shear coefficient.
+    from scipy.linalg import eigvals
+
+    s = load_model(MODELS / "f2_uniform_rigid.toml").assemble("rotating")
+    w2 = eigvals(s.K.terms[(0, 0)], -s.K.terms[(2, 0)])
+    rpm = (
+        np.sort(np.sqrt(w2.real[(w2.real > 0) & (np.abs(w2.imag) < 1e-6 * np.abs(w2.real))]))
+        * 30
+        / np.pi
+    )
+    for got, want in zip(rpm[:6], (1190, 1540, 1.9e4, 2.2e4, 2.5e4, 2.8e4), strict=True):
+        # 1.9e4 and 2.5e4 are printed with 2 significant digits: +-0.05e4 (2.6 %, 2 %)
+        tol = 0.05e4 if want in (1.9e4, 2.5e4) else 0.01 * want
+        assert got == pytest.approx(want, abs=tol)
