@@ -9,8 +9,10 @@ part exactly into the requested frame, where it may become periodic (harmonics
 ``e^{±j 2 Omega t}``, eq. 6.47-6.49 and H.3.2).
 
 Node DOFs are ``(v, w, psi, theta)`` (see :mod:`rotorlab.model.elements_shaft`);
-labels ``"node<i>:v"`` etc. The DOFs of rigid bearings are eliminated (a true
-constraint); ``PeriodicSystem.lateral_dofs`` holds -1 for an eliminated translation.
+labels ``"node<i>:v"`` etc. (``i`` = index in :attr:`Rotor.node_x`). The translations at
+rigid bearings are eliminated (a true constraint); those nodes are left out of
+``PeriodicSystem.node_x`` and ``lateral_dofs`` (their displacement is zero), so every index
+in ``lateral_dofs`` is a DOF of the system.
 """
 
 from __future__ import annotations
@@ -339,8 +341,11 @@ class Rotor:
 
         labels = tuple(f"node{i // 4}:{_DOF_NAMES[i % 4]}" for i in keep)
         where = {int(g): r for r, g in enumerate(keep)}
-        lateral = np.array(
-            [[where.get(4 * i, -1), where.get(4 * i + 1, -1)] for i in range(nn)], dtype=int
+        # nodes whose translations a rigid bearing eliminated (zero displacement) are left
+        # out of node_x / lateral_dofs, so that every listed index is a real DOF
+        free = [i for i in range(nn) if 4 * i in where and 4 * i + 1 in where]
+        lateral = np.array([[where[4 * i], where[4 * i + 1]] for i in free], dtype=int).reshape(
+            -1, 2
         )
         probes = tuple(self._probe_map(p, frame, keep, el) for p in self.probes)
         return PeriodicSystem(
@@ -351,7 +356,7 @@ class Rotor:
             loads=loads,
             probes=probes,
             dof_labels=labels,
-            node_x=self.node_x,
+            node_x=self.node_x[free],
             lateral_dofs=lateral,
             rotation_sign=s,
             name=self.name,

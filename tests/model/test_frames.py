@@ -114,7 +114,10 @@ def test_rigid_bearing_eliminates_dofs():
     s = r.assemble("fixed")
     assert s.ndof == 4 * len(r.node_x) - 2
     assert "node7:v" not in s.dof_labels and "node7:psi" in s.dof_labels
-    assert tuple(s.lateral_dofs[7]) == (-1, -1)
+    # node 7 (rigid bearing) is left out of the mode-shape grid; all other nodes listed
+    assert len(s.node_x) == len(r.node_x) - 1 and 0.8 not in s.node_x
+    assert s.lateral_dofs.shape == (len(s.node_x), 2)
+    assert [s.dof_labels[i] for i in s.lateral_dofs[3]] == ["node3:v", "node3:w"]
 
 
 @pytest.mark.parametrize("sign", [1, -1])
