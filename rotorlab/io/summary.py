@@ -185,12 +185,12 @@ def find_dropouts(times_s: np.ndarray) -> list[tuple[float, float, float]]:
 
     Returns ``(t_s, interval_s, expected_s)`` per dropout (``t_s`` = the pulse before).
     """
-    from scipy.ndimage import median_filter
-
     dt = np.diff(times_s)
     if dt.size < 3:
         return []
-    local = median_filter(dt, size=min(9, dt.size), mode="nearest")
+    half = min(4, (dt.size - 1) // 2)
+    padded = np.pad(dt, half, mode="edge")  # running median over 2*half+1 intervals
+    local = np.median(np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1), axis=1)
     bad = np.flatnonzero(dt > DROPOUT_FACTOR * local)
     return [(float(times_s[i]), float(dt[i]), float(local[i])) for i in bad]
 
