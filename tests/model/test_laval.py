@@ -107,3 +107,38 @@ def test_internal_damping_destabilises_above_critical():
     s = lav.assemble("fixed")
     # onset for d_i, d_e: Omega = omega_0 (1 + d_e / d_i) = 150 rad/s
     assert _eig(s, 140.0).real.max() < 0 < _eig(s, 160.0).real.max()
+
+
+def _static_part(pm, phi):
+    """p = 0 part of a PeriodicMatrix at shaft angle phi = s Omega t."""
+    out = np.zeros((pm.n, pm.n), dtype=complex)
+    for (p, k), a in pm.terms.items():
+        if p == 0:
+            out += a * np.exp(2j * k * phi)
+    return out.real
+
+
+@pytest.mark.parametrize("frame", ["fixed", "rotating"])
+def test_fe_condensed_stiffness_equals_periodic_series_stiffness(frame):
+    # Non-circular shaft on anisotropic bearings: the FE model (periodic via the exact frame
+    # change of each element) condensed to the disk translations must equal the Laval
+    # model's exact series stiffness ((2 K_b)^-1 + K_s(phi)^-1)^-1 (laval_periodic, eq. 3.16-3.21)
+    # at every shaft angle. Both exact: agreement to 1e-9 relative.
+    fe = load_model(MODELS / "laval_aniso.toml")
+    sec, L = fe.sections[0].section, fe.length
+    # same shaft as the FE file (Table F.1 rounds I to 5 digits: use the exact section)
+    lav = dataclasses.replace(
+        load_model(MODELS / "laval2dof_aniso.toml"),
+        k_eta_s=48 * 2.1e11 * sec.I_zeta / L**3,
+        k_zeta_s=48 * 2.1e11 * sec.I_eta / L**3,
+    )
+    s_fe = fe.assemble(frame)
+    s_lav = lav.assemble(frame)
+    assert s_lav.K.max_harmonic > 1  # the exact series stiffness has many harmonics
+    d = [s_fe.dof_labels.index("node3:v"), s_fe.dof_labels.index("node3:w")]
+    o = [i for i in range(s_fe.ndof) if i not in d]
+    for phi in (0.0, 0.4, 1.1, 2.5):
+        k = _static_part(s_fe.K, phi)
+        cond = k[np.ix_(d, d)] - k[np.ix_(d, o)] @ np.linalg.solve(k[np.ix_(o, o)], k[np.ix_(o, d)])
+        ref = _static_part(s_lav.K, phi)
+        np.testing.assert_allclose(cond, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
