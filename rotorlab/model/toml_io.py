@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -238,7 +239,13 @@ def load_model(path: str | Path) -> Rotor | LavalRotor:
     except FileNotFoundError:
         raise ModelFileError("file not found", path=path) from None
     except tomllib.TOMLDecodeError as exc:
-        raise ModelFileError(f"not valid TOML: {exc}", path=path) from None
+        m = re.search(r"at line (\d+)", str(exc))
+        raise ModelFileError(
+            f"not valid TOML: {exc}",
+            path=path,
+            offset=int(m.group(1)) if m else None,
+            offset_unit="line",
+        ) from None
     top = _Table(
         data,
         "",
@@ -286,7 +293,7 @@ def load_model(path: str | Path) -> Rotor | LavalRotor:
     shaft = top.p("shaft", required=True)
     if not isinstance(shaft, list):
         raise top.err("expected an array of tables [[shaft]]", "shaft")
-    secs = [_section(t, f"shaft[{i}]", path, materials) for i, t in enumerate(shaft)]
+    secs = [_section(t, f"shaft[{i}]", path, materials, theory) for i, t in enumerate(shaft)]
     if not secs:
         raise top.err("at least one [[shaft]] section is required", "shaft")
     total = sum(s.length for s in secs)
@@ -382,7 +389,7 @@ def _material_ref(
     return materials[mname]
 
 
-def _cross_section(data: Any, key: str, path: Path, nu: float) -> secmod.Section:
+def _cross_section(data: Any, key: str, path: Path, nu: float, theory: str = "") -> secmod.Section:
     t = _Table(
         data,
         key,
@@ -429,12 +436,19 @@ def _cross_section(data: Any, key: str, path: Path, nu: float) -> secmod.Section
             diameter=v["diameter"], flat_distance=v["flat_distance"], nu=nu, shear_coefficient=kappa
         )
     jp = t.q("J_p", default=v["I_eta"] + v["I_zeta"], positive=True)
+    if kappa is None and theory == "timoshenko":
+        raise t.err(
+            "an explicit section needs shear_coefficient for beam_theory = 'timoshenko'",
+            "shear_coefficient",
+        )
     return secmod.Section(
         v["area"], v["I_eta"], v["I_zeta"], jp, 1.0 if kappa is None else kappa, "explicit"
     )
 
 
-def _section(data: Any, key: str, path: Path, materials: dict[str, Material]) -> ShaftSection:
+def _section(
+    data: Any, key: str, path: Path, materials: dict[str, Material], theory: str
+) -> ShaftSection:
     t = _Table(
         data,
         key,
@@ -447,7 +461,7 @@ def _section(data: Any, key: str, path: Path, materials: dict[str, Material]) ->
     ne = t.p("n_elements", required=True)
     if ne < 1:
         raise t.err(f"n_elements must be an integer >= 1, got {ne!r}", "n_elements")
-    sec = _cross_section(t.p("section", required=True), f"{key}.section", path, mat.nu)
+    sec = _cross_section(t.p("section", required=True), f"{key}.section", path, mat.nu, theory)
     return ShaftSection(length, ne, sec, mat, t.q("beta", default=0.0))
 
 

@@ -30,6 +30,7 @@ CASES = {
     "duplicate_probe": ("probes[1].name", "duplicate name 'disk_z'"),
     "missing_unit_bearing": ("bearings[0].k_yy", "k_yy_N_per_m"),
     "not_toml": (None, "not valid TOML"),
+    "explicit_without_shear": ("shaft[0].section.shear_coefficient", "needs shear_coefficient"),
     "laval_missing_bearings": ("bearings", "needs a [bearings] table"),
 }
 
@@ -52,6 +53,13 @@ def test_bad_model_message(name):
     assert fragment in err.reason
     assert str(path) in str(err)  # the message itself names the file
     assert path.read_bytes() == before  # input never modified
+
+
+def test_toml_syntax_error_names_the_line():
+    with pytest.raises(ModelFileError) as info:
+        load_model(BAD / "not_toml.toml")
+    assert info.value.offset == 15 and info.value.offset_unit == "line"  # the '= =' line
+    assert "at line 15" in str(info.value)
 
 
 def test_missing_file():
