@@ -181,7 +181,7 @@ register_format(
 register_format(
     "mat-folder",
     reader="rotorlab.io.mat_folder:open_backend",
-    writer=None,
+    writer="rotorlab.io.mat_writer:write_mat_folder",
     directory=True,
     description="folder of one-file-per-dwell MATLAB .mat files",
 )

@@ -87,3 +87,51 @@ def test_convert_mcap_mat_mcap_is_bit_exact(stepped, tmp_path, capsys):
     # refuses to overwrite without --force
     assert main(["convert", str(stepped), str(mat)]) == 2
     assert "--force" in capsys.readouterr().err
+
+
+def test_convert_gapped_mcap_to_dwell_folder_and_back(tmp_path, capsys):
+    """Two dwells with a 1.5 s pause: MCAP -> .mat folder -> MCAP keeps samples and segments."""
+    from rotorlab.io import Recording, Segment
+    from rotorlab.io.recording import ArrayBackend, ProbeInfo
+
+    fs, n, t0 = 1000.0, 4000, 1_700_000_000_000_000_000
+    rng = np.random.default_rng(5)
+    segs = [Segment(0, 2000, t0), Segment(2000, 2000, t0 + 3_500_000_000)]
+    probes = {
+        name: (ProbeInfo(name, "um", d, 0.2, fs, n, t0 / 1e9, None, t0), rng.normal(size=n))
+        for name, d in (("disk_y", 0.0), ("disk_z", 90.0))
+    }
+    pulses = t0 + np.concatenate([np.arange(0, 2e9, 1e8), 3.5e9 + np.arange(0, 2e9, 5e7)]).astype(
+        np.int64
+    )
+    from rotorlab.io import RecordingMetadata
+
+    rec = Recording(
+        ArrayBackend(
+            probes,
+            tacho_ns=pulses,
+            segments={k: segs for k in probes},
+            metadata=RecordingMetadata(dwell_setpoints_rpm=(600.0, 1200.0)),
+        )
+    )
+    src = write_recording(rec, tmp_path / "gapped.mcap")
+    folder = tmp_path / "dwells"
+    back = tmp_path / "back.mcap"
+    assert main(["convert", str(src), str(folder)]) == 0
+    assert len(list(folder.glob("*.mat"))) == 2
+    assert main(["convert", str(folder), str(back)]) == 0
+    with read_recording(src) as a, read_recording(back) as b:
+        assert [(s.start, s.n_samples, s.t0_ns) for s in b.segments("disk_y")] == [
+            (0, 2000, t0),
+            (2000, 2000, t0 + 3_500_000_000),
+        ]
+        for name in probes:
+            np.testing.assert_array_equal(b.read_raw(name), probes[name][1])
+        np.testing.assert_array_equal(b.tacho_times_ns(), pulses)
+        assert [g["gap_s"] for g in b.summary().gaps] == pytest.approx([1.5, 1.5])  # both probes
+        # a window across the pause holds only real samples, with the break marked
+        w = b.read("disk_y", t_start=1.5, t_stop=4.0)
+        assert w.samples.size == 500 + 500 and w.breaks == (500,)
+        np.testing.assert_array_equal(
+            w.samples, a.read("disk_y", t_start=1.5, t_stop=4.0).samples * 1
+        )

@@ -135,7 +135,7 @@ def reference():
     ids=[f"{f}{'-' + '-'.join(map(str, o.values())) if o else ''}" for f, o in _CASES],
 )
 def test_format_conformance(reference, tmp_path, fmt, options):
-    suffix = ".mcap" if fmt.startswith("mcap") else ".mat"
+    suffix = "" if formats()[fmt].directory else ".mcap" if fmt.startswith("mcap") else ".mat"
     p = write_recording(reference, tmp_path / f"rec{suffix}", format=fmt, **options)
     with read_recording(p, format=fmt) as back:
         check_recording(reference, back)
