@@ -224,3 +224,55 @@ def test_rerun_accepts_rotorlab_files(rec, tmp_path):
     )
     assert r.returncode == 0 and out.stat().st_size > 0, r.stderr
     assert "/probe/disk_y" in r.stderr + r.stdout
+
+
+def test_foreign_protobuf_schema_timestamped_probe(tmp_path):
+    """Another protobuf schema, one value per message, no sample rate -> timestamped probe."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+    from mcap.writer import Writer
+
+    F = descriptor_pb2.FieldDescriptorProto
+    fd = descriptor_pb2.FileDescriptorProto(
+        name="acme/laser.proto", package="acme", syntax="proto3"
+    )
+    m = fd.message_type.add(name="Laser")
+    m.field.add(name="value", number=1, type=F.TYPE_FLOAT, label=F.LABEL_OPTIONAL)
+    m.field.add(name="stamp_us", number=2, type=F.TYPE_INT64, label=F.LABEL_OPTIONAL)
+    pool = descriptor_pool.DescriptorPool()
+    pool.Add(fd)
+    Laser = message_factory.GetMessageClass(pool.FindMessageTypeByName("acme.Laser"))
+    fds = descriptor_pb2.FileDescriptorSet(file=[fd]).SerializeToString()
+    stamps_us = np.cumsum(np.r_[0, np.full(99, 250), 400, np.full(99, 250)])  # irregular once
+    vals = np.float32(np.linspace(-1, 1, stamps_us.size))  # float32 on the wire
+    p = tmp_path / "acme.mcap"
+    with open(p, "wb") as f:
+        w = Writer(f)
+        w.start()
+        sid = w.register_schema("acme.Laser", "protobuf", fds)
+        cid = w.register_channel("/acme/laser", "protobuf", sid)
+        for i, (s, v) in enumerate(zip(stamps_us, vals, strict=True)):
+            msg = Laser(value=float(v), stamp_us=int(s))
+            w.add_message(cid, 5_000_000 + i, msg.SerializeToString(), 5_000_000 + i)
+        w.finish()
+    mapping = {
+        "probes": {
+            "disk_z": {
+                "topic": "/acme/laser",
+                "field": "value",
+                "time_field": "stamp_us",
+                "time_unit": "us",
+                "unit": "mm",
+                "direction_deg": 90,
+            }
+        }
+    }
+    with read_recording(p, mapping=mapping) as rec:
+        assert rec.probes["disk_z"].sample_rate_hz is None
+        s = rec.read("disk_z", t_start=0.02, t_stop=0.03)
+        sel = (stamps_us >= 20_000) & (stamps_us < 30_000)
+        np.testing.assert_array_equal(s.samples, vals[sel].astype(np.float64) * 1e-3)  # exact
+        np.testing.assert_allclose(s.times(), stamps_us[sel] * 1e-6, rtol=0, atol=1e-12)
+        blocks = list(rec.iter_blocks(block_s=0.05))
+        np.testing.assert_array_equal(
+            np.concatenate([b.samples["disk_z"] for b in blocks]), vals.astype(np.float64) * 1e-3
+        )
