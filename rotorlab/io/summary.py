@@ -196,20 +196,27 @@ def find_dropouts(times_s: np.ndarray) -> list[tuple[float, float, float]]:
 
 
 def find_dwells(t_s: np.ndarray, rpm: np.ndarray) -> list[tuple[float, float, float, int]]:
-    """Constant-speed runs: ``(mean_rpm, t_start, t_stop, n)`` of length >= DWELL_MIN_S."""
+    """Constant-speed runs: ``(mean_rpm, t_start, t_stop, n)`` of length >= DWELL_MIN_S.
+
+    A run continues while each per-revolution speed stays within DWELL_REL_TOL of the
+    run's running mean (O(n), one pass).
+    """
     out = []
-    if rpm.size == 0:
-        return out
-    i = 0
     n = rpm.size
+    i = 0
+    vals = rpm.tolist()
+    times = t_s.tolist()
     while i < n:
+        total, count = vals[i], 1
         j = i + 1
-        ref = rpm[i]
-        while j < n and abs(rpm[j] - ref) <= DWELL_REL_TOL * max(abs(ref), 1.0):
-            ref = np.median(rpm[i : j + 1]) if (j - i) % 16 == 0 else ref
+        while j < n and abs(vals[j] - total / count) <= DWELL_REL_TOL * max(
+            abs(total / count), 1.0
+        ):
+            total += vals[j]
+            count += 1
             j += 1
-        if t_s[j - 1] - t_s[i] >= DWELL_MIN_S:
-            out.append((float(np.mean(rpm[i:j])), float(t_s[i]), float(t_s[j - 1]), j - i))
+        if times[j - 1] - times[i] >= DWELL_MIN_S:
+            out.append((total / count, times[i], times[j - 1], j - i))
         i = j
     return out
 
