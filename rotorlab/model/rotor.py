@@ -219,6 +219,16 @@ class Rotor:
 
     # ------------------------------------------------------------- properties
     @property
+    def shaft_mass(self) -> float:
+        """Shaft mass ``sum rho A L`` [kg]."""
+        return float(sum(s.material.rho * s.section.area * s.length for s in self.sections))
+
+    @property
+    def total_mass(self) -> float:
+        """Shaft plus disk mass [kg]."""
+        return self.shaft_mass + float(sum(d.mass for d in self.disks))
+
+    @property
     def is_circular(self) -> bool:
         """True when every shaft section and disk is rotationally symmetric."""
         return all(s.is_circular for s in self.sections) and all(d.is_circular for d in self.disks)

@@ -148,11 +148,10 @@ def test_laval_frames_consistent(sign):
             rtol=1e-12,
             atol=1e-8,
         )
-        np.testing.assert_allclose(
-            fx.loads["unbalance"].evaluate(om, t),
-            T @ rt.loads["unbalance"].evaluate(om, t),
-            atol=1e-12,
-        )
+        for load in ("unbalance", "gravity"):
+            np.testing.assert_allclose(
+                fx.loads[load].evaluate(om, t), T @ rt.loads[load].evaluate(om, t), atol=1e-12
+            )
 
 
 def test_circular_shaft_without_disk_has_no_roundoff_harmonics():

@@ -151,3 +151,17 @@ def test_f2_uniform_rigid_zero_frequency_speeds():
         # 1.9e4 and 2.5e4 are printed with 2 significant digits: +-0.05e4 (2.6 %, 2 %)
         tol = 0.05e4 if want in (1.9e4, 2.5e4) else 0.01 * want
         assert got == pytest.approx(want, abs=tol)
+
+
+def test_f2_masses_tables_f5_f7():
+    # Table F.5 shaft mass 14.837 kg (= 14.8365 rounded up), Table F.7 disk mass 52.187 kg:
+    # 3 decimals printed -> half a unit of the last digit (plus float slack at the tie)
+    for name in ("f2_uniform_rigid", "f2_12asym_visco", "f2_4sym_mur066_elastic"):
+        r = load_model(MODELS / f"{name}.toml")
+        assert r.shaft_mass == pytest.approx(14.837, abs=5.001e-4)
+        assert r.disks[0].mass == pytest.approx(52.187, abs=5e-4)
+        assert r.length == pytest.approx(1.2, abs=1e-12)
+    # every F.2 shaft variant: 1.2 m, disk on the centre node, 24 elements
+    for f in sorted(MODELS.glob("f2_*.toml")):
+        r = load_model(f)
+        assert r.n_elements == 24 and r.node_index(0.6) == 12
