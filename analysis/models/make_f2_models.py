@@ -29,6 +29,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from rotorlab.fileutil import atomic_write
+
 HERE = Path(__file__).resolve().parent
 ELEMENT_M = 0.05
 
@@ -242,7 +244,8 @@ def render(shaft: str, bearing: str) -> str:
 def main() -> None:
     for shaft in SHAFTS:
         for bearing in BEARINGS:
-            (HERE / f"f2_{shaft}_{bearing}.toml").write_text(render(shaft, bearing))
+            with atomic_write(HERE / f"f2_{shaft}_{bearing}.toml", "w") as f:
+                f.write(render(shaft, bearing))
 
 
 if __name__ == "__main__":
