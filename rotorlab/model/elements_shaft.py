@@ -27,7 +27,10 @@ For non-circular Rayleigh/Timoshenko sections the thesis' App. H.1.3 keeps the c
 form with per-axis values, which gives a symmetric (dissipative-looking) velocity
 coupling of the rotary inertia; rotorlab uses the energy-consistent form above (the
 difference is of the order of the shaft's rotary inertia anisotropy, far below the
-accuracy of every thesis number).
+accuracy of every thesis number). Likewise the polar (gyroscopic) coupling of a
+non-circular Timoshenko element couples the rotation shape functions of the two planes;
+the thesis' ``g_i,eta-zeta`` (H.1.3.1) are a symmetrised form of these integrals (exact for
+``g_1`` and whenever ``a_eta = a_zeta``); rotorlab integrates them exactly.
 """
 
 from __future__ import annotations
