@@ -79,6 +79,7 @@ class McapFile:
         self.salvaged: dict | None = None
         self._cache: OrderedDict[int, bytes] = OrderedDict()
         self._cache_size = 4
+        self._zstd = None
         try:
             self._f = open(self.path, "rb")  # noqa: SIM115 - closed in close()
         except OSError as exc:
@@ -268,9 +269,11 @@ class McapFile:
         body = memoryview(raw)[p + 8 : p + 8 + rlen]
         try:
             if comp == "zstd":
-                import zstandard
+                if self._zstd is None:
+                    import zstandard
 
-                data = zstandard.ZstdDecompressor().decompress(body, max_output_size=usize)
+                    self._zstd = zstandard.ZstdDecompressor()
+                data = self._zstd.decompress(body, max_output_size=usize)
             elif comp == "lz4":
                 import lz4.frame
 

@@ -190,7 +190,11 @@ def find_dropouts(times_s: np.ndarray) -> list[tuple[float, float, float]]:
         return []
     half = min(4, (dt.size - 1) // 2)
     padded = np.pad(dt, half, mode="edge")  # running median over 2*half+1 intervals
-    local = np.median(np.lib.stride_tricks.sliding_window_view(padded, 2 * half + 1), axis=1)
+    local = np.empty_like(dt)
+    for a in range(0, dt.size, 8192):  # in blocks: temporaries stay small for long runs
+        b = min(a + 8192, dt.size)
+        win = np.lib.stride_tricks.sliding_window_view(padded[a : b + 2 * half], 2 * half + 1)
+        local[a:b] = np.median(win, axis=1)
     bad = np.flatnonzero(dt > DROPOUT_FACTOR * local)
     return [(float(times_s[i]), float(dt[i]), float(local[i])) for i in bad]
 
@@ -204,8 +208,8 @@ def find_dwells(t_s: np.ndarray, rpm: np.ndarray) -> list[tuple[float, float, fl
     out = []
     n = rpm.size
     i = 0
-    vals = rpm.tolist()
-    times = t_s.tolist()
+    vals = rpm
+    times = t_s
     while i < n:
         total, count = vals[i], 1
         j = i + 1
@@ -216,7 +220,7 @@ def find_dwells(t_s: np.ndarray, rpm: np.ndarray) -> list[tuple[float, float, fl
             count += 1
             j += 1
         if times[j - 1] - times[i] >= DWELL_MIN_S:
-            out.append((total / count, times[i], times[j - 1], j - i))
+            out.append((float(total / count), float(times[i]), float(times[j - 1]), j - i))
         i = j
     return out
 
