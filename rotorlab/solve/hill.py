@@ -97,8 +97,9 @@ def eigen_hill(
         Shaft speed [rad/s].
     harmonics
         Truncation ``U`` (harmonics ``-U..U`` of 2*Omega) or ``"auto"``: U is raised
-        from ``max(1, system.max_harmonic)`` (0 for constant systems) until the basic
+        until the basic
         eigenvalues change by less than ``tol * max|lambda|`` from U to U + 1.
+        Auto starts at U = 1 (0 for constant systems).
     criterion
         ``"basic"`` (default): ``max_growth`` is the largest real part of the basic
         eigenvalues. ``"max_real"``: the largest real part over *all* eigenvalues of
@@ -128,7 +129,7 @@ def eigen_hill(
     converged = True
     err = 0.0
     if harmonics == "auto" or harmonics is None:
-        U = 0 if not system.is_periodic else max(1, system.max_harmonic)
+        U = 0 if not system.is_periodic else 1
         res = _solve_once(system, omega, U, prev_eigs)
         if system.is_periodic and omega != 0.0:
             converged = False
@@ -317,7 +318,7 @@ def response_hill(
     converged = True
     err = 0.0
     if harmonics == "auto" or harmonics is None:
-        U = 0 if not system.is_periodic else max(1, system.max_harmonic)
+        U = 0 if not system.is_periodic else 1
         res = _response_at_U(system, omega, forcing, U)
         if system.is_periodic:
             converged = False

@@ -15,7 +15,6 @@ with the block Toeplitz matrices ``P^[u, u'] = P_{u - u'}``, ``Q^[u, u'] = Q_{u 
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 
 from rotorlab.model.system import PeriodicSystem
 
@@ -49,14 +48,13 @@ def hill_eigenproblem(
     shifts = np.repeat(np.arange(-U, U + 1), 2 * n)
     if system.M.is_constant:
         M0 = Mk[0].real if not np.iscomplexobj(Mk[0]) or not np.any(Mk[0].imag) else Mk[0]
-        lu = scipy.linalg.lu_factor(M0)
+        keys = sorted(set(Ck) | set(Kk))
+        rhs = np.hstack([np.hstack([Kk.get(k, zero), Ck.get(k, zero)]) for k in keys])
+        sol = -np.linalg.solve(M0, rhs)  # one factorization for every harmonic
         q_parts: dict[int, np.ndarray] = {}
-        for k in sorted(set(Ck) | set(Kk)):
-            kk = Kk.get(k, zero)
-            cc = Ck.get(k, zero)
-            rows = np.hstack([-scipy.linalg.lu_solve(lu, kk), -scipy.linalg.lu_solve(lu, cc)])
+        for i, k in enumerate(keys):
             top = np.hstack([zero, eye if k == 0 else zero])
-            q_parts[k] = np.vstack([top, rows])
+            q_parts[k] = np.vstack([top, sol[:, 2 * n * i : 2 * n * (i + 1)]])
         if 0 not in q_parts:
             q_parts[0] = np.vstack([np.hstack([zero, eye]), np.hstack([zero, zero])])
         A = toeplitz_blocks(q_parts, 2 * n, U)
@@ -134,7 +132,11 @@ def select_basic(
             if omega == 0.0:
                 continue
             m = int(np.round(d.imag / (2.0 * omega)))
-            if m == 0 or abs(d - 1j * 2.0 * omega * m) > 1e-6 * scale + 1e-3 * abs(2.0 * omega):
+            if (
+                m == 0
+                or abs(m) >= nb
+                or abs(d - 1j * 2.0 * omega * m) > 1e-6 * scale + 1e-3 * abs(2.0 * omega)
+            ):
                 continue
             # is vector i the vector j shifted by m blocks?  X_i[u] ~ X_j[u + m]
             a = vv[:, :, i]
