@@ -179,61 +179,65 @@ def clean_pulses(
     removed: list[float] = []
     n_double = n_out = 0
     gaps: list[int] = []
+    tl = t.tolist()  # the walk is sequential: plain floats are ~20x faster than numpy scalars
+    hi_tol = 1.0 + tol
     i = 1
-    n = t.size
+    n = len(tl)
     while i < n:
         last = out[-1]
         # All pulses up to 1 + tol periods after `last` compete for the next revolution.
         j = i
-        while j + 1 < n and (t[j + 1] - last) / period < 1.0 + tol:
+        while j + 1 < n and (tl[j + 1] - last) / period < hi_tol:
             j += 1
-        r = (t[i : j + 1] - last) / period
-        if r[0] < 1.0 + tol:
-            k = int(np.argmin(np.abs(r - 1.0)))
-            if abs(r[k] - 1.0) > tol:  # only too-short intervals: all doubles
-                removed.extend(t[i : j + 1].tolist())
-                n_double += j + 1 - i
+        if (tl[i] - last) / period < hi_tol:
+            cand = tl[i : j + 1]
+            k = min(range(len(cand)), key=lambda q: abs((cand[q] - last) / period - 1.0))
+            if abs((cand[k] - last) / period - 1.0) > tol:  # only too-short intervals: doubles
+                removed.extend(cand)
+                n_double += len(cand)
                 i = j + 1
                 continue
-            others = np.delete(t[i : j + 1], k)
-            removed.extend(others.tolist())
-            n_double += others.size
+            others = cand[:k] + cand[k + 1 :]
+            removed.extend(others)
+            n_double += len(others)
             acc, nxt, m = i + k, j + 1, 1
         else:
-            rr = (t[i] - last) / period
-            m = int(np.rint(rr))
+            rr = (tl[i] - last) / period
+            m = round(rr)
             if (
                 abs(rr - m) > tol
                 and rr > 2.0
                 and i + 1 < n
-                and abs((t[i + 1] - t[i]) / period - 1.0) <= tol
+                and abs((tl[i + 1] - tl[i]) / period - 1.0) <= tol
             ):
                 # Gap in the pulse train (not an integer number of revolutions, but the
                 # train resumes regularly): restart the count, no pulses invented.
                 gaps.append(len(out) - 1)
-                out.append(t[i])
+                out.append(tl[i])
                 i += 1
                 continue
             if abs(rr - m) > tol:
-                removed.append(t[i])
+                removed.append(tl[i])
                 n_out += 1
                 i += 1
                 continue
             acc, nxt = i, i + 1
-        # Accept t[acc] as m revolutions after `last`; m > 1 re-inserts missed pulses.
+        # Accept tl[acc] as m revolutions after `last`; m > 1 re-inserts missed pulses.
+        interval = (tl[acc] - last) / m
         if m > 1:
-            fill = last + (t[acc] - last) / m * np.arange(1, m)
-            inserted.extend(fill.tolist())
-            out.extend(fill.tolist())
-        interval = (t[acc] - last) / m
-        out.append(t[acc])
+            fill = [last + interval * q for q in range(1, m)]
+            inserted.extend(fill)
+            out.extend(fill)
+        out.append(tl[acc])
         recent.append(interval)
         if len(recent) > history:
             recent.pop(0)
-        # Local period: the median of recent intervals, extrapolated by the latest trend
-        # (ratio of the last two intervals, limited to +-30 %) so fast ramps are followed.
+        # Local period: the median of the last three intervals, extrapolated by the latest
+        # trend (ratio of the last two intervals, limited to +-30 %) so ramps are followed.
         trend = recent[-1] / recent[-2] if len(recent) >= 2 else 1.0
-        period = float(np.median(recent[-3:])) * min(max(trend, 0.7), 1.3)
+        last3 = sorted(recent[-3:])
+        med = last3[len(last3) // 2] if len(last3) != 2 else 0.5 * (last3[0] + last3[1])
+        period = med * min(max(trend, 0.7), 1.3)
         i = nxt
     times = np.asarray(out)
     report = PulseRepair(

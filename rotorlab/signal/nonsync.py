@@ -77,7 +77,7 @@ def nonsync_content(
     rms = float(np.sqrt(np.mean(r * r))) if r.size else float("nan")
     res = resolution_hz if resolution_hz is not None else rotation_hz / 8.0
     nper = int(min(r.size, max(64, 2 ** int(np.ceil(np.log2(sample_rate_hz / res))))))
-    f, pxx = welch(r, fs=sample_rate_hz, nperseg=nper, detrend="constant")
+    f, pxx = welch(r - r.mean(), fs=sample_rate_hz, nperseg=nper, detrend=False)
     df = f[1] - f[0]
     mask = f >= (f_min_hz if f_min_hz is not None else rotation_hz / 4.0)
     for n in orders:

@@ -48,21 +48,36 @@ def shaft_angle(t_s: np.ndarray, pulse_times_s: np.ndarray) -> np.ndarray:
 
 
 def design_matrix(theta: np.ndarray, orders: Sequence[int]) -> np.ndarray:
-    """Columns ``1`` (if order 0 requested) then ``cos(n theta), sin(n theta)`` per order n >= 1."""
-    cols = []
-    pos = [n for n in orders if n > 0]
+    """Basis rows, shape ``(p, N)``: ``1`` (if order 0 is requested), then
+    ``cos(n theta), sin(n theta)`` for each order ``n >= 1`` in ascending order.
+
+    Only ``cos(theta)`` and ``sin(theta)`` are evaluated; higher orders follow from
+    the Chebyshev recurrences ``c_{n+1} = 2 c_1 c_n - c_{n-1}``,
+    ``s_{n+1} = 2 c_1 s_n - s_{n-1}`` (error growth ~n eps, negligible for the
+    orders tracked).
+    """
+    pos = sorted(n for n in orders if n > 0)
+    p = (1 if 0 in orders else 0) + 2 * len(pos)
+    theta = np.asarray(theta, dtype=float)
+    B = np.empty((p, theta.size))
+    r = 0
     if 0 in orders:
-        cols.append(np.ones_like(theta))
+        B[0] = 1.0
+        r = 1
     if pos:
-        e1 = np.exp(1j * theta)
-        en = np.ones_like(e1)
-        nmax = max(pos)
-        for n in range(1, nmax + 1):
-            en = en * e1
+        c1, s1 = np.cos(theta), np.sin(theta)
+        c_prev, s_prev = np.ones_like(theta), np.zeros_like(theta)
+        c_n, s_n = c1, s1
+        for n in range(1, pos[-1] + 1):
+            if n > 1:
+                c_next = 2.0 * c1 * c_n - c_prev
+                s_next = 2.0 * c1 * s_n - s_prev
+                c_prev, s_prev, c_n, s_n = c_n, s_n, c_next, s_next
             if n in pos:
-                cols.append(en.real)
-                cols.append(en.imag)
-    return np.column_stack(cols)
+                B[r] = c_n
+                B[r + 1] = s_n
+                r += 2
+    return B
 
 
 @dataclass
@@ -101,6 +116,60 @@ class OrderFit:
     phase_convention: str = PHASE_CONVENTION
 
 
+def _columns(orders: Sequence[int]) -> dict[int, int]:
+    """Row of each order in :func:`design_matrix` (order 0: its row; n >= 1: the cos row)."""
+    col, c = {}, 0
+    if 0 in orders:
+        col[0] = c
+        c += 1
+    for n in sorted(n for n in orders if n > 0):
+        col[n] = c
+        c += 2
+    return col
+
+
+def _make_fit(beta, Ginv, rss, N, orders, n_revolutions) -> OrderFit:
+    """Amplitudes, phase lags and their standard errors from LS coefficients (p, P)."""
+    p, P = beta.shape
+    s2 = rss / (N - p)
+    K = len(orders)
+    cx = np.zeros((P, K), dtype=complex)
+    amp = np.zeros((P, K))
+    ph = np.full((P, K), np.nan)
+    amp_sd = np.zeros((P, K))
+    ph_sd = np.full((P, K), np.nan)
+    col = _columns(orders)
+    for k, n in enumerate(orders):
+        i = col[n]
+        if n == 0:
+            cx[:, k] = beta[i]
+            amp[:, k] = beta[i]
+            amp_sd[:, k] = np.sqrt(s2 * Ginv[i, i])
+            continue
+        a, b = beta[i], beta[i + 1]
+        A_n = np.hypot(a, b)
+        cx[:, k] = a - 1j * b
+        amp[:, k] = A_n
+        ph[:, k] = phase_lag_deg(a - 1j * b)
+        C = Ginv[i : i + 2, i : i + 2]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ja = np.stack([a / A_n, b / A_n])  # (2, P)
+            jp = np.stack([-b / A_n**2, a / A_n**2])
+        amp_sd[:, k] = np.sqrt(s2 * np.einsum("ip,ij,jp->p", ja, C, ja))
+        ph_sd[:, k] = np.degrees(np.sqrt(s2 * np.einsum("ip,ij,jp->p", jp, C, jp)))
+    return OrderFit(
+        orders=tuple(orders),
+        complex_m=cx,
+        amplitude_m=amp,
+        phase_deg=ph,
+        amplitude_std_m=amp_sd,
+        phase_std_deg=ph_sd,
+        residual_rms_m=np.sqrt(rss / N),
+        n_samples=int(N),
+        n_revolutions=int(n_revolutions),
+    )
+
+
 def fit_orders(
     x: np.ndarray,
     theta: np.ndarray,
@@ -136,66 +205,22 @@ def fit_orders(
         raise ValueError(f"orders must be distinct and >= 0, got {orders}")
     x = np.asarray(x, dtype=float)
     single = x.ndim == 1
-    X = x[:, None] if single else x
-    N, P = X.shape
-    A = design_matrix(np.asarray(theta, dtype=float), orders)
-    p = A.shape[1]
+    Xr = x[None, :] if single else x.T  # (P, N); C-contiguous when x is a transposed (P, N)
+    P, N = Xr.shape
+    B = design_matrix(theta, orders)  # (p, N)
+    p = B.shape[0]
     if N <= p:
         raise ValueError(f"{N} samples cannot determine {p} order coefficients")
-    G = A.T @ A
+    G = B @ B.T
     cf = cho_factor(G)
-    beta = cho_solve(cf, A.T @ X)  # (p, P)
-    resid = X - A @ beta
-    rss = np.einsum("ij,ij->j", resid, resid)
-    s2 = rss / (N - p)
-    Ginv = cho_solve(cf, np.eye(p))
-    # Map coefficients to orders.
-    K = len(orders)
-    cx = np.zeros((P, K), dtype=complex)
-    amp = np.zeros((P, K))
-    ph = np.full((P, K), np.nan)
-    amp_sd = np.zeros((P, K))
-    ph_sd = np.full((P, K), np.nan)
-    col = {}
-    c = 0
-    if 0 in orders:
-        col[0] = c
-        c += 1
-    for n in sorted(n for n in orders if n > 0):
-        col[n] = c
-        c += 2
-    for k, n in enumerate(orders):
-        i = col[n]
-        if n == 0:
-            cx[:, k] = beta[i]
-            amp[:, k] = beta[i]
-            amp_sd[:, k] = np.sqrt(s2 * Ginv[i, i])
-            continue
-        a, b = beta[i], beta[i + 1]
-        A_n = np.hypot(a, b)
-        cx[:, k] = a - 1j * b
-        amp[:, k] = A_n
-        ph[:, k] = phase_lag_deg(a - 1j * b)
-        C = Ginv[i : i + 2, i : i + 2]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            ja = np.stack([a / A_n, b / A_n])  # (2, P)
-            jp = np.stack([-b / A_n**2, a / A_n**2])
-        amp_sd[:, k] = np.sqrt(s2 * np.einsum("ip,ij,jp->p", ja, C, ja))
-        ph_sd[:, k] = np.degrees(np.sqrt(s2 * np.einsum("ip,ij,jp->p", jp, C, jp)))
+    beta = cho_solve(cf, B @ Xr.T)  # (p, P)
+    resid_r = Xr - beta.T @ B  # (P, N)
+    rss = np.einsum("ij,ij->i", resid_r, resid_r)
+    resid = resid_r.T  # (N, P) view
     if n_revolutions is None:
         th = np.asarray(theta)
         n_revolutions = int(np.floor((th.max() - th.min()) / TWO_PI + 0.5)) if th.size else 0
-    fit = OrderFit(
-        orders=orders,
-        complex_m=cx,
-        amplitude_m=amp,
-        phase_deg=ph,
-        amplitude_std_m=amp_sd,
-        phase_std_deg=ph_sd,
-        residual_rms_m=np.sqrt(rss / N),
-        n_samples=int(N),
-        n_revolutions=int(n_revolutions),
-    )
+    fit = _make_fit(beta, cho_solve(cf, np.eye(p)), rss, N, orders, int(n_revolutions))
     if return_residual:
         return fit, (resid[:, 0] if single else resid)
     return fit
@@ -220,3 +245,192 @@ def per_revolution_rms(
         ms /= np.maximum(cnt, 1)[:, None]
     keep = cnt > 0
     return tm[keep], np.sqrt(ms[keep])
+
+
+@dataclass
+class UniformFit:
+    """Result of :func:`fit_orders_uniform`: the fit plus per-revolution residual statistics.
+
+    Attributes
+    ----------
+    fit
+        The :class:`OrderFit` of the whole window.
+    rev_t_mid_s
+        Mid-time of each revolution [s].
+    rev_rms_m
+        ``(R, P)`` residual RMS of each revolution (exact LS identity, no residual signal).
+    rev_start
+        ``(R + 1,)`` sample index where each revolution starts (last: one past the end).
+    """
+
+    fit: OrderFit
+    rev_t_mid_s: np.ndarray
+    rev_rms_m: np.ndarray
+    rev_start: np.ndarray
+    _basis: np.ndarray
+    _beta: np.ndarray
+    _x: np.ndarray
+
+    def residual(self, first_revolution: int = 0, probe: int | None = None) -> np.ndarray:
+        """Residual ``(P, n)`` (or ``(n,)`` of one probe) from ``first_revolution`` to the end."""
+        a = int(self.rev_start[first_revolution])
+        b = int(self.rev_start[-1])
+        if probe is not None:
+            return self._x[probe, a:b] - self._beta[:, probe] @ self._basis[:, a:b]
+        return self._x[:, a:b] - self._beta.T @ self._basis[:, a:b]
+
+
+def fit_orders_uniform(
+    x: np.ndarray,
+    *,
+    t0_s: float,
+    sample_rate_hz: float,
+    pulse_times_s: np.ndarray,
+    orders: Sequence[int] = (0, 1, 2),
+) -> UniformFit:
+    """:func:`fit_orders` for uniformly sampled probes and keyphasor pulses, without the residual.
+
+    Same estimate as ``fit_orders(x, shaft_angle(t, pulses))`` on the samples of
+    the whole revolutions ``pulses[0] <= t < pulses[-1]``, computed so that each
+    sample is touched a few times only:
+
+    * inside revolution ``k`` the linearly interpolated angle advances by a
+      constant ``2 pi / (fs T_k)`` per sample, so ``exp(j theta)`` is a running
+      product (``numpy.cumprod``) of per-revolution rotation factors, with the
+      exact angle restored at each revolution start;
+    * the per-revolution Gram matrices ``G_k`` are geometric series in closed form
+      (the angle is linear in the sample index inside a revolution); one small
+      matrix product per revolution gives ``B x`` and ``x'x``; their sums are the
+      normal equations, and the residual sum of squares of revolution ``k`` is
+      ``x'x - 2 beta' B x + beta' G_k beta`` (LS identity);
+    * the residual signal is formed only on request (:meth:`UniformFit.residual`).
+
+    Parameters
+    ----------
+    x
+        Samples ``(P, N)`` (or ``(N,)``) [m], ``x[:, i]`` at ``t0_s + i / sample_rate_hz``.
+    t0_s, sample_rate_hz
+        Time of the first sample and the sample rate.
+    pulse_times_s
+        Keyphasor pulse times [s] (``theta = 2 pi k`` at pulse ``k``), at least 2 inside the samples.
+    orders
+        Orders to fit.
+    """
+    from scipy.linalg import cho_factor, cho_solve
+
+    orders = tuple(int(n) for n in orders)
+    if len(set(orders)) != len(orders) or min(orders) < 0:
+        raise ValueError(f"orders must be distinct and >= 0, got {orders}")
+    X = np.atleast_2d(np.asarray(x, dtype=float))
+    P, N = X.shape
+    fs = float(sample_rate_hz)
+    p_t = np.asarray(pulse_times_s, dtype=float)
+    s_k = np.clip(np.ceil((p_t - t0_s) * fs - 1e-9).astype(np.int64), 0, N)
+    R = p_t.size - 1
+    n_k = np.diff(s_k)
+    if R < 1 or np.any(n_k <= 0):
+        raise ValueError("every revolution needs at least one sample inside the window")
+    a0, a1 = int(s_k[0]), int(s_k[-1])
+    M = a1 - a0
+    T_k = np.diff(p_t)
+    b_k = TWO_PI / (fs * T_k)
+    th0 = TWO_PI * (np.arange(R) + (t0_s + s_k[:-1] / fs - p_t[:-1]) / T_k)
+    # rotation factor per sample; at revolution starts, the jump from the previous sample
+    fac = np.repeat(np.exp(1j * b_k), n_k)
+    th_last = th0 + b_k * (n_k - 1)
+    fac[0] = np.exp(1j * th0[0])
+    if R > 1:
+        fac[(s_k[1:-1] - a0)] = np.exp(1j * (th0[1:] - th_last[:-1]))
+    z = np.cumprod(fac)
+    pos = sorted(n for n in orders if n > 0)
+    p = (1 if 0 in orders else 0) + 2 * len(pos)
+    Mx = np.empty((p + P, M))
+    r = 0
+    if 0 in orders:
+        Mx[0] = 1.0
+        r = 1
+    if pos:
+        c1, s1 = z.real, z.imag
+        c_prev, s_prev, c_n, s_n = 1.0, 0.0, c1, s1
+        for n in range(1, pos[-1] + 1):
+            if n > 1:
+                c_next = 2.0 * c1 * c_n - c_prev
+                s_next = 2.0 * c1 * s_n - s_prev
+                c_prev, s_prev, c_n, s_n = c_n, s_n, c_next, s_next
+            if n in pos:
+                Mx[r] = c_n
+                Mx[r + 1] = s_n
+                r += 2
+    del z, fac
+    Mx[p:] = X[:, a0:a1]
+    rel = s_k - a0
+    # Per-revolution Gram matrices in closed form: inside revolution k the angle is
+    # th0_k + b_k i, so S_m = sum_i exp(j m theta_i) is a geometric series; products of
+    # basis functions are half-sums of cos/sin of (n -+ l) theta.
+    Gk = _gram_per_revolution(th0, b_k, n_k, orders)  # (R, p, p)
+    # Per-revolution x-products: one small matrix product per revolution, [x] @ [basis; x]'
+    XM = np.empty((R, P, p + P))
+    for k in range(R):
+        blk = Mx[:, rel[k] : rel[k + 1]]
+        XM[k] = blk[p:] @ blk.T
+    if M <= p:
+        raise ValueError(f"{M} samples cannot determine {p} order coefficients")
+    G = Gk.sum(axis=0)
+    bx_k = np.transpose(XM[:, :, :p], (0, 2, 1))  # (R, p, P)
+    rhs = bx_k.sum(axis=0)
+    xx_k = np.einsum("kpp->kp", XM[:, :, p:])
+    xx = xx_k.sum(axis=0)
+    cf = cho_factor(G)
+    beta = cho_solve(cf, rhs)  # (p, P)
+    rss = np.maximum(xx - np.einsum("ip,ip->p", beta, rhs), 0.0)
+    # per revolution: x'x - 2 beta' Bx + beta' G beta
+    q1 = np.einsum("ip,kip->kp", beta, bx_k)
+    q2 = np.einsum("ip,kij,jp->kp", beta, Gk, beta)
+    rss_k = np.maximum(xx_k - 2.0 * q1 + q2, 0.0)
+    fit = _make_fit(beta, cho_solve(cf, np.eye(p)), rss, M, orders, R)
+    t_mid = t0_s + (s_k[:-1] + 0.5 * (n_k - 1)) / fs
+    return UniformFit(
+        fit=fit,
+        rev_t_mid_s=t_mid,
+        rev_rms_m=np.sqrt(rss_k / n_k[:, None]),
+        rev_start=rel,
+        _basis=Mx[:p],
+        _beta=beta,
+        _x=Mx[p:],
+    )
+
+
+def _gram_per_revolution(th0, b, n, orders) -> np.ndarray:
+    """Closed-form ``sum_i B_r(theta_i) B_c(theta_i)`` per revolution, theta_i = th0 + b i, i < n."""
+    pos = sorted(m for m in orders if m > 0)
+    rows: list[tuple[str, int]] = ([("c", 0)] if 0 in orders else []) + [
+        (kind, m) for m in pos for kind in ("c", "s")
+    ]
+    mmax = 2 * (pos[-1] if pos else 0)
+    m = np.arange(mmax + 1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        q = np.exp(1j * np.outer(b, m))  # (R, mmax+1)
+        geo = (1.0 - q ** n[:, None]) / (1.0 - q)
+    geo[:, 0] = n
+    S = np.exp(1j * np.outer(th0, m)) * geo  # S[:, m] = sum exp(j m theta)
+
+    def C(k):  # sum cos(k theta), k may be negative
+        return S[:, abs(k)].real
+
+    def Sn(k):  # sum sin(k theta)
+        return np.sign(k) * S[:, abs(k)].imag
+
+    R = th0.size
+    G = np.empty((R, len(rows), len(rows)))
+    for i, (ki, a) in enumerate(rows):
+        for j, (kj, c) in enumerate(rows):
+            if ki == "c" and kj == "c":
+                v = 0.5 * (C(a - c) + C(a + c))
+            elif ki == "s" and kj == "s":
+                v = 0.5 * (C(a - c) - C(a + c))
+            elif ki == "c":  # cos(a) sin(c)
+                v = 0.5 * (Sn(a + c) - Sn(a - c))
+            else:  # sin(a) cos(c)
+                v = 0.5 * (Sn(a + c) + Sn(a - c))
+            G[:, i, j] = v
+    return G

@@ -87,6 +87,7 @@ class TrackOptions:
     samples_per_rev: int = 64
     revs_per_block: int = 8
     ramp_overlap: float = 0.5
+    nonsync_revs: int = 32
     setpoint_tol_rpm: float = 10.0
     tacholess_rpm_range: tuple[float, float] | None = None
     flags: FlagOptions = field(default_factory=FlagOptions)
@@ -464,15 +465,16 @@ def _track_dwell(rec, names, seg, pulses, opt, rows, orbits, pairs, rot_sign, ta
         s0 = sigs[members[0]]
         if s0.samples.size < 4 * (1 + 2 * len(opt.orders)):
             continue
-        t = s0.times()
-        th = shaft_angle(t, pw)
-        X = np.column_stack([sigs[p].samples for p in members])
-        fit, resid = fit_orders(X, th, orders=opt.orders, n_revolutions=nrev, return_residual=True)
-        fs = s0.sample_rate_hz or (t.size - 1) / (t[-1] - t[0])
+        Xr = np.vstack([sigs[p].samples for p in members])  # (P, N)
+        win = _DwellFit(Xr, s0, pw, opt.orders, nrev)
+        fit, fs = win.fit, win.fs
         for j, p in enumerate(members):
-            x = X[:, j]
-            ns = nonsync_content(resid[:, j], fs, rotation_hz=f_rot, orders=opt.orders)
-            env_t, env = _envelope_per_rev(resid[:, j], th, t, fs=fs, f_rot=f_rot, nonsync=ns)
+            x = Xr[j]
+            ns = nonsync_content(
+                win.residual_tail(j, opt.nonsync_revs), fs, rotation_hz=f_rot, orders=opt.orders
+            )
+            ns.rms_m = float(fit.residual_rms_m[j])  # over the whole window
+            env_t, env = win.envelope(j, ns, f_rot)
             g = growth_rate(env_t, env)
             pos = [k for k, n in enumerate(fit.orders) if n > 0]
             sync_rms = float(np.sqrt(0.5 * np.sum(fit.amplitude_m[j, pos] ** 2))) if pos else 0.0
@@ -530,39 +532,84 @@ def _track_dwell(rec, names, seg, pulses, opt, rows, orbits, pairs, rot_sign, ta
             )
 
 
-def _envelope_per_rev(resid, theta, t, *, fs, f_rot, nonsync):
-    """Hilbert envelope of the residual, averaged per revolution.
+class _DwellFit:
+    """Order fit of one dwell window (fast uniform path, generic path across gaps)."""
 
-    When the dominant non-synchronous line stands out of the residual spectrum
-    (prominence >= 10, see :class:`~rotorlab.signal.nonsync.NonSync`), the residual is first band-passed (zero-phase Butterworth,
-    +-f_rot/8 around the line) so that the broadband noise floor does not flatten
-    the envelope of a decaying or growing component. Revolutions within the
-    filter's settling (8 revolutions, or 1 for short windows) are dropped at both ends.
-    """
-    from scipy.fft import next_fast_len
-    from scipy.signal import butter, hilbert, sosfiltfilt
+    def __init__(self, Xr, s0, pw, orders, nrev):
+        from rotorlab.signal.orders import fit_orders_uniform
 
-    r = resid
-    narrow = (
-        np.isfinite(nonsync.freq_hz)
-        and nonsync.prominence >= 10.0
-        and nonsync.freq_hz + f_rot / 8.0 < 0.45 * fs
-    )
-    if narrow:
-        lo, hi = max(nonsync.freq_hz - f_rot / 8.0, 1e-3 * f_rot), nonsync.freq_hz + f_rot / 8.0
+        self.Xr = Xr
+        if s0.times_s is None and s0.sample_rate_hz:
+            self.fs = float(s0.sample_rate_hz)
+            self.uf = fit_orders_uniform(
+                Xr, t0_s=s0.t0_s, sample_rate_hz=self.fs, pulse_times_s=pw, orders=orders
+            )
+            self.fit = self.uf.fit
+            self.rev_start = self.uf.rev_start
+            self.rev_t, self.rev_rms = self.uf.rev_t_mid_s, self.uf.rev_rms_m
+            self.t_first = s0.t0_s + self.rev_start[0] / self.fs
+            self._resid = None
+        else:  # timestamps / window across a segment gap: explicit angle and residual
+            from rotorlab.signal.orders import per_revolution_rms
+
+            t = s0.times()
+            th = shaft_angle(t, pw)
+            self.fs = (t.size - 1) / (t[-1] - t[0])
+            self.fit, r = fit_orders(
+                Xr.T, th, orders=orders, n_revolutions=nrev, return_residual=True
+            )
+            self._resid = r.T
+            rev = np.floor(th / TWO_PI).astype(np.int64)
+            self.rev_start = np.concatenate([[0], np.flatnonzero(np.diff(rev)) + 1, [t.size]])
+            self.rev_t, self.rev_rms = per_revolution_rms(th, r, t)
+            self.t_first = float(t[0])
+            self.uf = None
+
+    def residual(self, first_rev: int, j: int) -> np.ndarray:
+        if self.uf is not None:
+            return self.uf.residual(first_rev, probe=j)
+        return self._resid[j, self.rev_start[first_rev] :]
+
+    def residual_tail(self, j: int, n_revs: int) -> np.ndarray:
+        """Residual of probe j over the last ``n_revs`` revolutions (for the Welch PSD)."""
+        R = self.rev_start.size - 1
+        return self.residual(max(0, R - n_revs), j)
+
+    def envelope(self, j, nonsync, f_rot):
+        """Envelope per revolution for the growth-rate fit.
+
+        When the dominant non-synchronous line stands out of the residual spectrum
+        (prominence >= 10, see :class:`~rotorlab.signal.nonsync.NonSync`), the
+        whole-window residual is band-passed (zero-phase Butterworth, +-f_rot/8
+        around the line) so that the broadband noise floor does not flatten the
+        envelope of a decaying or growing component, and its Hilbert envelope is
+        averaged per revolution (8 revolutions of filter settling dropped at both
+        ends). Otherwise the residual is broadband and its per-revolution RMS (exact,
+        from the LS identity) is the envelope, first and last revolution dropped.
+        """
+        fs = self.fs
+        narrow = (
+            np.isfinite(nonsync.freq_hz)
+            and nonsync.prominence >= 10.0
+            and nonsync.freq_hz + f_rot / 8.0 < 0.45 * fs
+        )
+        if not narrow:
+            return self.rev_t[1:-1], self.rev_rms[1:-1, j]
+        from scipy.fft import next_fast_len
+        from scipy.signal import butter, hilbert, sosfiltfilt
+
+        lo = max(nonsync.freq_hz - f_rot / 8.0, 1e-3 * f_rot)
+        hi = nonsync.freq_hz + f_rot / 8.0
+        r = self.residual(0, j)
         r = sosfiltfilt(butter(4, [lo, hi], btype="bandpass", fs=fs, output="sos"), r)
-    n = r.shape[0]
-    env = np.abs(hilbert(r, N=next_fast_len(n)))[:n]
-    rev = np.floor(theta / TWO_PI).astype(np.int64)
-    rev -= rev.min()
-    cnt = np.bincount(rev).astype(float)
-    tm = np.bincount(rev, weights=t) / np.maximum(cnt, 1)
-    e = np.bincount(rev, weights=env) / np.maximum(cnt, 1)
-    keep = cnt > 0
-    edge = 8 if (narrow and keep.sum() >= 40) else 1
-    keep[:edge] = False
-    keep[-edge:] = False
-    return tm[keep], e[keep]
+        n = r.shape[0]
+        env = np.abs(hilbert(r, N=next_fast_len(n)))[:n]
+        starts = self.rev_start[:-1] - self.rev_start[0]
+        cnt = np.diff(self.rev_start).astype(float)
+        e = np.add.reduceat(env, starts) / cnt
+        tm = self.rev_t
+        edge = 8 if e.size >= 40 else 1
+        return tm[edge:-edge], e[edge:-edge]
 
 
 # -------------------------------------------------------------------------- ramps
