@@ -6,7 +6,7 @@ Writes two recordings (default 10 and 60 minutes, 2 probes at 20 kHz, rotorlab's
 writer fed by an on-demand synthetic backend, so writing is bounded too) to --tmp,
 then in a fresh subprocess per case measures the peak resident set size
 (``resource.getrusage(...).ru_maxrss``) and the peak of Python/numpy allocations
-(``tracemalloc``) of
+(``tracemalloc``, started after the imports) of
 
 - ``summary``: ``read_recording(path).summary()`` (reads index and keyphasor only)
 - ``stream``:  ``iter_blocks(block_s=1.0)`` over every sample of both probes
@@ -29,8 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 CHILD = r"""
 import json, resource, sys, time, tracemalloc
 sys.path.insert(0, {root!r})
-tracemalloc.start()
 from rotorlab.io import read_recording
+import rotorlab.io.mcap_reader, rotorlab.io.summary, mcap.reader, zstandard  # imports not traced
+tracemalloc.start()
 t = time.perf_counter()
 with read_recording({path!r}) as rec:
     if {mode!r} == "summary":

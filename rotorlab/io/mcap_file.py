@@ -369,11 +369,14 @@ class McapFile:
         cid, _seq, log_time, _pub = _MSG.unpack_from(buf, offset + 9)
         return cid, log_time, memoryview(buf)[offset + 9 + _MSG.size : offset + 9 + length]
 
-    def message_index(self, k: int, channel_id: int) -> list[tuple[int, int]]:
-        """``(log_time, offset)`` entries of the MessageIndex of ``channel_id`` in chunk ``k``."""
+    def message_index(self, k: int, channel_id: int):
+        """MessageIndex of ``channel_id`` in chunk ``k``: uint64 array ``(m, 2)`` of
+        ``(log_time, offset)``, sorted by offset (file order)."""
+        import numpy as np
+
         off = self.chunks[k].message_index_offsets.get(channel_id)
         if off is None:
-            return []
+            return np.zeros((0, 2), np.uint64)
         self._f.seek(off)
         head = self._f.read(9)
         op, length = _REC.unpack(head)
@@ -381,10 +384,8 @@ class McapFile:
             raise self._err(f"expected a MessageIndex record, found opcode {op}", offset=off)
         body = self._f.read(length)
         _cid, rlen = struct.unpack_from("<HI", body, 0)
-        import numpy as np
-
         arr = np.frombuffer(body, "<u8", rlen // 8, 6).reshape(-1, 2)
-        return [(int(t), int(o)) for t, o in arr]
+        return arr[np.argsort(arr[:, 1], kind="stable")]
 
     def close(self) -> None:
         """Close the file and drop cached chunks."""

@@ -279,26 +279,34 @@ class McapBackend(RecordingBackend):
         for k, ref in enumerate(f.chunks):
             for cid in ref.message_index_offsets:
                 if cid in per_cid:
-                    entries = sorted(f.message_index(k, cid), key=lambda e: e[1])
-                    per_cid[cid].extend((lt, None, k, off) for lt, off in entries)
+                    entries = f.message_index(k, cid)
+                    per_cid[cid].append((entries, k))
         counts = getattr(f.statistics, "channel_message_counts", {}) or {}
         out = {}
         for key, (_kind, cid, _c) in roles.items():
             topic = f.channels[cid].topic
             entry = index.get(topic)
-            rows = per_cid[cid]
+            parts = per_cid[cid]
             if entry is None:
                 self._warnings.append(f"{topic} not in {INDEX_RECORD}: indexed by scanning")
                 return None
-            ns = [n for cnt, n in entry["message_samples"] for _ in range(cnt)]
-            if len(ns) != len(rows) or counts.get(cid, len(rows)) != len(rows):
+            m = sum(e.shape[0] for e, _ in parts)
+            rl = np.array(entry["message_samples"], np.int64).reshape(-1, 2)
+            ns = np.repeat(rl[:, 1], rl[:, 0])
+            if ns.size != m or counts.get(cid, m) != m:
                 self._warnings.append(
-                    f"{topic}: {INDEX_RECORD} lists {len(ns)} messages but the message index "
-                    f"has {len(rows)}: indexed by scanning"
+                    f"{topic}: {INDEX_RECORD} lists {ns.size} messages but the message index "
+                    f"has {m}: indexed by scanning"
                 )
                 return None
-            fs = float(entry["sample_rate_hz"])
-            out[key] = [(lt, fs, n, k, off) for (lt, _, k, off), n in zip(rows, ns, strict=True)]
+            if parts:
+                t0 = np.concatenate([e[:, 0] for e, _ in parts]).astype(np.int64)
+                off = np.concatenate([e[:, 1] for e, _ in parts]).astype(np.int64)
+                chunk = np.concatenate([np.full(e.shape[0], k, np.int32) for e, k in parts])
+            else:
+                t0 = off = np.zeros(0, np.int64)
+                chunk = np.zeros(0, np.int32)
+            out[key] = (t0, float(entry["sample_rate_hz"]), ns, chunk, off)
         return out
 
     def _scan_rows(self, roles, decs) -> dict[str, list]:
@@ -336,34 +344,27 @@ class McapBackend(RecordingBackend):
             cid, lt, data = f.message_at(-1, pos)
             if cid in cid_key:
                 handle(-1, pos, cid, lt, data, len(rows[cid_key[cid]]))
-        return rows
+        return {key: _columns(r) for key, r in rows.items()}
 
-    def _table(self, key: str, cid: int, decode: Decoder, rows: list) -> _Table:
+    def _table(self, key: str, cid: int, decode: Decoder, rows: tuple) -> _Table:
         topic = self.file.channels[cid].topic
-        if not rows:
-            return _Table(
-                topic,
-                cid,
-                decode,
-                *(np.zeros(0, np.int64),) * 3,
-                np.zeros(0, np.int32),
-                np.zeros(0, np.int64),
-                None,
-                [],
-            )
-        t0 = np.array([r[0] for r in rows], np.int64)
-        n = np.array([r[2] for r in rows], np.int64)
-        rates = [r[1] for r in rows]
-        fs = rates[0]
-        for i, r in enumerate(rates):
-            if r != fs:
-                raise self._err(
-                    f"sample_rate_hz changes from {fs} to {r} Hz; expected one sample rate per "
-                    "channel",
-                    key=topic,
-                    offset=i,
-                    unit="message",
-                )
+        t0, rates, n, chunk, off = rows
+        if not t0.size:
+            z = np.zeros(0, np.int64)
+            return _Table(topic, cid, decode, z, z, z, np.zeros(0, np.int32), z, None, [])
+        if isinstance(rates, float):
+            fs = rates
+        else:
+            fs = rates[0]
+            for i, r in enumerate(rates):
+                if r != fs:
+                    raise self._err(
+                        f"sample_rate_hz changes from {fs} to {r} Hz; expected one sample rate "
+                        "per channel",
+                        key=topic,
+                        offset=i,
+                        unit="message",
+                    )
         if fs is not None and not (fs > 0 and math.isfinite(fs)):
             raise self._err(
                 f"sample_rate_hz is {fs}; expected a positive rate",
@@ -380,18 +381,7 @@ class McapBackend(RecordingBackend):
             )
         start = np.concatenate(([0], np.cumsum(n)[:-1])).astype(np.int64)
         segs = self._check_times(topic, t0, n, start, fs)
-        return _Table(
-            topic,
-            cid,
-            decode,
-            t0,
-            n,
-            start,
-            np.array([r[3] for r in rows], np.int32),
-            np.array([r[4] for r in rows], np.int64),
-            fs,
-            segs,
-        )
+        return _Table(topic, cid, decode, t0, n, start, chunk, off, fs, segs)
 
     def _check_times(self, topic, t0, n, start, fs) -> list[Segment]:
         rel = lambda v: (int(v) - int(t0[0])) / 1e9  # noqa: E731
@@ -489,9 +479,7 @@ class McapBackend(RecordingBackend):
         if f.has_summary and all(ref.message_index_offsets for ref in f.chunks):
             for k, ref in enumerate(f.chunks):
                 if cid in ref.message_index_offsets:
-                    locs += [
-                        (k, off) for _lt, off in sorted(f.message_index(k, cid), key=lambda e: e[1])
-                    ]
+                    locs += [(k, int(off)) for off in f.message_index(k, cid)[:, 1]]
         else:
             for k in range(len(f.chunks)):
                 locs += [
@@ -643,6 +631,21 @@ class McapBackend(RecordingBackend):
 
 
 # ----------------------------------------------------------------- helpers
+
+
+def _columns(rows: list) -> tuple:
+    """(t0, fs list, n, chunk, off) arrays from scanned ``(t0, fs, n, k, off)`` rows."""
+    if not rows:
+        z = np.zeros(0, np.int64)
+        return z, [], z, np.zeros(0, np.int32), z
+    t0, fs, n, k, off = zip(*rows, strict=True)
+    return (
+        np.array(t0, np.int64),
+        list(fs),
+        np.array(n, np.int64),
+        np.array(k, np.int32),
+        np.array(off, np.int64),
+    )
 
 
 def _protobuf_class(fds_bytes: bytes, full_name: str):
