@@ -214,7 +214,15 @@ def test_rerun_accepts_rotorlab_files(rec, tmp_path):
         env=env,
     )
     assert r.returncode == 0, r.stderr
-    assert all(f"ok       {i}" in r.stdout for i in (1, 2, 3, 4)), r.stdout  # 4 channels, no issues
+    import re
+
+    status = re.findall(r"^(\w+)\s+\d+\s+\d+\s+(/\S+)", r.stdout, re.M)
+    assert sorted(status) == [
+        ("ok", "/probe/disk_y"),
+        ("ok", "/probe/disk_z"),
+        ("ok", "/speed"),
+        ("ok", "/tacho"),
+    ], r.stdout
     r = subprocess.run(
         [shutil.which("rerun"), "mcap", "convert", str(p), "-o", str(out)],
         capture_output=True,
