@@ -278,8 +278,9 @@ def laval_periodic_system(
     Returns
     -------
     PeriodicSystem
-        With loads ``"unbalance"`` and ``"gravity"`` and probes ``disk_y`` (0 deg)
-        and ``disk_z`` (90 deg).
+        With loads ``"unbalance"`` and ``"gravity"`` (when non-zero) and the rotor's
+        probes (``rotor.probe_maps()`` if it has them, else ``disk_y`` at 0 deg and
+        ``disk_z`` at 90 deg).
 
     Notes
     -----
@@ -333,11 +334,16 @@ def laval_periodic_system(
         grav = {(0, -s): fg, (0, s): np.conj(fg)}
     if ue:
         loads["unbalance"] = PeriodicForce(2, unb)
-    loads["gravity"] = PeriodicForce(2, grav)
-    probes = (
-        ProbeMap("disk_y", 0.0, 0.0, np.array([1.0, 0.0]), np.array([0.0, 1.0])),
-        ProbeMap("disk_z", 90.0, 0.0, np.array([1.0, 0.0]), np.array([0.0, 1.0])),
-    )
+    if gy or gz:
+        loads["gravity"] = PeriodicForce(2, grav)
+    probes: tuple[ProbeMap, ...] = ()
+    if hasattr(rotor, "probe_maps"):
+        probes = tuple(rotor.probe_maps())
+    if not probes:
+        probes = (
+            ProbeMap("disk_y", 0.0, 0.0, np.array([1.0, 0.0]), np.array([0.0, 1.0])),
+            ProbeMap("disk_z", 90.0, 0.0, np.array([1.0, 0.0]), np.array([0.0, 1.0])),
+        )
     labels = ("disk:v", "disk:w")
     return PeriodicSystem(
         frame=frame,

@@ -162,3 +162,31 @@ def test_parameters_from_object_and_errors():
         laval_periodic_system(F1, frame="lab")
     with pytest.raises(ValueError, match="stiffness"):
         laval_periodic_system(F1, stiffness="approx")
+
+
+def test_model_file_laval2dof_aniso_assembles_through_this_module():
+    # H1's LavalRotor delegates the periodic case here; the shipped F.1 model file must give
+    # the same matrices as the parameters typed from Appendix F.1 (1e-12 relative) and keep
+    # its probes and loads.
+    from pathlib import Path
+
+    from rotorlab.model import load_model
+
+    path = Path(__file__).resolve().parents[2] / "analysis" / "models" / "laval2dof_aniso.toml"
+    rotor = load_model(path)
+    for stiffness in ("exact", "linearized"):
+        a = rotor.assemble(frame="fixed", stiffness=stiffness)
+        b = laval_periodic_system(F1, frame="fixed", stiffness=stiffness)
+        assert set(a.K.terms) == set(b.K.terms)
+        for key, v in b.K.terms.items():
+            np.testing.assert_allclose(
+                a.K.terms[key], v, rtol=1e-12, atol=1e-12 * np.abs(b.K.terms[(0, 0)]).max()
+            )
+    assert [p.name for p in a.probes] == ["disk_y", "disk_z"]
+    assert set(a.loads) == {"unbalance", "gravity"}
+    W = 40.0
+    np.testing.assert_allclose(a.loads["gravity"].evaluate(W, 0.0), [0.0, 2.125 * 9.81], atol=1e-12)
+    fu = a.loads["unbalance"].evaluate(W, 0.0)
+    np.testing.assert_allclose(
+        fu, [2.125e-3 * W**2, 0.0], atol=1e-12
+    )  # phase 0 along eta = y at t = 0

@@ -14,6 +14,7 @@ Like with like:
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,6 +22,7 @@ import scipy.integrate
 import scipy.optimize
 import scipy.signal
 
+from rotorlab.model import load_model
 from rotorlab.model.laval_periodic import LavalParameters, laval_periodic_system
 from rotorlab.solve.hill import eigen_hill, response_hill
 
@@ -97,9 +99,13 @@ def _floquet_growth(system, omega: float) -> float:
     return float(np.max(np.log(np.abs(mult))) / T)
 
 
+MODEL = Path(__file__).resolve().parents[2] / "analysis" / "models" / "laval2dof_aniso.toml"
+
+
 @pytest.fixture(scope="module")
 def linearized():
-    return laval_periodic_system(F1, frame="fixed", stiffness="linearized")
+    # the shipped model file (its matrices equal F1's: tests/model/test_laval_periodic.py)
+    return load_model(MODEL).assemble(frame="fixed", stiffness="linearized")
 
 
 def test_six_unstable_ranges_linearized_U1_plain_criterion(linearized):
