@@ -131,7 +131,9 @@ def angle_resample(
     Parameters
     ----------
     x
-        Samples [m] starting at ``t0_s``, uniform at ``sample_rate_hz``.
+        Samples [m] starting at ``t0_s``, uniform at ``sample_rate_hz``: ``(N,)``, or
+        ``(P, N)`` for several probes sharing the sampling (filtered together; the
+        result then has ``(P, n)`` samples).
     pulse_times_s
         Cleaned keyphasor times [s]; only pulses inside the sample span are used.
     samples_per_rev
@@ -150,7 +152,7 @@ def angle_resample(
 
     x = np.asarray(x, dtype=float)
     fs = float(sample_rate_hz)
-    t_end = t0_s + (x.size - 1) / fs
+    t_end = t0_s + (x.shape[-1] - 1) / fs
     p = np.asarray(pulse_times_s, dtype=float)
     sel = np.flatnonzero((p >= t0_s) & (p <= t_end))
     if sel.size < 3:
@@ -160,18 +162,19 @@ def angle_resample(
     fc = 0.5 * cutoff_fraction * samples_per_rev * f_min
     q = int(fs // (10.0 * fc))
     if q >= 2:
-        x = resample_poly(x, 1, q)
+        x = resample_poly(x, 1, q, axis=-1)
         fs = fs / q
     if fc < 0.45 * fs:
         sos = butter(8, fc, fs=fs, output="sos")
-        x = sosfiltfilt(sos, x)
+        x = sosfiltfilt(sos, x, axis=-1)
     t_of_theta = PchipInterpolator(TWO_PI * np.arange(pk.size), pk)
     nrev = pk.size - 1
     th = TWO_PI * np.arange(nrev * samples_per_rev) / samples_per_rev
     tj = t_of_theta(th)
-    ts = t0_s + np.arange(x.size) / fs
+    ts = t0_s + np.arange(x.shape[-1]) / fs
+    out = np.interp(tj, ts, x) if x.ndim == 1 else np.stack([np.interp(tj, ts, row) for row in x])
     return AngleSignal(
-        samples=np.interp(tj, ts, x),
+        samples=out,
         t_s=tj,
         samples_per_rev=samples_per_rev,
         first_pulse=int(sel[0]),

@@ -260,24 +260,85 @@ class UniformFit:
     rev_rms_m
         ``(R, P)`` residual RMS of each revolution (exact LS identity, no residual signal).
     rev_start
-        ``(R + 1,)`` sample index where each revolution starts (last: one past the end).
+        ``(R + 1,)`` sample index (into the samples given) where each revolution starts.
     """
 
     fit: OrderFit
     rev_t_mid_s: np.ndarray
     rev_rms_m: np.ndarray
     rev_start: np.ndarray
-    _basis: np.ndarray
-    _beta: np.ndarray
     _x: np.ndarray
+    _beta: np.ndarray
+    _phase: tuple
+    _orders: tuple
 
     def residual(self, first_revolution: int = 0, probe: int | None = None) -> np.ndarray:
         """Residual ``(P, n)`` (or ``(n,)`` of one probe) from ``first_revolution`` to the end."""
-        a = int(self.rev_start[first_revolution])
-        b = int(self.rev_start[-1])
-        if probe is not None:
-            return self._x[probe, a:b] - self._beta[:, probe] @ self._basis[:, a:b]
-        return self._x[:, a:b] - self._beta.T @ self._basis[:, a:b]
+        th0, b_k, n_k = self._phase
+        R = n_k.size
+        a, end = int(self.rev_start[first_revolution]), int(self.rev_start[-1])
+        X = self._x if probe is None else self._x[probe : probe + 1]
+        beta = self._beta if probe is None else self._beta[:, probe : probe + 1]
+        out = np.empty((X.shape[0], end - a))
+        for k0, k1 in _chunks(n_k, first_revolution, R):
+            lo, hi = int(self.rev_start[k0]), int(self.rev_start[k1])
+            B = _basis(th0, b_k, n_k, k0, k1, self._orders)
+            out[:, lo - a : hi - a] = X[:, lo:hi] - beta.T @ B
+        return out[0] if probe is not None else out
+
+
+#: Samples per processing chunk of :func:`fit_orders_uniform` (cache-sized; whole revolutions).
+CHUNK_SAMPLES = 16384
+
+
+def _chunks(n_k: np.ndarray, k_first: int, k_end: int):
+    """Consecutive revolution ranges [k0, k1) of about CHUNK_SAMPLES samples each."""
+    k0 = k_first
+    while k0 < k_end:
+        k1, acc = k0, 0
+        while k1 < k_end and (acc == 0 or acc + n_k[k1] <= CHUNK_SAMPLES):
+            acc += int(n_k[k1])
+            k1 += 1
+        yield k0, k1
+        k0 = k1
+
+
+def _basis(th0, b_k, n_k, k0, k1, orders) -> np.ndarray:
+    """Basis rows ``(p, n)`` of revolutions [k0, k1): angle th0_k + b_k i inside revolution k.
+
+    ``exp(j theta)`` is a running product (``numpy.cumprod``) of the per-sample rotation
+    ``exp(j b_k)``, restarted at the exact angle of each revolution start; orders n > 1
+    follow by Chebyshev recurrences.
+    """
+    nk = n_k[k0:k1]
+    fac = np.repeat(np.exp(1j * b_k[k0:k1]), nk)
+    starts = np.concatenate([[0], np.cumsum(nk)[:-1]])
+    th_last = th0[k0:k1] + b_k[k0:k1] * (nk - 1)
+    fac[0] = np.exp(1j * th0[k0])
+    if k1 - k0 > 1:
+        fac[starts[1:]] = np.exp(1j * (th0[k0 + 1 : k1] - th_last[:-1]))
+    z = np.cumprod(fac)
+    n = z.size
+    pos = sorted(m for m in orders if m > 0)
+    p = (1 if 0 in orders else 0) + 2 * len(pos)
+    B = np.empty((p, n))
+    r = 0
+    if 0 in orders:
+        B[0] = 1.0
+        r = 1
+    if pos:
+        c1, s1 = z.real, z.imag
+        c_prev, s_prev, c_n, s_n = None, None, c1, s1
+        for m in range(1, pos[-1] + 1):
+            if m > 1:
+                cn = 2.0 * c1 * c_n - (1.0 if c_prev is None else c_prev)
+                sn = 2.0 * c1 * s_n - (0.0 if s_prev is None else s_prev)
+                c_prev, s_prev, c_n, s_n = c_n, s_n, cn, sn
+            if m in pos:
+                B[r] = c_n
+                B[r + 1] = s_n
+                r += 2
+    return B
 
 
 def fit_orders_uniform(
@@ -292,17 +353,15 @@ def fit_orders_uniform(
 
     Same estimate as ``fit_orders(x, shaft_angle(t, pulses))`` on the samples of
     the whole revolutions ``pulses[0] <= t < pulses[-1]``, computed so that each
-    sample is touched a few times only:
+    sample is touched a few times only, in cache-sized chunks of whole revolutions:
 
     * inside revolution ``k`` the linearly interpolated angle advances by a
       constant ``2 pi / (fs T_k)`` per sample, so ``exp(j theta)`` is a running
-      product (``numpy.cumprod``) of per-revolution rotation factors, with the
-      exact angle restored at each revolution start;
-    * the per-revolution Gram matrices ``G_k`` are geometric series in closed form
-      (the angle is linear in the sample index inside a revolution); one small
-      matrix product per revolution gives ``B x`` and ``x'x``; their sums are the
-      normal equations, and the residual sum of squares of revolution ``k`` is
-      ``x'x - 2 beta' B x + beta' G_k beta`` (LS identity);
+      product of rotation factors (see ``_basis``);
+    * the per-revolution Gram matrices ``G_k`` are geometric series in closed form;
+      one small matrix product per revolution gives ``B x`` and ``x'x``; their sums
+      are the normal equations, and the residual sum of squares of revolution ``k``
+      is ``x'x - 2 beta' B x + beta' G_k beta`` (LS identity);
     * the residual signal is formed only on request (:meth:`UniformFit.residual`).
 
     Parameters
@@ -330,61 +389,31 @@ def fit_orders_uniform(
     n_k = np.diff(s_k)
     if R < 1 or np.any(n_k <= 0):
         raise ValueError("every revolution needs at least one sample inside the window")
-    a0, a1 = int(s_k[0]), int(s_k[-1])
-    M = a1 - a0
     T_k = np.diff(p_t)
     b_k = TWO_PI / (fs * T_k)
     th0 = TWO_PI * (np.arange(R) + (t0_s + s_k[:-1] / fs - p_t[:-1]) / T_k)
-    # rotation factor per sample; at revolution starts, the jump from the previous sample
-    fac = np.repeat(np.exp(1j * b_k), n_k)
-    th_last = th0 + b_k * (n_k - 1)
-    fac[0] = np.exp(1j * th0[0])
-    if R > 1:
-        fac[(s_k[1:-1] - a0)] = np.exp(1j * (th0[1:] - th_last[:-1]))
-    z = np.cumprod(fac)
-    pos = sorted(n for n in orders if n > 0)
-    p = (1 if 0 in orders else 0) + 2 * len(pos)
-    Mx = np.empty((p + P, M))
-    r = 0
-    if 0 in orders:
-        Mx[0] = 1.0
-        r = 1
-    if pos:
-        c1, s1 = z.real, z.imag
-        c_prev, s_prev, c_n, s_n = 1.0, 0.0, c1, s1
-        for n in range(1, pos[-1] + 1):
-            if n > 1:
-                c_next = 2.0 * c1 * c_n - c_prev
-                s_next = 2.0 * c1 * s_n - s_prev
-                c_prev, s_prev, c_n, s_n = c_n, s_n, c_next, s_next
-            if n in pos:
-                Mx[r] = c_n
-                Mx[r + 1] = s_n
-                r += 2
-    del z, fac
-    Mx[p:] = X[:, a0:a1]
-    rel = s_k - a0
-    # Per-revolution Gram matrices in closed form: inside revolution k the angle is
-    # th0_k + b_k i, so S_m = sum_i exp(j m theta_i) is a geometric series; products of
-    # basis functions are half-sums of cos/sin of (n -+ l) theta.
-    Gk = _gram_per_revolution(th0, b_k, n_k, orders)  # (R, p, p)
-    # Per-revolution x-products: one small matrix product per revolution, [x] @ [basis; x]'
-    XM = np.empty((R, P, p + P))
-    for k in range(R):
-        blk = Mx[:, rel[k] : rel[k + 1]]
-        XM[k] = blk[p:] @ blk.T
+    p = (1 if 0 in orders else 0) + 2 * len({n for n in orders if n > 0})
+    M = int(s_k[-1] - s_k[0])
     if M <= p:
         raise ValueError(f"{M} samples cannot determine {p} order coefficients")
+    Gk = _gram_per_revolution(th0, b_k, n_k, orders)  # (R, p, p), closed form
+    BX = np.empty((R, p, P))
+    xx_k = np.empty((R, P))
+    for k0, k1 in _chunks(n_k, 0, R):
+        B = _basis(th0, b_k, n_k, k0, k1, orders)
+        off = int(s_k[k0])
+        for k in range(k0, k1):
+            lo, hi = int(s_k[k]) - off, int(s_k[k + 1]) - off
+            xs = X[:, off + lo : off + hi]
+            BX[k] = B[:, lo:hi] @ xs.T
+            xx_k[k] = np.einsum("ij,ij->i", xs, xs)
     G = Gk.sum(axis=0)
-    bx_k = np.transpose(XM[:, :, :p], (0, 2, 1))  # (R, p, P)
-    rhs = bx_k.sum(axis=0)
-    xx_k = np.einsum("kpp->kp", XM[:, :, p:])
+    rhs = BX.sum(axis=0)
     xx = xx_k.sum(axis=0)
     cf = cho_factor(G)
     beta = cho_solve(cf, rhs)  # (p, P)
     rss = np.maximum(xx - np.einsum("ip,ip->p", beta, rhs), 0.0)
-    # per revolution: x'x - 2 beta' Bx + beta' G beta
-    q1 = np.einsum("ip,kip->kp", beta, bx_k)
+    q1 = np.einsum("ip,kip->kp", beta, BX)
     q2 = np.einsum("ip,kij,jp->kp", beta, Gk, beta)
     rss_k = np.maximum(xx_k - 2.0 * q1 + q2, 0.0)
     fit = _make_fit(beta, cho_solve(cf, np.eye(p)), rss, M, orders, R)
@@ -393,10 +422,11 @@ def fit_orders_uniform(
         fit=fit,
         rev_t_mid_s=t_mid,
         rev_rms_m=np.sqrt(rss_k / n_k[:, None]),
-        rev_start=rel,
-        _basis=Mx[:p],
+        rev_start=s_k,
+        _x=X,
         _beta=beta,
-        _x=Mx[p:],
+        _phase=(th0, b_k, n_k),
+        _orders=orders,
     )
 
 

@@ -616,7 +616,9 @@ class _DwellFit:
 
 
 def _track_ramp(rec, names, seg, pulses, opt, rows, tacholess):
-    from rotorlab.signal.angle import angle_resample, block_orders
+    import dataclasses
+
+    from rotorlab.signal.angle import angle_resample
 
     t = seg.t_start_s
     R = opt.revs_per_block
@@ -631,50 +633,71 @@ def _track_ramp(rec, names, seg, pulses, opt, rows, tacholess):
         # pad for the anti-alias filters: two revolutions on either side
         pad = 2.0 * (pw[1] - pw[0]) + 2.0 * (pw[-1] - pw[-2])
         sigs = rec.read_many(names, t_start=pw[0] - pad, t_stop=pw[-1] + pad)
+        groups: dict[tuple, list[str]] = {}
         for p, s in sigs.items():
             if s.times_s is not None or s.samples.size < 16:
                 continue  # windows across a gap are not resampled
             if s.t0_s > pw[0] or s.t0_s + (s.samples.size - 1) / s.sample_rate_hz < pw[-1]:
                 continue
-            sig = angle_resample(
-                s.samples,
-                t0_s=s.t0_s,
-                sample_rate_hz=s.sample_rate_hz,
+            groups.setdefault((s.t0_s, s.sample_rate_hz, s.samples.size), []).append(p)
+        for members in groups.values():
+            s0 = sigs[members[0]]
+            Xr = np.vstack([sigs[p].samples for p in members])
+            sig_all = angle_resample(
+                Xr,
+                t0_s=s0.t0_s,
+                sample_rate_hz=s0.sample_rate_hz,
                 pulse_times_s=pw,
                 samples_per_rev=opt.samples_per_rev,
             )
-            bo = block_orders(sig, orders=opt.orders, revs_per_block=R, overlap=opt.ramp_overlap)
-            cf = clip_fraction(s.samples)
-            words = point_flags(
-                growth_1_per_s=np.nan,
-                nonsync_rms_m=0.0,
-                sync_rms_m=1.0,
-                clip_frac=cf,
-                x_min_m=float(s.samples.min()),
-                x_max_m=float(s.samples.max()),
-                options=opt.flags,
-                tacholess=tacholess,
-                steady=True,
-            )
-            amp, ph = bo.amplitude_m, bo.phase_deg
-            for b in range(bo.speed_rpm.size):
-                for k, n in enumerate(bo.orders):
-                    rows.add(
-                        speed_rpm=bo.speed_rpm[b],
-                        probe=p,
-                        order=n,
-                        amplitude_m=amp[b, k],
-                        phase_deg=ph[b, k],
-                        flags=",".join(words),
-                        _complex=bo.complex_m[b, k],
-                        segment="ramp",
-                        t_start_s=bo.t_mid_s[b],
-                        t_stop_s=bo.t_mid_s[b],
-                        speed_std_rpm=abs(bo.speed_span_rpm[b]) / np.sqrt(12.0),
-                        n_revolutions=R,
-                        clip_fraction=cf,
-                    )
+            for j, p in enumerate(members):
+                _ramp_rows(
+                    p,
+                    Xr[j],
+                    dataclasses.replace(sig_all, samples=sig_all.samples[j]),
+                    opt,
+                    rows,
+                    tacholess,
+                )
         t = float(pw[-1])
+
+
+def _ramp_rows(p, x, sig, opt, rows, tacholess):
+    """Rows of one probe's angle-domain block estimates on a ramp window."""
+    from rotorlab.signal.angle import block_orders
+
+    R = opt.revs_per_block
+    bo = block_orders(sig, orders=opt.orders, revs_per_block=R, overlap=opt.ramp_overlap)
+    cf = clip_fraction(x)
+    words = point_flags(
+        growth_1_per_s=np.nan,
+        nonsync_rms_m=0.0,
+        sync_rms_m=1.0,
+        clip_frac=cf,
+        x_min_m=float(x.min()),
+        x_max_m=float(x.max()),
+        options=opt.flags,
+        tacholess=tacholess,
+        steady=True,
+    )
+    amp, ph = bo.amplitude_m, bo.phase_deg
+    for b in range(bo.speed_rpm.size):
+        for k, n in enumerate(bo.orders):
+            rows.add(
+                speed_rpm=bo.speed_rpm[b],
+                probe=p,
+                order=n,
+                amplitude_m=amp[b, k],
+                phase_deg=ph[b, k],
+                flags=",".join(words),
+                _complex=bo.complex_m[b, k],
+                segment="ramp",
+                t_start_s=bo.t_mid_s[b],
+                t_stop_s=bo.t_mid_s[b],
+                speed_std_rpm=abs(bo.speed_span_rpm[b]) / np.sqrt(12.0),
+                n_revolutions=R,
+                clip_fraction=cf,
+            )
 
 
 # ------------------------------------------------------------ no data, slow roll
