@@ -48,20 +48,84 @@ def _solve_once(system: PeriodicSystem, omega: float, U: int, previous: np.ndarr
         ok = np.isfinite(lam)
         lam, vec = lam[ok], vec[:, ok]
     prev_sys = None
-    if previous is not None:
-        prev_sys = np.asarray(previous) - (
-            1j * system.rotation_sign * omega if system.frame == "rotating" else 0.0
-        )
+    if previous is not None and system.frame == "fixed":
+        # rotating frame: the copy reported is decided by the fixed-frame dominance rule
+        prev_sys = np.asarray(previous)
     idx, shift = select_basic(lam, vec, n, U, omega, previous=prev_sys)
     nb = 2 * U + 1
     basic = lam[idx] + 1j * 2.0 * omega * shift
-    modes = np.empty((n, idx.size), dtype=complex)
+    blocks = np.empty((nb, n, idx.size), dtype=complex)
     for a, (i, m) in enumerate(zip(idx, shift, strict=True)):
         v = shift_vector_blocks(vec[:, i], int(m), nb)
-        modes[:, a] = v.reshape(nb, 2 * n)[U, :n]
+        blocks[:, :, a] = v.reshape(nb, 2 * n)[:, :n]
     mask = np.ones(lam.size, dtype=bool)
     mask[idx] = False
-    return {"all": lam, "basic": basic, "modes": modes, "redundant": lam[mask], "U": U}
+    return {
+        "all": lam,
+        "basic": basic,
+        "modes": blocks[U],
+        "blocks": blocks,
+        "redundant": lam[mask],
+        "U": U,
+    }
+
+
+def _fixed_frame_images(
+    system: PeriodicSystem,
+    omega: float,
+    lam: np.ndarray,
+    blocks: np.ndarray,
+    previous: np.ndarray | None,
+    tie_tol: float = 1e-6,
+) -> np.ndarray:
+    """Fixed-frame eigenvalue of each rotating-frame basic eigenvalue: its dominant image.
+
+    A rotating-frame Hill mode ``exp(lambda t) sum_u X_u exp(j 2 u Omega t)`` is seen
+    in the fixed frame (``y + j z = exp(j s Omega t)(eta + j zeta)``) at
+    ``lambda + j (2u + s) Omega`` with weight ``|a.X_u + j b.X_u|`` and at
+    ``lambda + j (2u - s) Omega`` with weight ``|a.X_u - j b.X_u|`` (a, b: the
+    lateral DOF rows). The dominant image is reported; for U = 0 this is the rule of
+    :func:`rotorlab.solve.modal.eigen_constant`, including its treatment of ties
+    (real rotating-frame eigenvalues: split +/- in order of decreasing real part),
+    unless ``previous`` decides a tie by proximity.
+    """
+    s = system.rotation_sign
+    lat = np.asarray(system.lateral_dofs, dtype=int).reshape(-1, 2)
+    if lat.size == 0:
+        return lam + 1j * s * omega
+    U = (blocks.shape[0] - 1) // 2
+    a = blocks[:, lat[:, 0], :]
+    b = blocks[:, lat[:, 1], :]
+    F = np.linalg.norm(a + 1j * b, axis=1)  # (nb, nvec)
+    B = np.linalg.norm(a - 1j * b, axis=1)
+    u = np.arange(-U, U + 1)[:, None]
+    cand = np.concatenate(
+        [lam[None, :] + 1j * (2 * u + s) * omega, lam[None, :] + 1j * (2 * u - s) * omega]
+    )
+    w = np.concatenate([F, B])
+    order = np.argsort(-w, axis=0, kind="stable")
+    cols = np.arange(lam.size)
+    best, second = order[0], order[1]
+    out = cand[best, cols]
+    tie = np.abs(w[best, cols] - w[second, cols]) <= tie_tol * np.maximum(
+        w[best, cols] + w[second, cols], 1e-300
+    )
+    idx = np.flatnonzero(tie)
+    if idx.size:
+        if previous is not None and len(previous):
+            for i in idx:
+                c1, c2 = cand[best[i], i], cand[second[i], i]
+                out[i] = (
+                    c1 if np.min(np.abs(previous - c1)) <= np.min(np.abs(previous - c2)) else c2
+                )
+        else:
+            srt = idx[np.argsort(-lam[idx].real, kind="stable")]
+            for k, i in enumerate(srt):
+                c1, c2 = cand[best[i], i], cand[second[i], i]
+                up1, up2 = (c1.imag - lam[i].imag) * s, (c2.imag - lam[i].imag) * s
+                plus, minus = (c1, c2) if up1 >= up2 else (c2, c1)
+                out[i] = plus if k % 2 == 0 else minus
+    return out
 
 
 def _match_error(a: np.ndarray, b: np.ndarray, omega: float) -> float:
@@ -154,7 +218,10 @@ def eigen_hill(
             raise ValueError(f"harmonics must be >= 0 or 'auto', got {harmonics!r}")
         res = _solve_once(system, omega, U, prev_eigs)
     shift = 1j * system.rotation_sign * omega if system.frame == "rotating" else 0.0
-    basic = res["basic"] + shift
+    if system.frame == "rotating":
+        basic = _fixed_frame_images(system, omega, res["basic"], res["blocks"], prev_eigs)
+    else:
+        basic = res["basic"]
     order = _sort_key(basic)
     basic = basic[order]
     modes = res["modes"][:, order]
