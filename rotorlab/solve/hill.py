@@ -19,6 +19,7 @@ import scipy.optimize
 from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.hill_basic import (
+    block_energy,
     hill_eigenproblem,
     select_basic,
     shift_vector_blocks,
@@ -30,6 +31,8 @@ Criterion = Literal["basic", "max_real"]
 
 #: default relative tolerance on the basic eigenvalues / response harmonics between U and U + 1
 DEFAULT_TOL = 1e-6
+#: eigenvectors with |harmonic centroid| up to this count as central (robust growth rate)
+CENTRAL_CENTROID = 0.6
 #: default largest truncation tried when ``harmonics="auto"``
 DEFAULT_U_MAX = 10
 
@@ -53,6 +56,9 @@ def _solve_once(system: PeriodicSystem, omega: float, U: int, previous: np.ndarr
         prev_sys = np.asarray(previous)
     idx, shift = select_basic(lam, vec, n, U, omega, previous=prev_sys)
     nb = 2 * U + 1
+    centroid = np.arange(-U, U + 1) @ block_energy(vec, n, U)
+    central = np.abs(centroid) <= CENTRAL_CENTROID
+    g_central = float(np.max(lam.real[central], initial=-np.inf))
     basic = lam[idx] + 1j * 2.0 * omega * shift
     blocks = np.empty((nb, n, idx.size), dtype=complex)
     for a, (i, m) in enumerate(zip(idx, shift, strict=True)):
@@ -62,6 +68,7 @@ def _solve_once(system: PeriodicSystem, omega: float, U: int, previous: np.ndarr
     mask[idx] = False
     return {
         "all": lam,
+        "g_central": g_central,
         "basic": basic,
         "modes": blocks[U],
         "blocks": blocks,
@@ -228,7 +235,10 @@ def eigen_hill(
     red = res["redundant"] + shift
     red = red[_sort_key(red)]
     max_real_all = float(np.max(res["all"].real))
-    g_basic = float(np.max(basic.real))
+    # robust growth: the basic eigenvalues plus every central copy (|centroid| <= 0.6), so an
+    # unstable exponent whose eigenvector sits half-way between two blocks (inside a tongue,
+    # Im = Omega mod 2 Omega) counts whichever copy the selection kept
+    g_basic = max(float(np.max(basic.real)), res["g_central"])
     return SpeedEigen(
         omega=omega,
         eigenvalues=basic,

@@ -331,3 +331,35 @@ def test_response_unknown_load_is_an_error():
     sysm = _constant_rotor()
     with pytest.raises(SolverError, match="gravity"):
         response_hill(sysm, 10.0, load="gravity")
+
+
+def test_plain_criterion_truncation_edge_artefact_and_robust_basic():
+    # F.1 rotor, exact stiffness, external damping 10 N s/m. At 775 and 875 rpm the plain
+    # criterion (max Re over all eigenvalues of the truncated matrix) reports growth ~ +0.01 /
+    # +0.02 1/s for U = 2, 3, 5 alike: an eigenvalue of a copy sitting at the truncation edge,
+    # which no U removes. The basic criterion and an independent Floquet monodromy agree that
+    # the rotor is stable there (1e-6 1/s); inside the zone (780 rpm) all three say unstable,
+    # but the plain value is off by 5 %.
+    sysm = laval_periodic_system(_f1(damping=10.0), frame="fixed")
+    for rpm in (775.0, 875.0):
+        W = rpm * RPM
+        fl = _floquet_growth(sysm, W)
+        assert fl < 0
+        for U in (2, 3, 5):
+            assert eigen_hill(sysm, W, harmonics=U, criterion="max_real").max_growth > 0.005
+        assert eigen_hill(sysm, W, harmonics=3).max_growth == pytest.approx(fl, abs=1e-6)
+        assert eigen_hill(sysm, W).max_growth == pytest.approx(fl, abs=1e-6)
+    W = 780 * RPM
+    fl = _floquet_growth(sysm, W)
+    assert eigen_hill(sysm, W).max_growth == pytest.approx(fl, abs=1e-6)
+    assert eigen_hill(sysm, W, harmonics=5, criterion="max_real").max_growth > 1.04 * fl
+
+
+def test_basic_criterion_at_U1_reproduces_the_plain_criterion_on_chapter_4():
+    # With U = 1 on the thesis' linearized model both criteria see the same zones (the
+    # central-copy rule keeps the unstable exponent whose eigenvector straddles two blocks).
+    fx = laval_periodic_system(_f1(), frame="fixed", stiffness="linearized")
+    for rpm in (328.0, 389.0, 449.0, 620.0, 650.0, 700.0, 790.0, 900.0, 500.0, 1000.0):
+        a = eigen_hill(fx, rpm * RPM, harmonics=1, criterion="max_real").max_growth
+        b = eigen_hill(fx, rpm * RPM, harmonics=1).max_growth
+        assert (a > 1e-6) == (b > 1e-6), rpm
