@@ -7,7 +7,9 @@ vibrations ``q = phi exp(lambda t)`` solve the first-order generalized problem::
 
     [[I, 0], [0, M]] x' = [[0, I], [-K, -C]] x,   x = [q, q']
 
-solved with :func:`scipy.linalg.eig`.
+solved with :func:`scipy.linalg.eig` (as the standard problem with ``M^-1`` when
+``M`` is positive definite: LAPACK then balances the matrix, which keeps the real
+parts of undamped spectra at round-off level).
 
 Reporting in the fixed frame
 ----------------------------
@@ -28,8 +30,8 @@ returned in ``SpeedEigen.redundant``. For the conjugate pair ``(conj(lambda),
 conj(phi))`` the rule gives the conjugate value, so the reported set stays
 closed under conjugation. Real rotating-frame eigenvalues (``|F| = |B|``, the
 mode locked to the shaft: a forward whirl at exactly ``Omega`` in the fixed
-frame) are split half to ``+ j s Omega`` and half to ``- j s Omega``, largest
-real part first, for the same reason.
+frame) are split half to ``+ j Omega`` and half to ``- j Omega`` (the larger half of
+the real parts to ``+ j Omega``), for the same reason.
 """
 
 from __future__ import annotations
@@ -130,8 +132,11 @@ def _fixed_frame(
     idx = np.flatnonzero(tie)
     if idx.size:
         # real eigenvalues (real modes): split +/- so the set stays conjugate-closed
+        # (the larger half of the real parts gets +j|Omega|, whatever the rotation sense,
+        # so every growing locked mode shows at a positive frequency)
         order = idx[np.argsort(-lam[idx].real, kind="stable")]
-        sign[order] = np.where(np.arange(order.size) % 2 == 0, 1.0, -1.0)
+        half = (order.size + 1) // 2
+        sign[order] = system.rotation_sign * np.where(np.arange(order.size) < half, 1.0, -1.0)
     basic = lam + sign * shift
     redundant = lam - sign * shift
     return basic, redundant
@@ -177,9 +182,20 @@ def eigen_constant(system: PeriodicSystem, omega: float, **options: Any) -> Spee
     M, C, K = constant_matrices(system, omega)
     n = system.ndof
     eye, zero = np.eye(n), np.zeros((n, n))
-    a_mat = np.block([[zero, eye], [-K, -C]])
-    b_mat = np.block([[eye, zero], [zero, M]])
-    lam, vec = scipy.linalg.eig(a_mat, b_mat)
+    try:
+        # standard form with M^-1 (Cholesky): LAPACK geev balances it, which keeps the
+        # real parts of undamped FE spectra at round-off (1e-10 1/s rather than 1e-3 1/s
+        # with the unbalanced generalized form at |lambda| ~ 4e5 1/s)
+        factor = scipy.linalg.cho_factor(M)
+        lower = scipy.linalg.cho_solve(factor, np.hstack([K, C]))
+        a_mat = np.block([[zero, eye], [-lower[:, :n], -lower[:, n:]]])
+        lam, vec = scipy.linalg.eig(a_mat)
+        info_form = "standard (M^-1, balanced)"
+    except (scipy.linalg.LinAlgError, ValueError):
+        a_mat = np.block([[zero, eye], [-K, -C]])
+        b_mat = np.block([[eye, zero], [zero, M]])
+        lam, vec = scipy.linalg.eig(a_mat, b_mat)
+        info_form = "generalized (M not positive definite)"
     finite = np.isfinite(lam)
     if not np.any(finite):
         raise SolverError(
@@ -201,6 +217,7 @@ def eigen_constant(system: PeriodicSystem, omega: float, **options: Any) -> Spee
         "frame": system.frame,
         "eigenvalues_system_frame": lam,
         "n_infinite": int(np.count_nonzero(~finite)),
+        "form": info_form,
     }
     if system.lateral_dofs is not None and np.size(system.lateral_dofs):
         info["whirl"] = whirl_labels(system, omega, basic, vec, tie_tol=tie_tol)

@@ -158,6 +158,9 @@ class StabilityResult:
         Growth rate [1/s] above which a speed counts as unstable.
     critical_speeds_rad_s
         Undamped critical speeds [rad/s] in the grid (see ``critical_speed_basis``).
+    mode_ranges
+        One per unstable mode (chained by mode shape; may overlap):
+        ``{"range_rad_s": (lo, hi), "open_ends", "max_growth_1_per_s"}``.
     """
 
     speeds_rad_s: np.ndarray
@@ -171,7 +174,16 @@ class StabilityResult:
     critical_speeds_rad_s: list[float] = field(default_factory=list)
     critical_speed_basis: str = ""
     open_ends: list[tuple[bool, bool]] = field(default_factory=list)
+    mode_ranges: list[dict[str, Any]] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def mode_ranges_rpm(self) -> list[tuple[float, float]]:
+        """``[(lo_rpm, hi_rpm), ...]``, one per unstable mode (ranges may overlap)."""
+        return [
+            (d["range_rad_s"][0] * RAD_S_TO_RPM, d["range_rad_s"][1] * RAD_S_TO_RPM)
+            for d in self.mode_ranges
+        ]
 
     @property
     def unstable_ranges_rpm(self) -> list[tuple[float, float]]:
@@ -205,6 +217,13 @@ class StabilityResult:
                 [round(lo, 4), round(hi, 4)] for lo, hi in self.unstable_ranges_rpm
             ],
             "open_ends": [list(e) for e in self.open_ends],
+            "unstable_ranges_by_mode_rpm": [
+                {
+                    "range_rpm": [round(lo, 4), round(hi, 4)],
+                    "max_growth_1_per_s": d["max_growth_1_per_s"],
+                }
+                for (lo, hi), d in zip(self.mode_ranges_rpm, self.mode_ranges, strict=True)
+            ],
             "rpm_tol": self.rpm_tol,
             "growth_tol_1_per_s": self.growth_tol,
             "method": self.method,

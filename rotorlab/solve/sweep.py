@@ -364,6 +364,126 @@ def critical_speeds(system: PeriodicSystem, speeds_rad_s: np.ndarray) -> tuple[l
     return sorted(out), basis
 
 
+def _ranges_from_mask(
+    w: np.ndarray, mask: np.ndarray, edge: Callable[[int], float]
+) -> tuple[list[tuple[float, float]], list[tuple[bool, bool]]]:
+    """Ranges where ``mask`` is True; ``edge(i)`` refines a change between w[i] and w[i+1]."""
+    ranges: list[tuple[float, float]] = []
+    ends: list[tuple[bool, bool]] = []
+    start = float(w[0]) if mask[0] else None
+    open_lo = bool(mask[0])
+    for i in range(w.size - 1):
+        if mask[i] == mask[i + 1]:
+            continue
+        x = edge(i)
+        if mask[i + 1]:
+            start, open_lo = x, False
+        else:
+            ranges.append((start if start is not None else float(w[0]), x))
+            ends.append((open_lo, False))
+            start = None
+    if start is not None:
+        ranges.append((start, float(w[-1])))
+        ends.append((open_lo, True))
+    return ranges, ends
+
+
+def _mode_ranges(
+    w: np.ndarray,
+    eigs: list[SpeedEigen],
+    fn: Callable[[float], SpeedEigen],
+    thr: float,
+    xtol: float,
+) -> list[dict[str, Any]]:
+    """Unstable ranges of each growing mode (ranges of different modes may overlap).
+
+    The growing eigenvalues (``Re > thr``, ``Im >= 0``) are chained from grid point
+    to grid point by continuity of the eigenvalue (linear extrapolation, linear
+    assignment). Where their number changes between two grid points, the edge is
+    the root of the k-th largest growth rate (:func:`scipy.optimize.brentq`), so
+    each chain's ends are refined without having to follow mode shapes through
+    the eigenvalue collisions at the range edges.
+    """
+
+    def growing(e: SpeedEigen) -> np.ndarray:
+        lam = e.eigenvalues
+        return lam[(lam.real > thr) & (lam.imag >= 0)]
+
+    def kth_growth(om: float, k: int) -> float:
+        lam = fn(om).eigenvalues
+        re = np.sort(lam.real[lam.imag >= 0])[::-1]
+        return (float(re[k]) if k < re.size else -1e300) - thr
+
+    sets = [growing(e) for e in eigs]
+    chains: list[dict[str, Any]] = []
+    active: list[dict[str, Any]] = []
+    for s_, cur in enumerate(sets):
+        still: list[dict[str, Any]] = []
+        used: set[int] = set()
+        if active and cur.size:
+            pred = []
+            for ch in active:
+                h = ch["hist"]
+                if len(h) >= 2 and s_ >= 2:
+                    slope = (h[-1] - h[-2]) / (w[s_ - 1] - w[s_ - 2])
+                    pred.append(h[-1] + slope * (w[s_] - w[s_ - 1]))
+                else:
+                    pred.append(h[-1])
+            cost = np.abs(np.asarray(pred)[:, None] - cur[None, :])
+            rows, cols = scipy.optimize.linear_sum_assignment(cost)
+            for r, c in zip(rows, cols, strict=True):
+                ch = active[r]
+                ch["hist"].append(cur[c])
+                ch["last"] = s_
+                still.append(ch)
+                used.add(int(c))
+        chains.extend(ch for ch in active if ch not in still)
+        active = still
+        for c in range(cur.size):
+            if c not in used:
+                active.append({"first": s_, "last": s_, "hist": [cur[c]]})
+    chains.extend(active)
+
+    roots: dict[int, list[float]] = {}
+
+    def edges_in(i: int) -> list[float]:
+        if i not in roots:
+            n0, n1 = sets[i].size, sets[i + 1].size
+            found = []
+            for k in range(min(n0, n1), max(n0, n1)):
+                try:
+                    found.append(
+                        float(
+                            scipy.optimize.brentq(kth_growth, w[i], w[i + 1], args=(k,), xtol=xtol)
+                        )
+                    )
+                except ValueError:
+                    found.append(float(0.5 * (w[i] + w[i + 1])))
+            roots[i] = sorted(found)
+        return roots[i]
+
+    out: list[dict[str, Any]] = []
+    for ch in chains:
+        i0, i1 = ch["first"], ch["last"]
+        lo = float(w[0])
+        if i0 > 0:
+            r = edges_in(i0 - 1)
+            lo = r[0] if r else float(0.5 * (w[i0 - 1] + w[i0]))
+        hi = float(w[-1])
+        if i1 < w.size - 1:
+            r = edges_in(i1)
+            hi = r[-1] if r else float(0.5 * (w[i1] + w[i1 + 1]))
+        out.append(
+            {
+                "range_rad_s": (lo, hi),
+                "open_ends": (i0 == 0, i1 == w.size - 1),
+                "max_growth_1_per_s": float(max(np.real(ch["hist"]))),
+            }
+        )
+    out.sort(key=lambda d: d["range_rad_s"])
+    return out
+
+
 def stability(
     system_or_model: Any,
     speeds_rad_s: Sequence[float] | np.ndarray,
@@ -375,6 +495,7 @@ def stability(
     frame: str = "auto",
     stiffness: str | None = None,
     growth_tol: float | None = None,
+    by_mode_ranges: bool = True,
     **opts: Any,
 ) -> StabilityResult:
     """Unstable speed ranges, with edges refined by root finding.
@@ -389,6 +510,9 @@ def stability(
         Growth rate [1/s] above which a speed counts as unstable. Default
         ``1e-9 * max |Lambda|`` over the grid (eigenvalue round-off of undamped
         systems stays far below it).
+    by_mode_ranges
+        Also give the unstable ranges of each tracked branch (ranges of
+        different modes may overlap; the union is ``unstable_ranges_rad_s``).
 
     Returns
     -------
@@ -425,25 +549,9 @@ def stability(
         return float(fn(om).max_growth) - thr
 
     unstable = g > thr
-    edges: list[tuple[float, bool]] = []  # (speed, rising?) interior crossings
-    for i in range(w.size - 1):
-        if unstable[i] != unstable[i + 1]:
-            root = scipy.optimize.brentq(growth, w[i], w[i + 1], xtol=xtol)
-            edges.append((float(root), bool(unstable[i + 1])))
-    ranges: list[tuple[float, float]] = []
-    open_ends: list[tuple[bool, bool]] = []
-    start = float(w[0]) if unstable[0] else None
-    open_lo = bool(unstable[0])
-    for x, rising in edges:
-        if rising:
-            start, open_lo = x, False
-        else:
-            ranges.append((start if start is not None else float(w[0]), x))
-            open_ends.append((open_lo, False))
-            start = None
-    if start is not None:
-        ranges.append((start, float(w[-1])))
-        open_ends.append((open_lo, True))
+    ranges, open_ends = _ranges_from_mask(
+        w, unstable, lambda i: float(scipy.optimize.brentq(growth, w[i], w[i + 1], xtol=xtol))
+    )
     # narrow ranges between grid points
     narrow = 0
     for i in range(1, w.size - 1):
@@ -465,6 +573,7 @@ def stability(
     ranges = [ranges[k] for k in order]
     open_ends = [open_ends[k] for k in order]
     crit, basis = critical_speeds(system, w)
+    by_mode = _mode_ranges(w, eigs, fn, thr, xtol) if by_mode_ranges else []
     return StabilityResult(
         speeds_rad_s=w,
         max_growth=g,
@@ -477,6 +586,7 @@ def stability(
         critical_speeds_rad_s=crit,
         critical_speed_basis=basis,
         open_ends=open_ends,
+        mode_ranges=by_mode,
         info={
             "refine_evaluations": n_eval[0],
             "narrow_ranges_found": narrow,

@@ -99,15 +99,17 @@ def test_fixed_frequency_and_whirl_from_the_actual_orbit(s, rpm):
         assert e.info["whirl"][i] == expected
 
 
-def test_unstable_range_fixed_frame_frequency_equals_speed():
+@pytest.mark.parametrize("s", [1, -1])
+def test_unstable_range_fixed_frame_frequency_equals_speed(s):
     # thesis fig. 4.5 right / eq. 4.6: over the unstable range the fixed-frame
-    # frequency of the growing mode equals the shaft speed
+    # frequency of the growing mode equals the shaft speed (shown at +Omega for
+    # either rotation sense)
     p = LavalParameters.from_beam(**F1)
     W = 900 * RPM_TO_RAD_S
-    e = eigen_constant(laval_system(p), W)
+    e = eigen_constant(laval_system(p, rotation_sign=s), W)
     i = int(np.argmax(e.eigenvalues.real))
     assert e.eigenvalues[i].real > 1.0
-    assert abs(e.eigenvalues[i].imag) == pytest.approx(W, rel=1e-12)
+    assert e.eigenvalues[i].imag == pytest.approx(W, rel=1e-12)
     assert e.info["whirl"][i] == "forward"
     assert e.max_growth == pytest.approx(e.eigenvalues[i].real)
     # the basic set stays closed under conjugation up to the locked pair
