@@ -20,6 +20,7 @@ Steps (docs/order-tracking.md explains the trade-offs):
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -117,6 +118,14 @@ class BlockOrders:
         )
 
 
+@functools.lru_cache(maxsize=256)
+def _lowpass_sos(wn: float) -> np.ndarray:
+    """8th-order Butterworth low-pass, normalised cutoff ``wn`` (1 = Nyquist), as SOS."""
+    from scipy.signal import butter
+
+    return butter(8, wn, output="sos")
+
+
 def angle_resample(
     x: np.ndarray,
     *,
@@ -148,7 +157,7 @@ def angle_resample(
     AngleSignal
     """
     from scipy.interpolate import PchipInterpolator
-    from scipy.signal import butter, resample_poly, sosfiltfilt
+    from scipy.signal import resample_poly, sosfiltfilt
 
     x = np.asarray(x, dtype=float)
     fs = float(sample_rate_hz)
@@ -165,8 +174,9 @@ def angle_resample(
         x = resample_poly(x, 1, q, axis=-1)
         fs = fs / q
     if fc < 0.45 * fs:
-        sos = butter(8, fc, fs=fs, output="sos")
-        x = sosfiltfilt(sos, x, axis=-1)
+        # the design depends only on fc / fs: quantise it down to 1 % steps and cache it
+        wn = float(np.exp(np.floor(np.log(2.0 * fc / fs) / np.log(1.01)) * np.log(1.01)))
+        x = sosfiltfilt(_lowpass_sos(wn), x, axis=-1)
     t_of_theta = PchipInterpolator(TWO_PI * np.arange(pk.size), pk)
     nrev = pk.size - 1
     th = TWO_PI * np.arange(nrev * samples_per_rev) / samples_per_rev

@@ -170,6 +170,25 @@ def clean_pulses(
     d = d[d > 0]
     if d.size == 0:
         raise RecordingError("all keyphasor pulses have the same time", key=key)
+    # Fast path: a regular train (every interval within tol of the local median of 9
+    # intervals) needs no repair; the walk below is only for irregular trains.
+    from scipy.ndimage import median_filter
+
+    d_all = np.diff(t)
+    if d_all.size >= 9 and np.all(d_all > 0):
+        ref = median_filter(d_all, size=9, mode="nearest")
+        if np.all(np.abs(d_all / ref - 1.0) <= 0.5 * tol):
+            return t, PulseRepair(
+                n_input=int(t.size),
+                n_output=int(t.size),
+                n_doubles_removed=0,
+                n_missed_inserted=0,
+                n_outliers_removed=0,
+                jitter_rms_s=_jitter_rms(t, []),
+                inserted_times_s=np.empty(0),
+                removed_times_s=np.empty(0),
+                gap_after=np.empty(0, dtype=int),
+            )
     # Seed: the median of the first `history` intervals (robust while < half of them are
     # bad; short so that it is local even when the speed changes quickly).
     period = float(np.median(d[: max(history, 5)]))

@@ -288,19 +288,32 @@ class UniformFit:
 
 
 #: Samples per processing chunk of :func:`fit_orders_uniform` (cache-sized; whole revolutions).
-CHUNK_SAMPLES = 16384
+CHUNK_SAMPLES = 32768
 
 
 def _chunks(n_k: np.ndarray, k_first: int, k_end: int):
     """Consecutive revolution ranges [k0, k1) of about CHUNK_SAMPLES samples each."""
-    k0 = k_first
-    while k0 < k_end:
-        k1, acc = k0, 0
-        while k1 < k_end and (acc == 0 or acc + n_k[k1] <= CHUNK_SAMPLES):
-            acc += int(n_k[k1])
-            k1 += 1
-        yield k0, k1
+    c = np.concatenate([[0], np.cumsum(n_k[k_first:k_end])])
+    k0 = 0
+    R = k_end - k_first
+    while k0 < R:
+        k1 = int(np.searchsorted(c, c[k0] + CHUNK_SAMPLES, side="right")) - 1
+        k1 = min(max(k1, k0 + 1), R)
+        yield k_first + k0, k_first + k1
         k0 = k1
+
+
+def _phasor(th0, b_k, n_k, k0, k1) -> np.ndarray:
+    """``exp(j theta)`` over revolutions [k0, k1): running product of ``exp(j b_k)``,
+    restarted at the exact angle ``th0_k`` of each revolution start."""
+    nk = n_k[k0:k1]
+    fac = np.repeat(np.exp(1j * b_k[k0:k1]), nk)
+    starts = np.concatenate([[0], np.cumsum(nk)[:-1]])
+    th_last = th0[k0:k1] + b_k[k0:k1] * (nk - 1)
+    fac[0] = np.exp(1j * th0[k0])
+    if k1 - k0 > 1:
+        fac[starts[1:]] = np.exp(1j * (th0[k0 + 1 : k1] - th_last[:-1]))
+    return np.cumprod(fac, out=fac)
 
 
 def _basis(th0, b_k, n_k, k0, k1, orders) -> np.ndarray:
@@ -310,14 +323,7 @@ def _basis(th0, b_k, n_k, k0, k1, orders) -> np.ndarray:
     ``exp(j b_k)``, restarted at the exact angle of each revolution start; orders n > 1
     follow by Chebyshev recurrences.
     """
-    nk = n_k[k0:k1]
-    fac = np.repeat(np.exp(1j * b_k[k0:k1]), nk)
-    starts = np.concatenate([[0], np.cumsum(nk)[:-1]])
-    th_last = th0[k0:k1] + b_k[k0:k1] * (nk - 1)
-    fac[0] = np.exp(1j * th0[k0])
-    if k1 - k0 > 1:
-        fac[starts[1:]] = np.exp(1j * (th0[k0 + 1 : k1] - th_last[:-1]))
-    z = np.cumprod(fac)
+    z = _phasor(th0, b_k, n_k, k0, k1)
     n = z.size
     pos = sorted(m for m in orders if m > 0)
     p = (1 if 0 in orders else 0) + 2 * len(pos)
@@ -399,14 +405,28 @@ def fit_orders_uniform(
     Gk = _gram_per_revolution(th0, b_k, n_k, orders)  # (R, p, p), closed form
     BX = np.empty((R, p, P))
     xx_k = np.empty((R, P))
+    col = _columns(orders)
+    pos = sorted(n for n in orders if n > 0)
     for k0, k1 in _chunks(n_k, 0, R):
-        B = _basis(th0, b_k, n_k, k0, k1, orders)
-        off = int(s_k[k0])
-        for k in range(k0, k1):
-            lo, hi = int(s_k[k]) - off, int(s_k[k + 1]) - off
-            xs = X[:, off + lo : off + hi]
-            BX[k] = B[:, lo:hi] @ xs.T
-            xx_k[k] = np.einsum("ij,ij->i", xs, xs)
+        # exp(j n theta) for the orders present; their (cos, sin) pairs are the float64
+        # view of the complex array, so x @ view gives both sums in one BLAS call
+        z = _phasor(th0, b_k, n_k, k0, k1)
+        powers = {}
+        zn = None
+        for n in range(1, (pos[-1] if pos else 0) + 1):
+            zn = z if n == 1 else zn * z
+            if n in col:
+                powers[n] = zn.view(np.float64).reshape(-1, 2)
+        off, end = int(s_k[k0]), int(s_k[k1])
+        xs = X[:, off:end]
+        st = s_k[k0:k1] - off  # revolution starts inside the chunk
+        if 0 in col:
+            BX[k0:k1, col[0]] = np.add.reduceat(xs, st, axis=1).T
+        for n, v in powers.items():
+            cs = np.add.reduceat(xs[:, :, None] * v[None, :, :], st, axis=1)  # (P, nrev, 2)
+            BX[k0:k1, col[n]] = cs[:, :, 0].T
+            BX[k0:k1, col[n] + 1] = cs[:, :, 1].T
+        xx_k[k0:k1] = np.add.reduceat(xs * xs, st, axis=1).T
     G = Gk.sum(axis=0)
     rhs = BX.sum(axis=0)
     xx = xx_k.sum(axis=0)

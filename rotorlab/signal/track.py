@@ -84,10 +84,11 @@ class TrackOptions:
     min_rpm: float = 30.0
     ramps: bool = True
     ramp_window_s: float = 5.0
-    samples_per_rev: int = 64
+    samples_per_rev: int = 32
     revs_per_block: int = 8
     ramp_overlap: float = 0.5
     nonsync_revs: int = 32
+    prefetch: bool = True
     setpoint_tol_rpm: float = 10.0
     tacholess_rpm_range: tuple[float, float] | None = None
     flags: FlagOptions = field(default_factory=FlagOptions)
@@ -320,15 +321,32 @@ def track(
     orbits: list[OrderOrbit] = []
     pairs = _orthogonal_pairs(recording, names)
     rot_sign = -1 if (recording.metadata.rotation_sense or "positive_x") == "negative_x" else 1
+    jobs = []  # (kind, segment, window pulses, read start, read stop)
     for seg in segments:
         if seg.mean_rpm < opt.min_rpm:
             continue
         if seg.kind == "dwell":
-            _track_dwell(
-                recording, names, seg, pulses, opt, rows, orbits, pairs, rot_sign, tacholess
-            )
+            pw = _dwell_pulses(seg, pulses, opt)
+            if pw is not None:
+                jobs.append(("dwell", seg, pw, float(pw[0]), float(pw[-1])))
         elif opt.ramps:
-            _track_ramp(recording, names, seg, pulses, opt, rows, tacholess)
+            jobs.extend(("ramp", seg, *w) for w in _ramp_windows(seg, pulses, opt))
+    for (kind, seg, pw, _, _), sigs in _read_ahead(recording, names, jobs, opt.prefetch):
+        if kind == "dwell":
+            _track_dwell(
+                rec=recording,
+                seg=seg,
+                pw=pw,
+                sigs=sigs,
+                opt=opt,
+                rows=rows,
+                orbits=orbits,
+                pairs=pairs,
+                rot_sign=rot_sign,
+                tacholess=tacholess,
+            )
+        else:
+            _track_ramp(sigs=sigs, pw=pw, opt=opt, rows=rows, tacholess=tacholess)
     _no_data_rows(recording, names, segments, opt, rows)
     arr = rows.arrays()
     slow = _slow_roll(arr, opt, notes) if opt.slow_roll_rpm is not None else None
@@ -444,17 +462,45 @@ def _window_pulses(pulses, t_a, t_b):
     return pulses[i0:i1]
 
 
-def _track_dwell(rec, names, seg, pulses, opt, rows, orbits, pairs, rot_sign, tacholess):
+def _read_ahead(rec, names, jobs, prefetch):
+    """Yield ``(job, signals)``; with ``prefetch`` the next window is read in a worker
+    thread while the current one is processed (decompression and numpy release the
+    GIL), so reading and computing overlap. Two windows are held at most."""
+
+    def read(job):
+        return rec.read_many(names, t_start=job[3], t_stop=job[4])
+
+    if not prefetch or len(jobs) < 2:
+        for job in jobs:
+            yield job, read(job)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="rotorlab-read") as pool:
+        fut = pool.submit(read, jobs[0])
+        for i, job in enumerate(jobs):
+            sigs = fut.result()
+            if i + 1 < len(jobs):
+                fut = pool.submit(read, jobs[i + 1])
+            yield job, sigs
+            del sigs
+
+
+def _dwell_pulses(seg, pulses, opt):
+    """Pulses of the dwell's analysis window (whole revolutions, at most max_window_s)."""
     pw = _window_pulses(pulses, seg.t_start_s, seg.t_stop_s)
     if pw.size < 3:
-        return
+        return None
     if pw[-1] - pw[0] > opt.max_window_s:  # keep the last max_window_s (most settled)
         pw = pw[pw >= pw[-1] - opt.max_window_s]
+    return pw
+
+
+def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tacholess):
     t_a, t_b = float(pw[0]), float(pw[-1])
     nrev = pw.size - 1
     rpm = 60.0 * nrev / (t_b - t_a)
     f_rot = rpm / 60.0
-    sigs = rec.read_many(names, t_start=t_a, t_stop=t_b)
     complex_by_probe: dict[str, dict[int, complex]] = {}
     groups: dict[tuple, list[str]] = {}
     for p, s in sigs.items():
@@ -615,11 +661,10 @@ class _DwellFit:
 # -------------------------------------------------------------------------- ramps
 
 
-def _track_ramp(rec, names, seg, pulses, opt, rows, tacholess):
-    import dataclasses
-
-    from rotorlab.signal.angle import angle_resample
-
+def _ramp_windows(seg, pulses, opt):
+    """Ramp analysis windows: (pulses, read start, read stop) of about ramp_window_s each,
+    read with two revolutions of padding on either side for the anti-alias filters."""
+    out = []
     t = seg.t_start_s
     R = opt.revs_per_block
     while t < seg.t_stop_s:
@@ -630,36 +675,43 @@ def _track_ramp(rec, names, seg, pulses, opt, rows, tacholess):
         if pw.size - 1 < 2 * R and t_end < seg.t_stop_s:
             t_end = seg.t_stop_s
             pw = _window_pulses(pulses, t, t_end)
-        # pad for the anti-alias filters: two revolutions on either side
         pad = 2.0 * (pw[1] - pw[0]) + 2.0 * (pw[-1] - pw[-2])
-        sigs = rec.read_many(names, t_start=pw[0] - pad, t_stop=pw[-1] + pad)
-        groups: dict[tuple, list[str]] = {}
-        for p, s in sigs.items():
-            if s.times_s is not None or s.samples.size < 16:
-                continue  # windows across a gap are not resampled
-            if s.t0_s > pw[0] or s.t0_s + (s.samples.size - 1) / s.sample_rate_hz < pw[-1]:
-                continue
-            groups.setdefault((s.t0_s, s.sample_rate_hz, s.samples.size), []).append(p)
-        for members in groups.values():
-            s0 = sigs[members[0]]
-            Xr = np.vstack([sigs[p].samples for p in members])
-            sig_all = angle_resample(
-                Xr,
-                t0_s=s0.t0_s,
-                sample_rate_hz=s0.sample_rate_hz,
-                pulse_times_s=pw,
-                samples_per_rev=opt.samples_per_rev,
-            )
-            for j, p in enumerate(members):
-                _ramp_rows(
-                    p,
-                    Xr[j],
-                    dataclasses.replace(sig_all, samples=sig_all.samples[j]),
-                    opt,
-                    rows,
-                    tacholess,
-                )
+        out.append((pw, float(pw[0] - pad), float(pw[-1] + pad)))
         t = float(pw[-1])
+    return out
+
+
+def _track_ramp(*, sigs, pw, opt, rows, tacholess):
+    import dataclasses
+
+    from rotorlab.signal.angle import angle_resample
+
+    groups: dict[tuple, list[str]] = {}
+    for p, s in sigs.items():
+        if s.times_s is not None or s.samples.size < 16:
+            continue  # windows across a gap are not resampled
+        if s.t0_s > pw[0] or s.t0_s + (s.samples.size - 1) / s.sample_rate_hz < pw[-1]:
+            continue
+        groups.setdefault((s.t0_s, s.sample_rate_hz, s.samples.size), []).append(p)
+    for members in groups.values():
+        s0 = sigs[members[0]]
+        Xr = np.vstack([sigs[p].samples for p in members])
+        sig_all = angle_resample(
+            Xr,
+            t0_s=s0.t0_s,
+            sample_rate_hz=s0.sample_rate_hz,
+            pulse_times_s=pw,
+            samples_per_rev=opt.samples_per_rev,
+        )
+        for j, p in enumerate(members):
+            _ramp_rows(
+                p,
+                Xr[j],
+                dataclasses.replace(sig_all, samples=sig_all.samples[j]),
+                opt,
+                rows,
+                tacholess,
+            )
 
 
 def _ramp_rows(p, x, sig, opt, rows, tacholess):

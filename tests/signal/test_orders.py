@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from rotorlab.signal.keyphasor import clean_pulses
-from rotorlab.signal.orders import fit_orders, per_revolution_rms, shaft_angle
+from rotorlab.signal.orders import (
+    fit_orders,
+    fit_orders_uniform,
+    per_revolution_rms,
+    shaft_angle,
+)
 
 FS = 20_000.0
 A1, PHI1 = 50e-6, 40.0
@@ -84,3 +89,38 @@ def test_per_revolution_rms_of_growing_sine():
     tm, rms = per_revolution_rms(th, r, t)
     assert tm.size == 50
     np.testing.assert_allclose(rms, np.exp(s * tm) / np.sqrt(2), rtol=0.02)
+
+
+@pytest.mark.parametrize("orders", [(0, 1, 2), (1,), (2, 0, 3), (4, 2)])
+def test_uniform_fast_fit_equals_generic_fit(orders):
+    # The fast path (cumprod phasor, closed-form per-revolution Gram, LS identity for the
+    # per-revolution RSS) must give the generic design-matrix LS solution: same samples
+    # (whole revolutions between the first and last pulse), irregular revolutions
+    # (+-2 % period jitter), two probes. Agreement to 1e-9 relative (rounding of the
+    # normal equations and of the running product over 2e5 samples is ~1e-12).
+    rng = np.random.default_rng(9)
+    fs, t0 = 20_000.0, 0.01234
+    t = t0 + np.arange(200_000) / fs
+    pul = np.cumsum(np.r_[0.02, 0.05 + rng.uniform(-0.001, 0.001, 250)])
+    pul = pul[pul < t[-1]]
+    th = shaft_angle(t, pul)
+    X = np.vstack(
+        [
+            1e-5 + 3e-5 * np.cos(th - 1) + 1e-5 * np.cos(2 * th - 2) + rng.normal(0, 1e-6, t.size),
+            2e-5 * np.cos(th + 0.3) + 4e-6 * np.cos(4 * th) + rng.normal(0, 1e-6, t.size),
+        ]
+    )
+    uf = fit_orders_uniform(X, t0_s=t0, sample_rate_hz=fs, pulse_times_s=pul, orders=orders)
+    m = (t >= pul[0]) & (t < pul[-1])
+    ref, r = fit_orders(X[:, m].T, th[m], orders=orders, return_residual=True)
+    assert uf.fit.n_samples == ref.n_samples and uf.fit.n_revolutions == pul.size - 1
+    np.testing.assert_allclose(uf.fit.complex_m, ref.complex_m, rtol=0, atol=1e-9 * 3e-5)
+    np.testing.assert_allclose(uf.fit.amplitude_std_m, ref.amplitude_std_m, rtol=1e-8)
+    tm, rr = per_revolution_rms(th[m], r, t[m])
+    np.testing.assert_allclose(uf.rev_rms_m, rr, rtol=1e-8)
+    np.testing.assert_allclose(uf.rev_t_mid_s, tm, atol=1e-12)
+    np.testing.assert_allclose(uf.residual(0).T, r, atol=1e-15)
+    k = 100
+    np.testing.assert_allclose(
+        uf.residual(k, probe=1), r[uf.rev_start[k] - uf.rev_start[0] :, 1], atol=1e-15
+    )
