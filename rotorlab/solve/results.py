@@ -20,6 +20,11 @@ if TYPE_CHECKING:  # pragma: no cover
     from rotorlab.ordertrack import OrderTrack
 
 
+def _rpm(omega):
+    """rad/s -> rpm, rounded to 1e-9 rpm so that grid values given in rpm come back exact."""
+    return np.round(np.asarray(omega, dtype=float) * RAD_S_TO_RPM, 9)
+
+
 def _num(x: float) -> float | None:
     x = float(x)
     return None if not np.isfinite(x) else x
@@ -61,7 +66,7 @@ class CampbellResult:
 
     @property
     def speeds_rpm(self) -> np.ndarray:
-        return self.speeds_rad_s * RAD_S_TO_RPM
+        return _rpm(self.speeds_rad_s)
 
     @property
     def frequencies_rad_s(self) -> np.ndarray:
@@ -203,7 +208,7 @@ class StabilityResult:
 
         return pd.DataFrame(
             {
-                "speed_rpm": self.speeds_rad_s * RAD_S_TO_RPM,
+                "speed_rpm": _rpm(self.speeds_rad_s),
                 "speed_rad_s": self.speeds_rad_s,
                 "max_growth_rate_1_per_s": self.max_growth,
                 "unstable": self.max_growth > self.growth_tol,
@@ -231,8 +236,8 @@ class StabilityResult:
             "critical_speeds_rpm": [round(v, 4) for v in self.critical_speeds_rpm],
             "critical_speed_basis": self.critical_speed_basis,
             "speed_range_rpm": [
-                float(self.speeds_rad_s[0] * RAD_S_TO_RPM),
-                float(self.speeds_rad_s[-1] * RAD_S_TO_RPM),
+                float(_rpm(self.speeds_rad_s[0])),
+                float(_rpm(self.speeds_rad_s[-1])),
             ],
             "n_speeds": int(self.speeds_rad_s.size),
         }
@@ -291,7 +296,7 @@ class ResponseResult:
 
     @property
     def speeds_rpm(self) -> np.ndarray:
-        return self.speeds_rad_s * RAD_S_TO_RPM
+        return _rpm(self.speeds_rad_s)
 
     def amplitude(self, probe: str, order: int) -> np.ndarray:
         """(S,) 0-to-peak amplitude [m] of one probe order (order 0: signed offset)."""

@@ -1,0 +1,67 @@
+"""``rotorlab response MODEL --rpm ... --load unbalance|gravity|both --csv FILE``: order tracks."""
+
+from __future__ import annotations
+
+import argparse
+
+from rotorlab.cli import _analysis
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "response",
+        help="unbalance/gravity response at the probes as an order track (amplitude_m, phase_deg)",
+        description="Steady-state forced response versus speed at the model's fixed-frame probes; "
+        "resonance peaks refined with minimize_scalar.",
+    )
+    _analysis.add_model_arguments(p)
+    p.add_argument("--load", choices=("unbalance", "gravity", "both"), default="unbalance")
+    p.add_argument(
+        "--csv", metavar="FILE", help="write the order track (rotorlab.ordertrack columns)"
+    )
+    p.add_argument("--json", action="store_true", help="print the resonance peaks as JSON")
+    p.add_argument("--plot", metavar="FILE.png", help="write amplitude/phase plots (PNG)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from rotorlab.solve.sweep import response_sweep
+
+    if args.plot:
+        _analysis.check_png(args.plot)
+    from rotorlab.errors import RotorlabError
+
+    if args.method == "floquet":
+        raise RotorlabError(
+            "floquet gives eigenvalues only; use --method hill (or auto/constant) for forced responses",
+            key="--method",
+        )
+    model = _analysis.load(args)
+    kw = _analysis.sweep_kwargs(args)
+    with _analysis.executor(args) as ex:
+        res = response_sweep(model, _analysis.speeds_rad_s(args), load=args.load, executor=ex, **kw)
+    track = res.to_ordertrack()
+    if args.csv:
+        track.to_csv(args.csv)
+    if args.plot:
+        from rotorlab.viz.plots import save_response
+
+        save_response(res, args.plot)
+    if args.json:
+        _analysis.print_json(res.to_dict())
+        return 0
+    print(f"model: {res.model}   load: {res.load}   method: {res.method}   frame: {res.frame}")
+    if args.csv:
+        print(f"wrote {len(track)} order-track rows to {args.csv}")
+    if args.plot:
+        print(f"wrote {args.plot}")
+    n_unst = int(res.unstable.sum())
+    if n_unst:
+        print(f"{n_unst} of {res.unstable.size} speeds are unstable (flagged 'unstable')")
+    print("resonance peaks:")
+    print(f"{'probe':>12} {'order':>5} {'speed [rpm]':>12} {'amplitude [m 0-pk]':>19}")
+    for pk in res.peaks:
+        print(f"{pk.probe:>12} {pk.order:>5d} {pk.speed_rpm:>12.2f} {pk.amplitude_m:>19.4g}")
+    if not res.peaks:
+        print("  none in the grid")
+    return 0

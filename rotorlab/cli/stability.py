@@ -1,0 +1,65 @@
+"""``rotorlab stability MODEL --rpm START:STOP:STEP [--json]``: unstable speed ranges."""
+
+from __future__ import annotations
+
+import argparse
+
+from rotorlab.cli import _analysis
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "stability",
+        help="unstable speed ranges (edges refined by root finding) and critical speeds",
+        description="Unstable speed ranges of a rotor model; edges refined with brentq to --rpm-tol.",
+    )
+    _analysis.add_model_arguments(p)
+    p.add_argument(
+        "--rpm-tol",
+        type=float,
+        default=0.05,
+        metavar="RPM",
+        help="edge tolerance in rpm (default 0.05)",
+    )
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--csv", metavar="FILE", help="also write the grid growth rates (CSV)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from rotorlab.errors import RotorlabError
+    from rotorlab.solve.sweep import stability
+
+    if args.rpm_tol <= 0:
+        raise RotorlabError("--rpm-tol must be > 0 (rpm)", key="--rpm-tol")
+    model = _analysis.load(args)
+    with _analysis.executor(args) as ex:
+        res = stability(
+            model,
+            _analysis.speeds_rad_s(args),
+            rpm_tol=args.rpm_tol,
+            executor=ex,
+            **_analysis.sweep_kwargs(args),
+        )
+    if args.csv:
+        _analysis.write_csv(res.to_dataframe(), args.csv)
+    if args.json:
+        _analysis.print_json(res.to_dict())
+        return 0
+    d = res.to_dict()
+    print(f"model: {d['model']}   method: {d['method']}   frame: {d['frame']}")
+    print(
+        f"speeds: {d['speed_range_rpm'][0]:g}-{d['speed_range_rpm'][1]:g} rpm ({d['n_speeds']} points), "
+        f"edge tolerance {d['rpm_tol']:g} rpm, growth threshold {d['growth_tol_1_per_s']:.3g} 1/s"
+    )
+    if not res.unstable_ranges_rpm:
+        print("no unstable speed range in the grid")
+    else:
+        print(f"{'unstable from [rpm]':>20} {'to [rpm]':>12}")
+        for (lo, hi), (olo, ohi) in zip(res.unstable_ranges_rpm, res.open_ends, strict=True):
+            print(f"{lo:>19.2f}{'<' if olo else ' '} {hi:>11.2f}{'>' if ohi else ' '}")
+        if any(a or b for a, b in res.open_ends):
+            print("(< / >: range continues beyond the grid)")
+    crit = ", ".join(f"{c:.2f}" for c in res.critical_speeds_rpm) or "none"
+    print(f"critical speeds [rpm]: {crit}  ({res.critical_speed_basis})")
+    return 0

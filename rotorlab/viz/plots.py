@@ -1,0 +1,235 @@
+"""Matplotlib plots of solver results: Campbell diagram, damping ratios, mode
+shapes, forced responses. matplotlib is imported inside the functions and only
+its object-oriented API (Agg canvas) is used, so no GUI backend is touched.
+
+Amplitudes are labelled with their convention (µm pk-pk or m 0-pk) and phases
+as phase lag (docs/conventions.md).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.figure import Figure
+
+    from rotorlab.model.system import PeriodicSystem
+    from rotorlab.solve.results import CampbellResult, ResponseResult
+    from rotorlab.solve.types import SpeedEigen
+
+_WHIRL_STYLE = {"forward": "-", "backward": "--", "planar": ":", "": "-"}
+
+
+def _figure(nrows: int = 1, ncols: int = 1, *, size: tuple[float, float] = (7.0, 4.5)):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    return fig, axes
+
+
+def save_figure(fig: Figure, path: str | Path, *, dpi: int = 120) -> Path:
+    """Write ``fig`` as PNG atomically (temporary file, then rename)."""
+    from rotorlab.fileutil import atomic_path
+
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi)
+    return path
+
+
+def _branch_segments(speed: np.ndarray, values: np.ndarray, whirl: np.ndarray):
+    """Split one branch into runs of equal whirl label."""
+    start = 0
+    for i in range(1, len(speed) + 1):
+        if i == len(speed) or whirl[i] != whirl[start]:
+            yield speed[max(start - 1, 0) : i], values[max(start - 1, 0) : i], str(whirl[start])
+            start = i
+
+
+def plot_campbell(
+    result: CampbellResult,
+    *,
+    ax: Any = None,
+    orders: Sequence[float] = (1.0, 2.0),
+    frequency_unit: str = "rad/s",
+) -> Figure:
+    """Campbell diagram: fixed-frame frequency of every positive branch vs speed [rpm].
+
+    Solid: forward whirl, dashed: backward, dotted: planar. Grey lines are the
+    excitation orders ``n * Omega``.
+    """
+    if ax is None:
+        fig, axes = _figure()
+        ax = axes[0, 0]
+    fig = ax.figure
+    scale = 1.0 if frequency_unit == "rad/s" else 1.0 / (2.0 * np.pi)
+    rpm = result.speeds_rpm
+    for b in np.flatnonzero(result.mode_numbers > 0):
+        f = result.eigenvalues[:, b].imag * scale
+        color = None
+        for s, v, w in _branch_segments(rpm, f, result.whirl[:, b]):
+            (line,) = ax.plot(s, v, _WHIRL_STYLE.get(w, "-"), color=color, lw=1.4)
+            color = line.get_color()
+        ax.annotate(
+            f"{result.mode_numbers[b]}",
+            (rpm[-1], f[-1]),
+            fontsize=7,
+            xytext=(2, 0),
+            textcoords="offset points",
+        )
+    omega = result.speeds_rad_s * scale
+    for n in orders:
+        ax.plot(rpm, n * omega, color="0.6", lw=0.8)
+        ax.annotate(f"{n:g}X", (rpm[-1], n * omega[-1]), fontsize=7, color="0.4")
+    ax.set_xlabel("shaft speed [rpm]")
+    ax.set_ylabel(f"natural frequency, fixed frame [{'Hz' if scale != 1.0 else 'rad/s'}]")
+    ax.set_title(
+        f"Campbell diagram: {result.model} ({result.method}, {result.frame} frame)\n"
+        "solid: forward whirl, dashed: backward",
+        fontsize=9,
+    )
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_damping(result: CampbellResult, *, ax: Any = None) -> Figure:
+    """Damping ratio ``-Re(Lambda)/|Lambda|`` of every positive branch vs speed [rpm]."""
+    if ax is None:
+        fig, axes = _figure()
+        ax = axes[0, 0]
+    fig = ax.figure
+    zeta = result.damping_ratios
+    for b in np.flatnonzero(result.mode_numbers > 0):
+        ax.plot(result.speeds_rpm, zeta[:, b], lw=1.2, label=f"mode {result.mode_numbers[b]}")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("shaft speed [rpm]")
+    ax.set_ylabel("damping ratio [-] (< 0: unstable)")
+    ax.grid(True, alpha=0.3)
+    if np.count_nonzero(result.mode_numbers > 0) <= 12:
+        ax.legend(fontsize=7, ncols=2)
+    return fig
+
+
+def save_campbell(result: CampbellResult, path: str | Path) -> Path:
+    """Campbell diagram over damping ratios, one PNG (written atomically)."""
+    fig, axes = _figure(2, 1, size=(7.0, 8.0))
+    plot_campbell(result, ax=axes[0, 0])
+    plot_damping(result, ax=axes[1, 0])
+    return save_figure(fig, path)
+
+
+def plot_mode_shape(
+    system: PeriodicSystem, eig: SpeedEigen, index: int, *, ax: Any = None
+) -> Figure:
+    """Lateral mode shape (both lateral directions of the system frame) along the shaft.
+
+    Plots the real and imaginary parts of the two lateral translations at every
+    node (``system.lateral_dofs`` at ``system.node_x``), normalised to a largest
+    component of 1.
+    """
+    if eig.modes is None:
+        raise ValueError("this eigen result carries no mode shapes")
+    if ax is None:
+        fig, axes = _figure()
+        ax = axes[0, 0]
+    fig = ax.figure
+    lat = np.asarray(system.lateral_dofs, dtype=int).reshape(-1, 2)
+    x = np.asarray(system.node_x, dtype=float)
+    if x.size != lat.shape[0]:
+        x = np.arange(lat.shape[0], dtype=float)
+    phi = eig.modes[:, index]
+    phi = phi / np.max(np.abs(phi[lat.ravel()]))
+    names = ("y", "z") if system.frame == "fixed" else ("eta", "zeta")
+    for k, nm in enumerate(names):
+        ax.plot(x, phi[lat[:, k]].real, "-o", ms=3, label=f"Re {nm}")
+        ax.plot(x, phi[lat[:, k]].imag, "--", label=f"Im {nm}")
+    lam = eig.eigenvalues[index]
+    ax.set_title(
+        f"mode {index}: {abs(lam.imag):.3f} rad/s, growth {lam.real:.3g} 1/s at {eig.omega * 30 / np.pi:.1f} rpm",
+        fontsize=9,
+    )
+    ax.set_xlabel("axial position x [m]")
+    ax.set_ylabel(f"normalised displacement [-] ({system.frame} frame)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def plot_response(
+    result: ResponseResult,
+    *,
+    probes: Sequence[str] | None = None,
+    orders: Sequence[int] | None = None,
+    amplitude: str = "um_pkpk",
+    axes: Any = None,
+) -> Figure:
+    """Amplitude and phase lag of probe orders vs speed.
+
+    Parameters
+    ----------
+    amplitude
+        ``"um_pkpk"`` (µm peak-to-peak, 2|X| * 1e6) or ``"m_0pk"`` (metres 0-to-peak).
+        Order 0 (static offset) is drawn signed, same unit, without phase.
+    """
+    if amplitude not in ("um_pkpk", "m_0pk"):
+        raise ValueError("amplitude must be 'um_pkpk' or 'm_0pk'")
+    if axes is None:
+        fig, ax2 = _figure(2, 1, size=(7.0, 7.0))
+        axes = (ax2[0, 0], ax2[1, 0])
+    fig = axes[0].figure
+    factor, label = (
+        (2e6, "amplitude [µm pk-pk]") if amplitude == "um_pkpk" else (1.0, "amplitude [m 0-pk]")
+    )
+    from rotorlab.ordertrack import phase_lag_deg
+
+    rpm = result.speeds_rpm
+    for p, ords in result.probe_orders.items():
+        if probes is not None and p not in probes:
+            continue
+        for m, x in ords.items():
+            if orders is not None and m not in orders:
+                continue
+            if m == 0:
+                off = np.abs(x.real) * (1e6 if amplitude == "um_pkpk" else 1.0)
+                unit = "µm" if amplitude == "um_pkpk" else "m"
+                axes[0].plot(rpm, off, ":", label=f"{p} 0X |static offset| [{unit}]")
+                continue
+            (line,) = axes[0].plot(rpm, np.abs(x) * factor, label=f"{p} {m}X")
+            axes[1].plot(
+                rpm, phase_lag_deg(x), ".", ms=2, color=line.get_color(), label=f"{p} {m}X"
+            )
+    if np.any(result.unstable):
+        for ax in axes:
+            ax.fill_between(
+                rpm,
+                0,
+                1,
+                where=result.unstable,
+                color="red",
+                alpha=0.1,
+                transform=ax.get_xaxis_transform(),
+                label="unstable",
+            )
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel(label)
+    axes[0].set_title(f"{result.load} response: {result.model} ({result.method})", fontsize=9)
+    axes[1].set_ylabel("phase lag [deg] (keyphasor to positive peak)")
+    axes[1].set_ylim(0, 360)
+    for ax in axes:
+        ax.set_xlabel("shaft speed [rpm]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, ncols=2)
+    return fig
+
+
+def save_response(result: ResponseResult, path: str | Path, **kwargs: Any) -> Path:
+    """:func:`plot_response` written to a PNG atomically."""
+    return save_figure(plot_response(result, **kwargs), path)
