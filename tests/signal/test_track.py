@@ -60,11 +60,19 @@ def test_track_dwell_acceptance(synth, corrupt):
     # speed: the dwell's mean speed vs the exact angle increment over the same window
     assert abs(d.speed_rpm.iloc[0] - prof.mean_rpm(ta, tb)) <= RPM_TOL
     assert d.n_revolutions.iloc[0] >= 780  # settled part of the 40 s dwell (800 revs)
+    print(
+        f"\n[dwell corrupt={corrupt}] speed error {d.speed_rpm.iloc[0] - prof.mean_rpm(ta, tb):+.5f} rpm"
+    )
     for name, (x0, comps) in TRUTH.items():
         rows = d[d.probe == name].set_index("order")
         assert rows.loc[0, "amplitude_m"] == pytest.approx(x0, abs=5e-8)  # 10 sigma
         for n, A, phi in comps:
             r = rows.loc[n]
+            print(
+                f"  {name} {n}X: amplitude error {(r.amplitude_m / A - 1) * 100:+.4f} % "
+                f"(SE {r.amplitude_std_m / A * 100:.4f} %), phase error "
+                f"{(r.phase_deg - phi + 180) % 360 - 180:+.4f} deg (SE {r.phase_std_deg:.4f} deg)"
+            )
             # LS standard errors at most a quarter of the tolerances
             assert r.amplitude_std_m / A < AMP_TOL / 4 and r.phase_std_deg < PH_TOL_DEG / 4
             assert abs(r.amplitude_m / A - 1) <= AMP_TOL
@@ -111,6 +119,11 @@ def test_track_ramp_100_rpm_per_s(synth, corrupt):
     assert len(one) > 30  # 8-rev blocks, 50 % overlap: ~47 over the 191-revolution run-up
     truth = x1(one.speed_rpm.to_numpy())
     err = np.abs(one.amplitude_m.to_numpy() / np.abs(truth) - 1)
+    e2 = np.abs(ramp[ramp.order == 2].amplitude_m.to_numpy() / 10e-6 - 1)
+    print(
+        f"\n[ramp 100 rpm/s corrupt={corrupt}] {len(one)} blocks: max 1X amplitude error "
+        f"{err.max() * 100:.3f} %, max 2X amplitude error {e2.max() * 100:.3f} %"
+    )
     assert err.max() <= 1e-2
     dphi = (one.phase_deg.to_numpy() - np.degrees(-np.angle(truth)) + 180) % 360 - 180
     assert np.abs(dphi).max() <= 1.0  # 1 % amplitude ~ 0.6 deg; same budget
@@ -165,6 +178,14 @@ def test_unstable_flag_follows_growth_rate(synth):
     # the residual power, so its envelope is taken band-passed (+-f_rot/8): the white noise
     # (3.6 um rms broadband) leaves ~0.1 um in the band, below the decaying component's
     # final 10 um * e^{-0.6*6} = 0.27 um -> within 0.05 1/s
+    print(
+        "\n[unstable] true growth",
+        rates,
+        "measured",
+        np.round(d.growth_rate_1_per_s.to_numpy(), 3).tolist(),
+        "flags",
+        list(d["flags"]),
+    )
     np.testing.assert_allclose(d.growth_rate_1_per_s, rates, atol=0.05)
     # dominant non-synchronous frequency = 0.43 X within the Welch resolution (f_rot / 8)
     f_ns = 0.43 * d.speed_rpm.to_numpy() / 60.0
