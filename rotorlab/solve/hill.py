@@ -430,3 +430,167 @@ def response_hill(
             "frame": system.frame,
         },
     )
+
+
+# --------------------------------------------------------------------------- narrow tongues
+
+
+def multiplier_gap(eig: SpeedEigen) -> float:
+    """Smallest distance between two Floquet multipliers ``exp(lambda pi / Omega)``.
+
+    Parametric instability sets in where two multipliers of the basic eigenvalues
+    collide (``lambda_i = lambda_j`` modulo ``j 2 Omega``, including a conjugate pair at
+    ``rho = +-1``), so the gap goes to zero at every unstable tongue, however narrow,
+    while the growth rate stays identically zero around the tongues of an undamped
+    system. The multipliers do not depend on which Hill copy was chosen as basic.
+    """
+    if eig.omega <= 0:
+        return float("inf")
+    rho = np.exp(np.asarray(eig.eigenvalues) * (np.pi / eig.omega))
+    d = np.abs(rho[:, None] - rho[None, :])
+    d[np.diag_indices_from(d)] = np.inf
+    return float(d.min())
+
+
+def _inside_tongue(grow, x: float, a: float, b: float, xtol: float) -> float | None:
+    """A speed near ``x`` with ``grow > 0``, or None.
+
+    The multiplier gap vanishes at the *edges* of a tongue (inside, the multipliers
+    leave the unit circle as a pair ``rho, 1/conj(rho)``), so its minimiser may sit on
+    an edge: step away on both sides by ``xtol * 2^k`` until the growth turns positive.
+    """
+    if grow(x) > 0:
+        return x
+    step = xtol
+    while step < (b - a):
+        for y in (x + step, x - step):
+            if a < y < b and grow(y) > 0:
+                return y
+        step *= 2.0
+    return None
+
+
+def _rotation_rate(system: PeriodicSystem, e: SpeedEigen, eigen_options: dict) -> float:
+    """Largest ``|d arg(rho) / d Omega|`` [rad per rad/s] of the Floquet multipliers at ``e.omega``.
+
+    Finite difference with the same truncation U; the copies are matched modulo
+    ``j 2 Omega`` so that the result does not depend on which copy is basic.
+    """
+    w = e.omega
+    h = 1e-6 * max(w, 1e-3)
+    opts = dict(eigen_options)
+    opts["harmonics"] = e.info.get("harmonics", opts.get("harmonics", "auto"))
+    e2 = eigen_hill(system, w + h, **opts)
+    th1 = np.pi * e.eigenvalues.imag / w
+    lam2 = e2.eigenvalues
+    rate = 0.0
+    for lam, t1 in zip(e.eigenvalues, th1, strict=True):
+        cands = [lam2 - 2j * (w + h) * m for m in (-1, 0, 1)]
+        best = min((np.min(np.abs(c - lam)), c[np.argmin(np.abs(c - lam))]) for c in cands)[1]
+        rate = max(rate, abs(np.pi * best.imag / (w + h) - t1) / h)
+    return rate
+
+
+def narrow_unstable_ranges(
+    system: PeriodicSystem,
+    speeds_rad_s: np.ndarray,
+    eigs: list[SpeedEigen] | None = None,
+    *,
+    growth_tol: float = 1e-9,
+    xtol: float = 1e-4,
+    max_rotation: float = np.pi / 4,
+    max_points: int = 4000,
+    **eigen_options,
+) -> list[tuple[float, float]]:
+    """Unstable ranges narrower than the speed grid, found at minima of :func:`multiplier_gap`.
+
+    The grid is first refined so that no multiplier turns by more than
+    ``max_rotation`` between neighbours (the angle of ``exp(lambda pi / Omega)``
+    changes at the rate ``~ pi |Im lambda| / Omega^2``, fast at low speed), so every
+    collision of two multipliers shows up as a local minimum of the gap. At every
+    such minimum the gap is minimised between the neighbouring points (bounded
+    Brent, to ``xtol`` rad/s); if the growth rate there exceeds ``growth_tol``, the
+    range edges are found with :func:`scipy.optimize.brentq` on ``growth - growth_tol``.
+
+    Parameters
+    ----------
+    system
+        Equations of motion.
+    speeds_rad_s
+        Increasing speed grid [rad/s] (> 0).
+    eigs
+        :func:`eigen_hill` results on the grid (computed when omitted).
+    growth_tol
+        Growth rate [1/s] above which a speed counts as unstable.
+    xtol
+        Speed tolerance of the refinement [rad/s].
+    max_rotation
+        Largest multiplier rotation [rad] allowed between neighbouring grid points.
+    max_points
+        Cap on the refined grid size (the tongues accumulate towards Omega -> 0);
+        a :class:`ConvergenceWarning` says when it was reached.
+    **eigen_options
+        Passed to :func:`eigen_hill`.
+
+    Returns
+    -------
+    list of (lo, hi)
+        Ranges [rad/s] between grid points that the grid scan misses (ranges that
+        contain a grid point of the refined grid are skipped: the ordinary scan
+        finds them).
+    """
+    w = np.asarray(speeds_rad_s, dtype=float)
+    if np.any(w <= 0) or np.any(np.diff(w) <= 0):
+        raise ValueError("speeds must be positive and increasing")
+    if eigs is None:
+        eigs = [eigen_hill(system, float(x), **eigen_options) for x in w]
+    # refine where the multipliers turn too fast
+    fine_w: list[float] = [float(w[0])]
+    fine_e: list[SpeedEigen] = [eigs[0]]
+    capped = False
+    rates = [_rotation_rate(system, e, eigen_options) for e in eigs]
+    for i in range(w.size - 1):
+        a, b = float(w[i]), float(w[i + 1])
+        n_sub = int(np.ceil((b - a) * max(rates[i], rates[i + 1]) / max_rotation))
+        if len(fine_w) + n_sub > max_points:
+            n_sub, capped = 1, True
+        for x in np.linspace(a, b, n_sub + 1)[1:-1]:
+            fine_w.append(float(x))
+            fine_e.append(eigen_hill(system, float(x), **eigen_options))
+        fine_w.append(b)
+        fine_e.append(eigs[i + 1])
+    if capped:
+        warnings.warn(
+            f"narrow_unstable_ranges: grid refinement capped at {max_points} points; "
+            "tongues at the lowest speeds may be missed",
+            ConvergenceWarning,
+            stacklevel=2,
+        )
+    w = np.array(fine_w)
+    gap = np.array([multiplier_gap(e) for e in fine_e])
+    g = np.array([e.max_growth for e in fine_e])
+
+    def grow(x: float) -> float:
+        return eigen_hill(system, float(x), **eigen_options).max_growth - growth_tol
+
+    def gap_at(x: float) -> float:
+        return multiplier_gap(eigen_hill(system, float(x), **eigen_options))
+
+    out: list[tuple[float, float]] = []
+    for i in range(1, w.size - 1):
+        if g[i] > growth_tol or g[i - 1] > growth_tol or g[i + 1] > growth_tol:
+            continue
+        if not (gap[i] <= gap[i - 1] and gap[i] <= gap[i + 1]):
+            continue
+        a, b = float(w[i - 1]), float(w[i + 1])
+        res = scipy.optimize.minimize_scalar(
+            gap_at, bounds=(a, b), method="bounded", options={"xatol": xtol}
+        )
+        x = _inside_tongue(grow, float(res.x), a, b, xtol)
+        if x is None:
+            continue
+        lo = float(scipy.optimize.brentq(grow, a, x, xtol=xtol))
+        hi = float(scipy.optimize.brentq(grow, x, b, xtol=xtol))
+        if not out or lo > out[-1][1]:
+            out.append((lo, hi))
+    return out

@@ -165,3 +165,25 @@ def test_exact_converged_model_ranges_cross_checked_by_floquet():
     main = [r for r in got if r[1] - r[0] > 10]
     assert len(main) == 3
     print("exact converged unstable ranges [rpm]:", [(round(a, 2), round(b, 2)) for a, b in got])
+
+
+def test_narrow_tongues_of_the_exact_model_found_from_a_coarse_grid():
+    # The undamped exact model has growth identically 0 around its narrow tongues, so a grid
+    # scan cannot see them; the multiplier-gap search (rotorlab.solve.hill.narrow_unstable_ranges)
+    # finds them from a 10 rpm grid. Each must be narrower than 0.5 rpm and be confirmed by the
+    # independent Floquet monodromy at its midpoint (growth > 0, agreement 1e-6 1/s).
+    from rotorlab.solve.hill import narrow_unstable_ranges
+
+    sysm = laval_periodic_system(F1, frame="fixed", stiffness="exact")
+    found = narrow_unstable_ranges(sysm, np.arange(300.0, 480.0, 10.0) * RPM, growth_tol=GROWTH_TOL)
+    assert found, "no narrow tongue found"
+    for lo, hi in found:
+        width = (hi - lo) / RPM
+        assert 0 < width < 0.5
+        mid = 0.5 * (lo + hi)
+        fl = _floquet_growth(sysm, mid)
+        assert fl > 0 and eigen_hill(sysm, mid).max_growth == pytest.approx(fl, abs=1e-6)
+    print(
+        "exact-model narrow tongues [rpm]:",
+        [(round(a / RPM, 4), round(b / RPM, 4)) for a, b in found],
+    )

@@ -363,3 +363,25 @@ def test_basic_criterion_at_U1_reproduces_the_plain_criterion_on_chapter_4():
         a = eigen_hill(fx, rpm * RPM, harmonics=1, criterion="max_real").max_growth
         b = eigen_hill(fx, rpm * RPM, harmonics=1).max_growth
         assert (a > 1e-6) == (b > 1e-6), rpm
+
+
+def test_multiplier_gap_finds_the_undamped_higher_mathieu_tongues():
+    # Undamped Mathieu, eps = 0.2: the tongues near Omega = omega0 / 3 and omega0 / 4 are
+    # O(eps^3), O(eps^4) narrow (far below the 0.5 rad/s grid step) and the growth is exactly 0
+    # around them, so a grid scan sees nothing. The gap search must return both, each
+    # confirmed by Floquet at its midpoint (growth > 0, agreement 1e-6 1/s).
+    from rotorlab.solve.hill import multiplier_gap, narrow_unstable_ranges
+
+    sysm = _mathieu(omega0=10.0, eps=0.2, zeta=0.0)
+    grid = np.arange(2.0, 4.6, 0.5)
+    assert max(eigen_hill(sysm, w).max_growth for w in grid) < 1e-8
+    found = narrow_unstable_ranges(sysm, grid, growth_tol=1e-8)
+    assert len(found) == 2
+    for (lo, hi), centre in zip(found, (10.0 / 4, 10.0 / 3), strict=True):
+        assert abs(0.5 * (lo + hi) - centre) < 0.02 * centre and 0 < hi - lo < 0.01
+        mid = 0.5 * (lo + hi)
+        fl = _floquet_growth(sysm, mid)
+        assert fl > 1e-7 and eigen_hill(sysm, mid).max_growth == pytest.approx(fl, abs=1e-6)
+    assert multiplier_gap(eigen_hill(sysm, found[1][0])) < 0.01 * multiplier_gap(
+        eigen_hill(sysm, 3.0)
+    )
