@@ -88,3 +88,42 @@ def test_chart_bad_options(tmp_path, capsys):
         main(["chart", "--mu-s", "0.5:0.1:0.1"])
     assert exc.value.code == 2
     assert "START:STOP:STEP" in capsys.readouterr().err
+
+
+def test_chart_on_a_dask_scheduler_matches_serial(tmp_path):
+    # --dask-scheduler ADDRESS: a real (in-process, 1 worker) distributed cluster; the chart
+    # must be identical to the serial one
+    import distributed
+
+    from rotorlab.solve.chart import ChartResult
+
+    args = [
+        "chart",
+        "--mu-s",
+        "0.2",
+        "--mu-b",
+        "0.5",
+        "--speed-ratio",
+        "0.6:1.4:0.2",
+        "--stiffness-ratio",
+        "1",
+        "--quiet",
+    ]
+    rc = main([*args, "--out", str(tmp_path / "serial.npz")])
+    assert rc == 0
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        rc = main(
+            [
+                *args,
+                "--dask-scheduler",
+                cluster.scheduler_address,
+                "--out",
+                str(tmp_path / "dask.npz"),
+            ]
+        )
+    assert rc == 0
+    a = ChartResult.load(tmp_path / "serial.npz")
+    b = ChartResult.load(tmp_path / "dask.npz")
+    np.testing.assert_array_equal(a.growth, b.growth)

@@ -118,3 +118,16 @@ def test_bad_grid_values():
         chart_system(1.0, 0.0, 0.0, 1.2)
     with pytest.raises(ValueError, match="speed ratios"):
         compute_chart(mu_s=[0.1], mu_b=[0.0], speed_ratio=[0.0, 1.0])
+
+
+def test_progress_bar_goes_to_stderr(capsys):
+    compute_chart(
+        mu_s=[0.1, 0.2],
+        mu_b=[0.0],
+        speed_ratio=[0.9, 1.0],
+        stiffness_ratio=[1.0],
+        progress=True,
+        batches=2,
+    )
+    cap = capsys.readouterr()
+    assert "chart" in cap.err and "point" in cap.err and cap.out == ""
