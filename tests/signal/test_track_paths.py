@@ -117,3 +117,40 @@ def test_unknown_probe_error(synth):
     _, rec = _stepped(synth, [600.0])
     with pytest.raises(RecordingError, match="no probe 'nope'"):
         track(rec, probes=["nope"])
+
+
+def test_dwell_spectra_and_waterfall(synth):
+    # forward 1X whirl (circular, radius |X|) plus a backward circular line of 2 um at
+    # 0.45 x running speed on the y/z pair: the full-spectrum waterfall must show the
+    # 1X at +f_rot and the non-synchronous line at -0.45 f_rot (backward), amplitudes
+    # within 2 % (flat-top window; 0.5 Hz resolution; the line frequencies fall between bins)
+    rpms = [600.0, 900.0]
+    prof = synth.stepped(rpms, dwell_s=8.0, ramp_s=2.0)
+    t = np.arange(int(prof.kt[-1] * FS)) / FS
+    th = prof.theta(t)
+    X = _x1(prof.rpm(t))
+    r = X * np.exp(1j * th)  # forward: y + j z = X e^{j theta}
+    w_ns = 0.45 * prof.omega(t)
+    r = r + 2e-6 * np.exp(-1j * np.cumsum(w_ns) / FS)  # backward line
+    rec = Recording.from_arrays(
+        probes={"disk_y": (r.real, FS, 0.0, 0.3), "disk_z": (r.imag, FS, 90.0, 0.3)},
+        tacho_times_s=prof.pulses(),
+    )
+    tr = track(rec, orders=(1,), options=TrackOptions(ramps=False, spectra=True))
+    wf = tr.waterfall("disk_y+disk_z")
+    assert np.allclose(wf.speed_rpm, rpms, atol=0.1)
+    for i, rpm in enumerate(rpms):
+        f_rot = rpm / 60.0
+        row = wf.amplitude_m[i]
+        k1 = np.argmin(np.abs(wf.freq_hz - f_rot))
+        kb = np.argmin(np.abs(wf.freq_hz + 0.45 * f_rot))
+        assert row[k1] == pytest.approx(abs(_x1(rpm)), rel=0.02)
+        assert row[kb] == pytest.approx(2e-6, rel=0.02)
+        # nothing at the mirror frequencies (forward line shows no backward image)
+        assert row[np.argmin(np.abs(wf.freq_hz + f_rot))] < 1e-3 * row[k1]
+    single = tr.waterfall("disk_y")
+    assert (
+        single.amplitude_m.shape[0] == 2 and len(single.to_dataframe()) == single.amplitude_m.size
+    )
+    with pytest.raises(ValueError, match="no spectra"):
+        tr.waterfall("nope")

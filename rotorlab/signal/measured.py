@@ -1,0 +1,330 @@
+"""Result of :func:`rotorlab.signal.track.track`: the measured order track and its summary.
+
+:class:`MeasuredTrack` holds one row per (window, probe, order) with flags and evidence
+columns, the segments and speed trace, the keyphasor repair report, unstable speed ranges,
+resonance speeds, slow-roll information, orbits and (optionally) spectra.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from rotorlab.ordertrack import PHASE_CONVENTION, OrderTrack, phase_lag_deg
+from rotorlab.signal.keyphasor import PulseRepair, SpeedTrace
+from rotorlab.signal.orbit import FullSpectrum, OrderOrbit, Waterfall
+from rotorlab.signal.segment import Segment
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+
+#: Extra (evidence) columns of every measured row, in order.
+EXTRA_COLUMNS = (
+    "segment",
+    "t_start_s",
+    "t_stop_s",
+    "speed_std_rpm",
+    "n_revolutions",
+    "amplitude_std_m",
+    "phase_std_deg",
+    "nonsync_rms_m",
+    "nonsync_freq_hz",
+    "growth_rate_1_per_s",
+    "clip_fraction",
+    "slow_roll_rpm",
+)
+
+
+@dataclass
+class Resonance:
+    """A 1X amplitude peak vs speed (peak-amplitude method).
+
+    Attributes
+    ----------
+    speed_rpm, probe, amplitude_m
+        Where, at which probe, how large (0-peak).
+    phase_change_deg
+        Phase-lag change between the neighbouring points below and above the peak
+        (a resonance turns the phase by up to 180 deg).
+    """
+
+    speed_rpm: float
+    probe: str
+    amplitude_m: float
+    phase_change_deg: float
+
+
+@dataclass
+class MeasuredTrack:
+    """Result of :func:`track`.
+
+    Attributes
+    ----------
+    label
+        Recording name.
+    rows
+        Column name -> array (one row per window, probe, order); see
+        :meth:`to_dataframe`.
+    segments
+        Dwell and ramp segments of the speed trace.
+    speed
+        Speed trace used for segmentation.
+    speed_source
+        ``"keyphasor"``, ``"speed_channel"``, ``"setpoint"`` or ``"tacholess"``.
+    pulse_repair
+        What the keyphasor cleaner repaired (``None`` without keyphasor).
+    unstable_ranges_rpm
+        ``(low, high)`` speed ranges of consecutive unstable (or skipped, ``no_data``) dwells
+        containing at least one unstable dwell.
+    resonances
+        1X amplitude peaks (stable, unclipped dwell points; ramp points if fewer
+        than 3 dwells).
+    slow_roll
+        ``None`` or a dict with the dwell speed used (``speed_rpm``) and the
+        subtracted complex amplitudes per (probe, order).
+    orbits
+        1X/2X filtered orbits per dwell for each orthogonal probe pair.
+    notes
+        Human-readable notes (what was assumed).
+    """
+
+    label: str
+    rows: dict[str, np.ndarray]
+    segments: list[Segment]
+    speed: SpeedTrace
+    speed_source: str
+    pulse_repair: PulseRepair | None
+    unstable_ranges_rpm: list[tuple[float, float]]
+    resonances: list[Resonance]
+    slow_roll: dict[str, Any] | None
+    orbits: list[OrderOrbit]
+    notes: list[str]
+    phase_convention: str = PHASE_CONVENTION
+    spectra: list[tuple[str, float, Any]] = field(default_factory=list)
+
+    def waterfall(self, probe: str) -> Waterfall:
+        """Cascade of the per-dwell spectra of ``probe`` (0-peak amplitude spectra), or of a
+        probe pair ``"a+b"`` (full spectra: negative frequencies are backward whirl).
+
+        Needs ``TrackOptions(spectra=True)``.
+        """
+        rows = [(rpm, sp) for name, rpm, sp in self.spectra if name == probe]
+        if not rows:
+            have = sorted({name for name, _, _ in self.spectra})
+            raise ValueError(
+                f"no spectra for {probe!r}; have {have} (track with TrackOptions(spectra=True))"
+            )
+        rows.sort(key=lambda r: r[0])
+        f0 = _spectrum_axis(rows[0][1])
+        A = np.vstack([np.interp(f0, _spectrum_axis(sp), _spectrum_values(sp)) for _, sp in rows])
+        return Waterfall(np.array([r for r, _ in rows]), f0, A, probe)
+
+    def to_ordertrack(self) -> OrderTrack:
+        """The rows as an :class:`~rotorlab.ordertrack.OrderTrack` (``source="measured"``)."""
+        r = self.rows
+        return OrderTrack(
+            source="measured",
+            label=self.label,
+            speed_rpm=r["speed_rpm"],
+            probe=r["probe"],
+            order=r["order"],
+            amplitude_m=r["amplitude_m"],
+            phase_deg=r["phase_deg"],
+            flags=r["flags"],
+            extra={k: r[k] for k in EXTRA_COLUMNS},
+        )
+
+    def to_dataframe(self, *, um_pp: bool = False) -> pd.DataFrame:
+        """Order-track table; ``um_pp=True`` adds ``amplitude_um_pp`` (pk-pk micrometres)."""
+        df = self.to_ordertrack().to_dataframe()
+        if um_pp:
+            amp = df["amplitude_m"].to_numpy(float)
+            pp = np.where(df["order"].to_numpy() == 0, amp * 1e6, 2e6 * amp)
+            df.insert(df.columns.get_loc("amplitude_m") + 1, "amplitude_um_pp", pp)
+        df["phase_convention"] = self.phase_convention
+        return df
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-serialisable summary (speed source, repair, ranges, resonances, slow roll)."""
+        rep = self.pulse_repair
+        return {
+            "label": self.label,
+            "phase_convention": self.phase_convention,
+            "speed_source": self.speed_source,
+            "pulse_repair": None
+            if rep is None
+            else {
+                "n_input": rep.n_input,
+                "n_output": rep.n_output,
+                "n_doubles_removed": rep.n_doubles_removed,
+                "n_missed_inserted": rep.n_missed_inserted,
+                "n_outliers_removed": rep.n_outliers_removed,
+                "n_gaps": rep.n_gaps,
+                "jitter_rms_s": rep.jitter_rms_s,
+            },
+            "n_dwells": sum(s.kind == "dwell" for s in self.segments),
+            "n_ramps": sum(s.kind == "ramp" for s in self.segments),
+            "unstable_ranges_rpm": [[float(a), float(b)] for a, b in self.unstable_ranges_rpm],
+            "resonances": [
+                {
+                    "speed_rpm": r.speed_rpm,
+                    "probe": r.probe,
+                    "amplitude_m": r.amplitude_m,
+                    "phase_change_deg": r.phase_change_deg,
+                }
+                for r in self.resonances
+            ],
+            "slow_roll_rpm": None if self.slow_roll is None else self.slow_roll["speed_rpm"],
+            "notes": list(self.notes),
+        }
+
+
+class _Rows:
+    """Row accumulator."""
+
+    def __init__(self) -> None:
+        self.cols: dict[str, list] = {
+            k: []
+            for k in (
+                "speed_rpm",
+                "probe",
+                "order",
+                "amplitude_m",
+                "phase_deg",
+                "flags",
+                "_complex",
+            )
+        }
+        for k in EXTRA_COLUMNS:
+            self.cols[k] = []
+
+    def add(self, **kw: Any) -> None:
+        for k, v in self.cols.items():
+            v.append(kw.get(k, np.nan if k not in ("probe", "flags", "segment") else ""))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        out = {}
+        for k, v in self.cols.items():
+            if k in ("probe", "flags", "segment"):
+                out[k] = np.asarray(v, dtype=object)
+            elif k == "order":
+                out[k] = np.asarray(v, dtype=int)
+            elif k == "_complex":
+                out[k] = np.asarray(v, dtype=complex)
+            else:
+                out[k] = np.asarray(v, dtype=float)
+        return out
+
+
+def _spectrum_axis(sp) -> np.ndarray:
+    if isinstance(sp, FullSpectrum):
+        return np.concatenate([-sp.freq_hz[:0:-1], sp.freq_hz])
+    return sp[0]
+
+
+def _spectrum_values(sp) -> np.ndarray:
+    if isinstance(sp, FullSpectrum):
+        return np.concatenate([sp.backward_m[:0:-1], sp.forward_m])
+    return sp[1]
+
+
+def _slow_roll(arr, opt, notes):
+    dwell = (arr["segment"] == "dwell") & np.isfinite(arr["amplitude_m"])
+    if not np.any(dwell):
+        notes.append("slow roll requested but there are no dwells; not compensated")
+        return None
+    speeds = np.unique(arr["speed_rpm"][dwell])
+    sr = float(speeds[np.argmin(np.abs(speeds - opt.slow_roll_rpm))])
+    ref = {}
+    sel = dwell & (arr["speed_rpm"] == sr)
+    for i in np.flatnonzero(sel):
+        if arr["order"][i] > 0:
+            ref[(arr["probe"][i], int(arr["order"][i]))] = (
+                arr["_complex"][i],
+                arr["amplitude_std_m"][i],
+            )
+    for i in range(arr["order"].size):
+        key = (arr["probe"][i], int(arr["order"][i]))
+        if key not in ref or not np.isfinite(arr["amplitude_m"][i]):
+            continue
+        c0, sd0 = ref[key]
+        c = arr["_complex"][i] - c0
+        arr["_complex"][i] = c
+        arr["amplitude_m"][i] = abs(c)
+        arr["phase_deg"][i] = float(phase_lag_deg(c)) if abs(c) > 0 else np.nan
+        sd = (
+            np.hypot(arr["amplitude_std_m"][i], sd0)
+            if np.isfinite(arr["amplitude_std_m"][i])
+            else np.nan
+        )
+        arr["amplitude_std_m"][i] = sd
+        arr["phase_std_deg"][i] = np.degrees(sd / abs(c)) if abs(c) > 0 else np.nan
+        arr["slow_roll_rpm"][i] = sr
+    notes.append(
+        f"slow-roll compensation: order vectors (orders >= 1) of the dwell at {sr:.1f} rpm "
+        f"(nearest to the requested {opt.slow_roll_rpm:.1f} rpm) subtracted from every row"
+    )
+    return {"speed_rpm": sr, "vectors": {f"{p}:{n}": complex(v[0]) for (p, n), v in ref.items()}}
+
+
+# ------------------------------------------------------------ ranges, resonances
+
+
+def _has(flags, word):
+    return np.array([word in str(f).split(",") for f in flags], dtype=bool)
+
+
+def _unstable_ranges(arr) -> list[tuple[float, float]]:
+    pts = (arr["segment"] == "dwell") | (arr["segment"] == "setpoint")
+    if not np.any(pts):
+        return []
+    sp = arr["speed_rpm"][pts]
+    uns = _has(arr["flags"][pts], "unstable")
+    nod = _has(arr["flags"][pts], "no_data")
+    speeds = np.unique(sp)
+    state = []
+    for s in speeds:
+        m = sp == s
+        state.append("u" if np.any(uns[m]) else ("n" if np.all(nod[m]) else "s"))
+    ranges = []
+    i = 0
+    while i < len(speeds):
+        if state[i] == "s":
+            i += 1
+            continue
+        j = i
+        while j + 1 < len(speeds) and state[j + 1] != "s":
+            j += 1
+        if "u" in state[i : j + 1]:
+            ranges.append((float(speeds[i]), float(speeds[j])))
+        i = j + 1
+    return ranges
+
+
+def _resonances(arr) -> list[Resonance]:
+    from scipy.signal import find_peaks
+
+    out = []
+    base = (arr["order"] == 1) & np.isfinite(arr["amplitude_m"])
+    bad = _has(arr["flags"], "unstable") | _has(arr["flags"], "clipped")
+    for p in sorted(set(arr["probe"][base])):
+        m = base & (arr["probe"] == p) & ~bad
+        dm = m & (arr["segment"] == "dwell")
+        use = dm if dm.sum() >= 3 else m & (arr["segment"] == "ramp")
+        if use.sum() < 3:
+            continue
+        idx = np.flatnonzero(use)
+        order = idx[np.argsort(arr["speed_rpm"][idx])]
+        a = arr["amplitude_m"][order]
+        peaks, _ = find_peaks(a, prominence=0.25 * a.max())  # interior maxima only
+        for k in peaks:
+            lo, hi = max(k - 1, 0), min(k + 1, a.size - 1)
+            dphi = (
+                arr["phase_deg"][order[hi]] - arr["phase_deg"][order[lo]] + 180.0
+            ) % 360.0 - 180.0
+            out.append(
+                Resonance(float(arr["speed_rpm"][order[k]]), str(p), float(a[k]), float(dphi))
+            )
+    return out
