@@ -51,13 +51,14 @@ def nonsync_content(
     resolution_hz: float | None = None,
     f_min_hz: float | None = None,
     exclude_bins: int = 2,
-) -> NonSync:
+) -> NonSync | list[NonSync]:
     """RMS and dominant non-synchronous frequency of a residual.
 
     Parameters
     ----------
     residual
-        Residual samples [m] of one probe.
+        Residual samples [m] of one probe ``(n,)``, or ``(P, n)`` for several probes
+        (one Welch call; a list of results is returned).
     sample_rate_hz
         Sample rate [Hz].
     rotation_hz
@@ -74,24 +75,34 @@ def nonsync_content(
     from scipy.signal import welch
 
     r = np.asarray(residual, dtype=float)
-    rms = float(np.sqrt(np.mean(r * r))) if r.size else float("nan")
+    one = r.ndim == 1
+    R2 = r[None, :] if one else r
+    n = R2.shape[-1]
     res = resolution_hz if resolution_hz is not None else rotation_hz / 8.0
-    nper = int(min(r.size, max(64, 2 ** int(np.ceil(np.log2(sample_rate_hz / res))))))
-    f, pxx = welch(r - r.mean(), fs=sample_rate_hz, nperseg=nper, detrend=False)
+    nper = int(min(n, max(64, 2 ** int(np.ceil(np.log2(sample_rate_hz / res))))))
+    f, pxx = welch(
+        R2 - R2.mean(axis=-1, keepdims=True),
+        fs=sample_rate_hz,
+        nperseg=nper,
+        detrend=False,
+        axis=-1,
+    )
     df = f[1] - f[0]
     mask = f >= (f_min_hz if f_min_hz is not None else rotation_hz / 4.0)
-    for n in orders:
-        if n > 0:
-            mask &= np.abs(f - n * rotation_hz) > exclude_bins * df
-    if not np.any(mask):
-        return NonSync(
-            rms_m=rms, freq_hz=float("nan"), peak_rms_m=0.0, resolution_hz=float(df), prominence=0.0
-        )
-    k = int(np.flatnonzero(mask)[np.argmax(pxx[mask])])
-    lo, hi = max(k - 2, 0), min(k + 3, f.size)
-    peak = float(np.sqrt(np.sum(pxx[lo:hi]) * df))
-    med = float(np.median(pxx[mask]))
-    prom = float(np.mean(pxx[lo:hi]) / med) if med > 0 else float("inf")
-    return NonSync(
-        rms_m=rms, freq_hz=float(f[k]), peak_rms_m=peak, resolution_hz=float(df), prominence=prom
-    )
+    for m in orders:
+        if m > 0:
+            mask &= np.abs(f - m * rotation_hz) > exclude_bins * df
+    out = []
+    for j in range(R2.shape[0]):
+        rms = float(np.sqrt(np.mean(R2[j] * R2[j]))) if n else float("nan")
+        if not np.any(mask):
+            out.append(NonSync(rms, float("nan"), 0.0, float(df), 0.0))
+            continue
+        pj = pxx[j]
+        k = int(np.flatnonzero(mask)[np.argmax(pj[mask])])
+        lo, hi = max(k - 2, 0), min(k + 3, f.size)
+        peak = float(np.sqrt(np.sum(pj[lo:hi]) * df))
+        med = float(np.median(pj[mask]))
+        prom = float(np.mean(pj[lo:hi]) / med) if med > 0 else float("inf")
+        out.append(NonSync(rms, float(f[k]), peak, float(df), prom))
+    return out[0] if one else out

@@ -348,11 +348,12 @@ def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tach
         Xr = np.vstack([sigs[p].samples for p in members])  # (P, N)
         win = _DwellFit(Xr, s0, pw, opt.orders, nrev)
         fit, fs = win.fit, win.fs
+        ns_all = nonsync_content(
+            win.residual_tail(opt.nonsync_revs), fs, rotation_hz=f_rot, orders=opt.orders
+        )
         for j, p in enumerate(members):
             x = Xr[j]
-            ns = nonsync_content(
-                win.residual_tail(j, opt.nonsync_revs), fs, rotation_hz=f_rot, orders=opt.orders
-            )
+            ns = ns_all[j]
             ns.rms_m = float(fit.residual_rms_m[j])  # over the whole window
             env_t, env = win.envelope(j, ns, f_rot)
             g = growth_rate(env_t, env)
@@ -481,15 +482,17 @@ class _DwellFit:
             self.t_first = float(t[0])
             self.uf = None
 
-    def residual(self, first_rev: int, j: int) -> np.ndarray:
+    def residual(self, first_rev: int, j: int | None = None) -> np.ndarray:
+        """Residual ``(P, n)`` (or ``(n,)`` of probe j) from revolution ``first_rev`` on."""
         if self.uf is not None:
             return self.uf.residual(first_rev, probe=j)
-        return self._resid[j, self.rev_start[first_rev] :]
+        r = self._resid[:, self.rev_start[first_rev] :]
+        return r if j is None else r[j]
 
-    def residual_tail(self, j: int, n_revs: int) -> np.ndarray:
-        """Residual of probe j over the last ``n_revs`` revolutions (for the Welch PSD)."""
+    def residual_tail(self, n_revs: int) -> np.ndarray:
+        """Residual ``(P, n)`` over the last ``n_revs`` revolutions (for the Welch PSD)."""
         R = self.rev_start.size - 1
-        return self.residual(max(0, R - n_revs), j)
+        return self.residual(max(0, R - n_revs))
 
     def envelope(self, j, nonsync, f_rot):
         """Envelope per revolution for the growth-rate fit.
