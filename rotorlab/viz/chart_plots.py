@@ -54,6 +54,7 @@ def plot_chart(
         squeeze=False,
         sharex=True,
         sharey=True,
+        layout="constrained",
     )
     g = np.where(result.unstable, result.growth, np.nan)
     vmax = float(np.nanmax(g)) if np.any(result.unstable) else 1.0
@@ -78,18 +79,18 @@ def plot_chart(
                     xx.ravel(), yy.ravel(), c=data.ravel(), cmap="Reds", vmin=0.0, vmax=vmax, s=8
                 )
             ax.set_title(
-                f"k0b/k0s={result.stiffness_ratio[i]:g}, D={result.damping[j]:g}, mu_b={result.mu_b[b]:g}",
+                f"k0b/k0s={result.stiffness_ratio[i]:g}, D={result.damping[j]:g}, μ_b={result.mu_b[b]:g}",
                 fontsize=8,
             )
             if r == len(cases) - 1:
-                ax.set_xlabel("speed ratio Omega/omega_av [-]")
+                ax.set_xlabel("speed ratio Ω/ω_av [-]")
             if c == 0:
-                ax.set_ylabel("shaft non-circularity mu_s [-]")
+                ax.set_ylabel("shaft non-circularity μ_s [-]")
     if mesh is not None:
         fig.colorbar(
             mesh,
             ax=axes,
-            label="growth rate max Re(lambda)/omega_av [-] (unstable only)",
+            label="growth max Re(λ)/ω_av [-]",
             shrink=0.8,
         )
     fig.suptitle(
