@@ -33,8 +33,20 @@ Criterion = Literal["basic", "max_real"]
 DEFAULT_TOL = 1e-6
 #: eigenvectors with |harmonic centroid| up to this count as central (robust growth rate)
 CENTRAL_CENTROID = 0.6
-#: default largest truncation tried when ``harmonics="auto"``
+#: smallest default for the largest truncation tried when ``harmonics="auto"``
 DEFAULT_U_MAX = 10
+#: the default largest U keeps the Hill matrix at most this size (first-order form)
+MAX_AUTO_SIZE = 600
+
+
+def default_u_max(ndof: int) -> int:
+    """Largest U tried by default: up to 40, bounded by a Hill matrix of ``MAX_AUTO_SIZE``."""
+    by_size = (MAX_AUTO_SIZE // (2 * ndof) - 1) // 2
+    return max(DEFAULT_U_MAX, min(40, by_size))
+
+
+def _next_u(U: int) -> int:
+    return U + max(1, U // 4)
 
 
 def _sort_key(lam: np.ndarray) -> np.ndarray:
@@ -154,7 +166,7 @@ def eigen_hill(
     harmonics: int | str = "auto",
     criterion: Criterion = "basic",
     tol: float = DEFAULT_TOL,
-    u_max: int = DEFAULT_U_MAX,
+    u_max: int | None = None,
     previous: SpeedEigen | None = None,
     **_ignored,
 ) -> SpeedEigen:
@@ -169,7 +181,8 @@ def eigen_hill(
     harmonics
         Truncation ``U`` (harmonics ``-U..U`` of 2*Omega) or ``"auto"``: U is raised
         until the basic
-        eigenvalues change by less than ``tol * max|lambda|`` from U to U + 1.
+        eigenvalues change by less than ``tol * max|lambda|`` from one U to the next
+        (U + max(1, U // 4)).
         Auto starts at U = 1 (0 for constant systems).
     criterion
         ``"basic"`` (default): ``max_growth`` is the largest real part of the basic
@@ -179,7 +192,8 @@ def eigen_hill(
     tol
         Relative convergence tolerance on the basic eigenvalues (auto U).
     u_max
-        Largest U tried with ``harmonics="auto"``; a :class:`ConvergenceWarning` is
+        Largest U tried with ``harmonics="auto"`` (default :func:`default_u_max`:
+        10..40, bounded by a Hill matrix of 600); a :class:`ConvergenceWarning` is
         issued when the tolerance is not reached there.
     previous
         Result at a nearby speed; used to pick the continuous copy when an
@@ -204,11 +218,14 @@ def eigen_hill(
         res = _solve_once(system, omega, U, prev_eigs)
         if system.is_periodic and omega != 0.0:
             converged = False
+            if u_max is None:
+                u_max = default_u_max(system.ndof)
             while U < u_max:
-                nxt = _solve_once(system, omega, U + 1, prev_eigs)
+                U1 = min(_next_u(U), u_max)
+                nxt = _solve_once(system, omega, U1, prev_eigs)
                 scale = max(float(np.max(np.abs(nxt["basic"]), initial=0.0)), 1e-300)
                 err = _match_error(res["basic"], nxt["basic"], omega) / scale
-                res, U = nxt, U + 1
+                res, U = nxt, U1
                 if err <= tol:
                     converged = True
                     break
@@ -356,7 +373,7 @@ def response_hill(
     load: str,
     harmonics: int | str = "auto",
     tol: float = DEFAULT_TOL,
-    u_max: int = DEFAULT_U_MAX,
+    u_max: int | None = None,
     drop_below: float = 1e-14,
     **_ignored,
 ) -> SpeedResponse:
@@ -399,10 +416,13 @@ def response_hill(
         res = _response_at_U(system, omega, forcing, U)
         if system.is_periodic:
             converged = False
+            if u_max is None:
+                u_max = default_u_max(system.ndof)
             while U < u_max:
-                nxt = _response_at_U(system, omega, forcing, U + 1)
+                U1 = min(_next_u(U), u_max)
+                nxt = _response_at_U(system, omega, forcing, U1)
                 err = _harm_error(res, nxt)
-                res, U = nxt, U + 1
+                res, U = nxt, U1
                 if err <= tol:
                     converged = True
                     break
