@@ -256,9 +256,9 @@ class UniformFit:
     fit
         The :class:`OrderFit` of the whole window.
     rev_t_mid_s
-        Mid-time of each revolution [s].
+        Mid-time of each revolution with statistics [s] (every ``rev_stride``-th).
     rev_rms_m
-        ``(R, P)`` residual RMS of each revolution (exact LS identity, no residual signal).
+        ``(R', P)`` residual RMS of those revolutions (exact LS identity, no residual signal).
     rev_start
         ``(R + 1,)`` sample index (into the samples given) where each revolution starts.
     """
@@ -354,6 +354,7 @@ def fit_orders_uniform(
     sample_rate_hz: float,
     pulse_times_s: np.ndarray,
     orders: Sequence[int] = (0, 1, 2),
+    rev_stride: int = 1,
 ) -> UniformFit:
     """:func:`fit_orders` for uniformly sampled probes and keyphasor pulses, without the residual.
 
@@ -380,6 +381,9 @@ def fit_orders_uniform(
         Keyphasor pulse times [s] (``theta = 2 pi k`` at pulse ``k``), at least 2 inside the samples.
     orders
         Orders to fit.
+    rev_stride
+        Per-revolution statistics (``rev_t_mid_s``, ``rev_rms_m``) for every
+        ``rev_stride``-th revolution only (the fit itself always uses every sample).
     """
     from scipy.linalg import cho_factor, cho_solve
 
@@ -403,8 +407,14 @@ def fit_orders_uniform(
     if M <= p:
         raise ValueError(f"{M} samples cannot determine {p} order coefficients")
     Gk = _gram_per_revolution(th0, b_k, n_k, orders)  # (R, p, p), closed form
-    BX = np.empty((R, p, P))
-    xx_k = np.empty((R, P))
+    # revolutions that get per-revolution statistics
+    stride = max(1, int(rev_stride))
+    sel = np.zeros(R, dtype=bool)
+    sel[::stride] = True
+    BX = np.zeros((R, p, P))  # per-revolution B x (selected revolutions only)
+    xx_k = np.zeros((R, P))
+    rhs = np.zeros((p, P))
+    xx = np.zeros(P)
     col = _columns(orders)
     pos = sorted(n for n in orders if n > 0)
     for k0, k1 in _chunks(n_k, 0, R):
@@ -419,29 +429,36 @@ def fit_orders_uniform(
                 powers[n] = zn.view(np.float64).reshape(-1, 2)
         off, end = int(s_k[k0]), int(s_k[k1])
         xs = X[:, off:end]
-        st = s_k[k0:k1] - off  # revolution starts inside the chunk
         if 0 in col:
-            BX[k0:k1, col[0]] = np.add.reduceat(xs, st, axis=1).T
+            rhs[col[0]] += xs.sum(axis=1)
         for n, v in powers.items():
-            cs = np.add.reduceat(xs[:, :, None] * v[None, :, :], st, axis=1)  # (P, nrev, 2)
-            BX[k0:k1, col[n]] = cs[:, :, 0].T
-            BX[k0:k1, col[n] + 1] = cs[:, :, 1].T
-        xx_k[k0:k1] = np.add.reduceat(xs * xs, st, axis=1).T
+            cs = xs @ v  # (P, 2)
+            rhs[col[n]] += cs[:, 0]
+            rhs[col[n] + 1] += cs[:, 1]
+        xx += np.einsum("ij,ij->i", xs, xs)
+        for k in np.flatnonzero(sel[k0:k1]) + k0:
+            lo, hi = int(s_k[k]) - off, int(s_k[k + 1]) - off
+            xr = xs[:, lo:hi]
+            if 0 in col:
+                BX[k, col[0]] = xr.sum(axis=1)
+            for n, v in powers.items():
+                cs = xr @ v[lo:hi]
+                BX[k, col[n]] = cs[:, 0]
+                BX[k, col[n] + 1] = cs[:, 1]
+            xx_k[k] = np.einsum("ij,ij->i", xr, xr)
     G = Gk.sum(axis=0)
-    rhs = BX.sum(axis=0)
-    xx = xx_k.sum(axis=0)
     cf = cho_factor(G)
     beta = cho_solve(cf, rhs)  # (p, P)
     rss = np.maximum(xx - np.einsum("ip,ip->p", beta, rhs), 0.0)
-    q1 = np.einsum("ip,kip->kp", beta, BX)
-    q2 = np.einsum("ip,kij,jp->kp", beta, Gk, beta)
-    rss_k = np.maximum(xx_k - 2.0 * q1 + q2, 0.0)
+    q1 = np.einsum("ip,kip->kp", beta, BX[sel])
+    q2 = np.einsum("ip,kij,jp->kp", beta, Gk[sel], beta)
+    rss_k = np.maximum(xx_k[sel] - 2.0 * q1 + q2, 0.0)
     fit = _make_fit(beta, cho_solve(cf, np.eye(p)), rss, M, orders, R)
     t_mid = t0_s + (s_k[:-1] + 0.5 * (n_k - 1)) / fs
     return UniformFit(
         fit=fit,
-        rev_t_mid_s=t_mid,
-        rev_rms_m=np.sqrt(rss_k / n_k[:, None]),
+        rev_t_mid_s=t_mid[sel],
+        rev_rms_m=np.sqrt(rss_k / n_k[sel, None]),
         rev_start=s_k,
         _x=X,
         _beta=beta,

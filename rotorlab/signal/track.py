@@ -458,12 +458,20 @@ class _DwellFit:
         self.Xr = Xr
         if s0.times_s is None and s0.sample_rate_hz:
             self.fs = float(s0.sample_rate_hz)
+            # growth-rate statistics from at most ~128 evenly spaced revolutions
             self.uf = fit_orders_uniform(
-                Xr, t0_s=s0.t0_s, sample_rate_hz=self.fs, pulse_times_s=pw, orders=orders
+                Xr,
+                t0_s=s0.t0_s,
+                sample_rate_hz=self.fs,
+                pulse_times_s=pw,
+                orders=orders,
+                rev_stride=max(1, (pw.size - 1) // 128),
             )
             self.fit = self.uf.fit
             self.rev_start = self.uf.rev_start
             self.rev_t, self.rev_rms = self.uf.rev_t_mid_s, self.uf.rev_rms_m
+            sk = self.rev_start
+            self.rev_t_all = s0.t0_s + (sk[:-1] + 0.5 * (np.diff(sk) - 1)) / self.fs
             self.t_first = s0.t0_s + self.rev_start[0] / self.fs
             self._resid = None
         else:  # timestamps / window across a segment gap: explicit angle and residual
@@ -479,6 +487,7 @@ class _DwellFit:
             rev = np.floor(th / TWO_PI).astype(np.int64)
             self.rev_start = np.concatenate([[0], np.flatnonzero(np.diff(rev)) + 1, [t.size]])
             self.rev_t, self.rev_rms = per_revolution_rms(th, r, t)
+            self.rev_t_all = self.rev_t
             self.t_first = float(t[0])
             self.uf = None
 
@@ -526,7 +535,7 @@ class _DwellFit:
         starts = self.rev_start[:-1] - self.rev_start[0]
         cnt = np.diff(self.rev_start).astype(float)
         e = np.add.reduceat(env, starts) / cnt
-        tm = self.rev_t
+        tm = self.rev_t_all
         edge = 8 if e.size >= 40 else 1
         return tm[edge:-edge], e[edge:-edge]
 

@@ -154,3 +154,21 @@ def test_dwell_spectra_and_waterfall(synth):
     )
     with pytest.raises(ValueError, match="no spectra"):
         tr.waterfall("nope")
+
+
+def test_growth_rate_on_long_dwell_with_subsampled_revolution_stats(synth):
+    # 30 s dwell at 1200 rpm (~600 revolutions: per-revolution statistics on every 4th
+    # revolution) with a non-synchronous line at 7.7 Hz growing as exp(0.1 t) from 1 um,
+    # white noise 1 um: the band-passed envelope gives the growth rate to 0.01 1/s, below
+    # the 0.2 1/s threshold -> not unstable. Same line at exp(0.3 t) -> unstable.
+    prof = synth.stepped([1200.0], dwell_s=30.0, ramp_s=1.0)
+    t = np.arange(int(prof.kt[-1] * FS)) / FS
+    th = prof.theta(t)
+    noise = np.random.default_rng(0).normal(0, 1e-6, t.size)
+    for s, unstable in ((0.1, False), (0.3, True)):
+        x = 50e-6 * np.cos(th) + 1e-6 * np.exp(s * t) * np.cos(2 * np.pi * 7.7 * t) + noise
+        rec = Recording.from_arrays(probes={"p": (x, FS, 0.0, 0.0)}, tacho_times_s=prof.pulses())
+        d = track(rec, orders=(1,)).to_dataframe()
+        assert d.n_revolutions.iloc[0] > 500
+        assert d.growth_rate_1_per_s.iloc[0] == pytest.approx(s, abs=0.01)
+        assert ("unstable" in d["flags"].iloc[0]) is unstable
