@@ -201,20 +201,28 @@ class _Rows:
             self.cols[k] = []
 
     def add(self, **kw: Any) -> None:
+        self.add_many(1, **kw)
+
+    def add_many(self, n: int, **kw: Any) -> None:
+        """Append ``n`` rows; each value is a scalar (broadcast) or an array of length n."""
         for k, v in self.cols.items():
-            v.append(kw.get(k, np.nan if k not in ("probe", "flags", "segment") else ""))
+            val = kw.get(k, np.nan if k not in ("probe", "flags", "segment") else "")
+            if k in ("probe", "flags", "segment"):
+                arr = (
+                    np.full(n, val, dtype=object)
+                    if np.ndim(val) == 0
+                    else np.asarray(val, dtype=object)
+                )
+            else:
+                arr = np.broadcast_to(np.asarray(val), (n,))
+            v.append(arr)
 
     def arrays(self) -> dict[str, np.ndarray]:
+        dtypes = {"order": int, "_complex": complex}
         out = {}
         for k, v in self.cols.items():
-            if k in ("probe", "flags", "segment"):
-                out[k] = np.asarray(v, dtype=object)
-            elif k == "order":
-                out[k] = np.asarray(v, dtype=int)
-            elif k == "_complex":
-                out[k] = np.asarray(v, dtype=complex)
-            else:
-                out[k] = np.asarray(v, dtype=float)
+            dt = object if k in ("probe", "flags", "segment") else dtypes.get(k, float)
+            out[k] = np.concatenate([np.asarray(a, dtype=dt) for a in v]) if v else np.empty(0, dt)
         return out
 
 

@@ -267,7 +267,7 @@ class UniformFit:
     rev_t_mid_s: np.ndarray
     rev_rms_m: np.ndarray
     rev_start: np.ndarray
-    _x: np.ndarray
+    _x: list
     _beta: np.ndarray
     _phase: tuple
     _orders: tuple
@@ -277,13 +277,13 @@ class UniformFit:
         th0, b_k, n_k = self._phase
         R = n_k.size
         a, end = int(self.rev_start[first_revolution]), int(self.rev_start[-1])
-        X = self._x if probe is None else self._x[probe : probe + 1]
-        beta = self._beta if probe is None else self._beta[:, probe : probe + 1]
-        out = np.empty((X.shape[0], end - a))
+        idx = range(len(self._x)) if probe is None else [probe]
+        out = np.empty((len(idx), end - a))
         for k0, k1 in _chunks(n_k, first_revolution, R):
             lo, hi = int(self.rev_start[k0]), int(self.rev_start[k1])
             B = _basis(th0, b_k, n_k, k0, k1, self._orders)
-            out[:, lo - a : hi - a] = X[:, lo:hi] - beta.T @ B
+            for i, j in enumerate(idx):
+                out[i, lo - a : hi - a] = self._x[j][lo:hi] - self._beta[:, j] @ B
         return out[0] if probe is not None else out
 
 
@@ -374,7 +374,8 @@ def fit_orders_uniform(
     Parameters
     ----------
     x
-        Samples ``(P, N)`` (or ``(N,)``) [m], ``x[:, i]`` at ``t0_s + i / sample_rate_hz``.
+        Samples ``(P, N)`` (or ``(N,)``, or a list of P arrays of N samples) [m];
+        sample ``i`` is at ``t0_s + i / sample_rate_hz``.
     t0_s, sample_rate_hz
         Time of the first sample and the sample rate.
     pulse_times_s
@@ -390,8 +391,13 @@ def fit_orders_uniform(
     orders = tuple(int(n) for n in orders)
     if len(set(orders)) != len(orders) or min(orders) < 0:
         raise ValueError(f"orders must be distinct and >= 0, got {orders}")
-    X = np.atleast_2d(np.asarray(x, dtype=float))
-    P, N = X.shape
+    if isinstance(x, list | tuple):  # probes as separate 1-D arrays: no stacking copy
+        X = [np.asarray(v, dtype=float) for v in x]
+    else:
+        X = list(np.atleast_2d(np.asarray(x, dtype=float)))
+    P, N = len(X), X[0].size
+    if any(v.size != N for v in X):
+        raise ValueError("all probes need the same number of samples")
     fs = float(sample_rate_hz)
     p_t = np.asarray(pulse_times_s, dtype=float)
     s_k = np.clip(np.ceil((p_t - t0_s) * fs - 1e-9).astype(np.int64), 0, N)
@@ -428,24 +434,26 @@ def fit_orders_uniform(
             if n in col:
                 powers[n] = zn.view(np.float64).reshape(-1, 2)
         off, end = int(s_k[k0]), int(s_k[k1])
-        xs = X[:, off:end]
-        if 0 in col:
-            rhs[col[0]] += xs.sum(axis=1)
-        for n, v in powers.items():
-            cs = xs @ v  # (P, 2)
-            rhs[col[n]] += cs[:, 0]
-            rhs[col[n] + 1] += cs[:, 1]
-        xx += np.einsum("ij,ij->i", xs, xs)
-        for k in np.flatnonzero(sel[k0:k1]) + k0:
-            lo, hi = int(s_k[k]) - off, int(s_k[k + 1]) - off
-            xr = xs[:, lo:hi]
+        ks = np.flatnonzero(sel[k0:k1]) + k0
+        for j in range(P):
+            xs = X[j][off:end]
             if 0 in col:
-                BX[k, col[0]] = xr.sum(axis=1)
+                rhs[col[0], j] += xs.sum()
             for n, v in powers.items():
-                cs = xr @ v[lo:hi]
-                BX[k, col[n]] = cs[:, 0]
-                BX[k, col[n] + 1] = cs[:, 1]
-            xx_k[k] = np.einsum("ij,ij->i", xr, xr)
+                cs = xs @ v  # (2,): sum x cos, sum x sin
+                rhs[col[n], j] += cs[0]
+                rhs[col[n] + 1, j] += cs[1]
+            xx[j] += np.einsum("i,i->", xs, xs)  # not BLAS ddot (threads hurt on busy CPUs)
+            for k in ks:
+                lo, hi = int(s_k[k]) - off, int(s_k[k + 1]) - off
+                xr = xs[lo:hi]
+                if 0 in col:
+                    BX[k, col[0], j] = xr.sum()
+                for n, v in powers.items():
+                    cs = xr @ v[lo:hi]
+                    BX[k, col[n], j] = cs[0]
+                    BX[k, col[n] + 1, j] = cs[1]
+                xx_k[k, j] = np.einsum("i,i->", xr, xr)
     G = Gk.sum(axis=0)
     cf = cho_factor(G)
     beta = cho_solve(cf, rhs)  # (p, P)

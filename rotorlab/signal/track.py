@@ -345,7 +345,7 @@ def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tach
         s0 = sigs[members[0]]
         if s0.samples.size < 4 * (1 + 2 * len(opt.orders)):
             continue
-        Xr = np.vstack([sigs[p].samples for p in members])  # (P, N)
+        Xr = [sigs[p].samples for p in members]  # P arrays, not stacked (no copy)
         win = _DwellFit(Xr, s0, pw, opt.orders, nrev)
         fit, fs = win.fit, win.fs
         ns_all = nonsync_content(
@@ -481,7 +481,7 @@ class _DwellFit:
             th = shaft_angle(t, pw)
             self.fs = (t.size - 1) / (t[-1] - t[0])
             self.fit, r = fit_orders(
-                Xr.T, th, orders=orders, n_revolutions=nrev, return_residual=True
+                np.vstack(Xr).T, th, orders=orders, n_revolutions=nrev, return_residual=True
             )
             self._resid = r.T
             rev = np.floor(th / TWO_PI).astype(np.int64)
@@ -614,24 +614,23 @@ def _ramp_rows(p, x, sig, opt, rows, tacholess):
         tacholess=tacholess,
         steady=True,
     )
-    amp, ph = bo.amplitude_m, bo.phase_deg
-    for b in range(bo.speed_rpm.size):
-        for k, n in enumerate(bo.orders):
-            rows.add(
-                speed_rpm=bo.speed_rpm[b],
-                probe=p,
-                order=n,
-                amplitude_m=amp[b, k],
-                phase_deg=ph[b, k],
-                flags=",".join(words),
-                _complex=bo.complex_m[b, k],
-                segment="ramp",
-                t_start_s=bo.t_mid_s[b],
-                t_stop_s=bo.t_mid_s[b],
-                speed_std_rpm=abs(bo.speed_span_rpm[b]) / np.sqrt(12.0),
-                n_revolutions=R,
-                clip_fraction=cf,
-            )
+    nb, no = bo.complex_m.shape
+    rows.add_many(
+        nb * no,
+        speed_rpm=np.repeat(bo.speed_rpm, no),
+        probe=p,
+        order=np.tile(np.asarray(bo.orders), nb),
+        amplitude_m=bo.amplitude_m.ravel(),
+        phase_deg=bo.phase_deg.ravel(),
+        flags=",".join(words),
+        _complex=bo.complex_m.ravel(),
+        segment="ramp",
+        t_start_s=np.repeat(bo.t_mid_s, no),
+        t_stop_s=np.repeat(bo.t_mid_s, no),
+        speed_std_rpm=np.repeat(np.abs(bo.speed_span_rpm) / np.sqrt(12.0), no),
+        n_revolutions=R,
+        clip_fraction=cf,
+    )
 
 
 # ------------------------------------------------------------ no data, slow roll
