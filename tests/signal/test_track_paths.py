@@ -172,3 +172,39 @@ def test_growth_rate_on_long_dwell_with_subsampled_revolution_stats(synth):
         assert d.n_revolutions.iloc[0] > 500
         assert d.growth_rate_1_per_s.iloc[0] == pytest.approx(s, abs=0.01)
         assert ("unstable" in d["flags"].iloc[0]) is unstable
+
+
+def test_setpoint_segments_without_speed_reference():
+    # A folder-of-dwell-files layout: one probe segment per set-point (gaps between them),
+    # no keyphasor, no speed channel; set-points in the metadata. The speed is refined from
+    # the 1X line within +-5 % of each set-point (10 s per dwell at 2 kHz; 4x zero padding +
+    # parabolic peak -> 0.05 rpm), amplitudes to 0.1 %, rows flagged tacholess.
+    from rotorlab.io.recording import ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+
+    fs, dur = 2000.0, 10.0
+    setp = [600.0, 900.0]
+    true_rpm = [603.0, 897.5]  # the rig did not hit the set-points exactly
+    amps = [20e-6, 35e-6]
+    parts, segs, start = [], [], 0
+    for k, (rpm, A) in enumerate(zip(true_rpm, amps, strict=True)):
+        t = np.arange(int(dur * fs)) / fs
+        parts.append(
+            A * np.cos(2 * np.pi * rpm / 60 * t - 0.4) + 2e-6 * np.cos(4 * np.pi * rpm / 60 * t)
+        )
+        segs.append(Segment(start, t.size, int(k * 100e9)))  # dwells 100 s apart
+        start += t.size
+    x = np.concatenate(parts)
+    info = ProbeInfo("p", "m", 0.0, 0.0, fs, x.size, 0.0, None, 0)
+    be = ArrayBackend(
+        {"p": (info, x)},
+        metadata=RecordingMetadata(dwell_setpoints_rpm=tuple(setp)),
+        segments={"p": segs},
+    )
+    tr = track(Recording(be), orders=(1, 2))
+    assert tr.speed_source == "setpoint"
+    d = tr.to_dataframe()
+    one = d[d.order == 1].sort_values("speed_rpm")
+    np.testing.assert_allclose(one.speed_rpm, true_rpm, atol=0.05)
+    np.testing.assert_allclose(one.amplitude_m, amps, rtol=1e-3)
+    assert all("tacholess" in f for f in d["flags"])
+    assert not (d["flags"] == "no_data").any()  # both set-points have a dwell
