@@ -628,6 +628,7 @@ def response_sweep(
     refine_peaks: bool = True,
     flag_unstable: bool = True,
     rpm_tol: float = 0.01,
+    peak_rel_min: float = 1e-3,
     **opts: Any,
 ) -> ResponseResult:
     """Steady-state response versus speed at every probe and order.
@@ -642,6 +643,10 @@ def response_sweep(
     refine_peaks
         Refine each grid-local maximum of ``|X_m|`` with bounded
         :func:`scipy.optimize.minimize_scalar` to ``rpm_tol`` [rpm].
+    peak_rel_min
+        Peaks smaller than this fraction of the largest amplitude seen at the
+        same probe (any order, on the grid) are dropped (the weak higher orders
+        of periodic systems peak at every resonance).
     flag_unstable
         Also run the eigen method (same ``method`` name when it has one, else
         ``"auto"``) and flag speeds whose free vibrations grow.
@@ -678,15 +683,17 @@ def response_sweep(
     peaks: list[ResonancePeak] = []
     xtol = float(rpm_tol) * RPM_TO_RAD_S
     for p, orders in probe_orders.items():
+        top = max((float(np.max(np.abs(x))) for x in orders.values()), default=0.0)
         for m, x in orders.items():
             amp = np.abs(x)
-            if not np.any(amp > 0) or w.size < 3:
+            if not np.any(amp > 0) or w.size < 3 or np.max(amp) < peak_rel_min * top:
                 continue
             for i in range(1, w.size - 1):
                 if not (amp[i] > amp[i - 1] and amp[i] >= amp[i + 1]):
                     continue
                 if not refine_peaks:
-                    peaks.append(ResonancePeak(p, m, float(w[i]), float(amp[i])))
+                    if amp[i] >= peak_rel_min * top:
+                        peaks.append(ResonancePeak(p, m, float(w[i]), float(amp[i])))
                     continue
                 f = functools.partial(_amplitude_at, name, system, load, mopts, p, m)
                 res = scipy.optimize.minimize_scalar(
@@ -695,7 +702,8 @@ def response_sweep(
                     method="bounded",
                     options={"xatol": xtol},
                 )
-                peaks.append(ResonancePeak(p, m, float(res.x), float(-res.fun)))
+                if -res.fun >= peak_rel_min * top:
+                    peaks.append(ResonancePeak(p, m, float(res.x), float(-res.fun)))
     peaks.sort(key=lambda pk: (pk.speed_rad_s, pk.probe, pk.order))
     return ResponseResult(
         speeds_rad_s=w,
