@@ -115,6 +115,25 @@ class OrderFit:
     n_revolutions: int
     phase_convention: str = PHASE_CONVENTION
 
+    def to_dataframe(self, probes: Sequence[str] | None = None):
+        """One row per (probe, order): amplitude, phase lag and their standard errors."""
+        import pandas as pd
+
+        P, K = self.amplitude_m.shape
+        names = list(probes) if probes is not None else [str(j) for j in range(P)]
+        return pd.DataFrame(
+            {
+                "probe": np.repeat(names, K),
+                "order": np.tile(np.asarray(self.orders), P),
+                "amplitude_m": self.amplitude_m.ravel(),
+                "phase_deg": self.phase_deg.ravel(),
+                "amplitude_std_m": self.amplitude_std_m.ravel(),
+                "phase_std_deg": self.phase_std_deg.ravel(),
+                "n_revolutions": self.n_revolutions,
+                "phase_convention": self.phase_convention,
+            }
+        )
+
 
 def _columns(orders: Sequence[int]) -> dict[int, int]:
     """Row of each order in :func:`design_matrix` (order 0: its row; n >= 1: the cos row)."""

@@ -12,17 +12,19 @@
 3. **Dwells**: the window is cut to whole revolutions (keyphasor pulse to pulse),
    at most the last ``max_window_s`` seconds of the settled dwell (bounded
    memory); the orders are fitted by least squares (:mod:`rotorlab.signal.orders`);
-   the residual gives the non-synchronous RMS and dominant frequency and the
-   envelope growth rate (Hilbert envelope averaged per revolution, slope of its
-   log vs time); flags per :mod:`rotorlab.signal.flags`.
+   the residual gives the non-synchronous RMS and dominant frequency (Welch, last
+   32 revolutions) and the envelope growth rate (slope of log envelope vs time:
+   per-revolution residual RMS, or the Hilbert envelope of the band-passed residual
+   when a non-synchronous line stands out); flags per :mod:`rotorlab.signal.flags`.
 4. **Ramps**: computed order tracking in windows of ``ramp_window_s`` (padded
    for the filters), blocks of ``revs_per_block`` revolutions
    (:mod:`rotorlab.signal.angle`).
 5. ``no_data`` rows for set-points in the metadata without a dwell; slow-roll
    vector subtraction; unstable speed ranges and resonance speeds.
 
-Samples are read per window with ``Recording.read(t_start=, t_stop=)``: memory
-is bounded by the window, not by the recording.
+Samples are read per window with ``Recording.read_many(t_start=, t_stop=)`` (the next
+window is read ahead in a worker thread): memory is bounded by two windows, not by
+the recording.
 """
 
 from __future__ import annotations

@@ -75,6 +75,9 @@ def test_fit_is_leakage_free_on_whole_revolutions_and_multi_probe():
     np.testing.assert_allclose(fit.phase_deg[0, [0, 2, 3]], np.degrees([0.2, 1.0, 4.0]), rtol=1e-10)
     np.testing.assert_allclose(fit.amplitude_m[1], [0.0, -1.0, 0.3, 0.0], atol=1e-12)
     assert np.max(np.abs(r)) < 1e-12
+    df = fit.to_dataframe(["a", "b"])
+    assert len(df) == 8 and list(df.probe[:4]) == ["a"] * 4
+    np.testing.assert_allclose(df.amplitude_m[:4], [0.1, 2.0, 1.0, 0.5], rtol=1e-12)
     # complex amplitude follows the model convention x = Re(X e^{j n theta})
     assert fit.complex_m[0, 2] == pytest.approx(1.0 * np.exp(-1j * 1.0), abs=1e-12)
 
