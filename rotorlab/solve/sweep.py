@@ -397,7 +397,7 @@ def _mode_ranges(
 ) -> list[dict[str, Any]]:
     """Unstable ranges of each growing mode (ranges of different modes may overlap).
 
-    The growing eigenvalues (``Re > thr``, ``Im >= 0``) are chained from grid point
+    The growing eigenvalues (``Re > thr``; conjugates folded to ``Im >= 0``) are chained from grid point
     to grid point by continuity of the eigenvalue (linear extrapolation, linear
     assignment). Where their number changes between two grid points, the edge is
     the root of the k-th largest growth rate (:func:`scipy.optimize.brentq`), so
@@ -405,13 +405,22 @@ def _mode_ranges(
     the eigenvalue collisions at the range edges.
     """
 
+    def folded(lam: np.ndarray) -> np.ndarray:
+        """Eigenvalues as ``Re + j|Im|``, conjugate duplicates removed (any method's set)."""
+        f = lam.real + 1j * np.abs(lam.imag)
+        f = f[np.lexsort((f.imag, f.real))]
+        keep = [0] if f.size else []
+        for i in range(1, f.size):
+            if abs(f[i] - f[keep[-1]]) > 1e-9 * max(1.0, abs(f[i])):
+                keep.append(i)
+        return f[keep]
+
     def growing(e: SpeedEigen) -> np.ndarray:
-        lam = e.eigenvalues
-        return lam[(lam.real > thr) & (lam.imag >= 0)]
+        lam = folded(e.eigenvalues)
+        return lam[lam.real > thr]
 
     def kth_growth(om: float, k: int) -> float:
-        lam = fn(om).eigenvalues
-        re = np.sort(lam.real[lam.imag >= 0])[::-1]
+        re = np.sort(folded(fn(om).eigenvalues).real)[::-1]
         return (float(re[k]) if k < re.size else -1e300) - thr
 
     sets = [growing(e) for e in eigs]
