@@ -38,6 +38,8 @@ from rotorlab.solve.types import SpeedEigen
 
 _S15 = math.sqrt(15.0)
 _G6 = (0.5 - _S15 / 10.0, 0.5 + _S15 / 10.0)
+_G4 = (0.5 - math.sqrt(3.0) / 6.0, 0.5 + math.sqrt(3.0) / 6.0)
+_B4 = (0.25 + math.sqrt(3.0) / 6.0, 0.25 - math.sqrt(3.0) / 6.0)
 
 
 class _Harmonic:
@@ -249,6 +251,52 @@ def magnus_steps(fo: FirstOrder, t_end: float, steps: int) -> np.ndarray:
     return out
 
 
+def cf4_steps(fo: FirstOrder, t_end: float, steps: int) -> np.ndarray:
+    """Fourth-order commutator-free Magnus steps (Blanes & Moan 2006, two exponentials).
+
+    ``E_i = expm(h (b2 A1 + b1 A2)) expm(h (b1 A1 + b2 A2))`` (the right factor acts
+    first), ``b1,2 = 1/4 +- sqrt(3)/6``, A1, A2 at the two Gauss nodes. Each exponent is close to ``h A / 2`` (no commutator
+    terms), so stiff, heavily damped systems (``h |lambda| >> 1``) stay bounded where the
+    commutator terms of :func:`magnus_steps` blow up. Global error O(h^4).
+    """
+    h = t_end / steps
+    ns = fo.n_state
+    out = np.empty((steps, ns, ns))
+    t0 = np.arange(steps) * h
+    chunk = max(1, 4096 // max(ns, 1))
+    for lo in range(0, steps, chunk):
+        tt = t0[lo : lo + chunk]
+        A1 = fo.matrices(tt + _G4[0] * h)
+        A2 = fo.matrices(tt + _G4[1] * h)
+        first = sla.expm(h * (_B4[0] * A1 + _B4[1] * A2))
+        second = sla.expm(h * (_B4[1] * A1 + _B4[0] * A2))
+        out[lo : lo + chunk] = second @ first
+    return out
+
+
+#: integration schemes: step function and order
+SCHEMES = {"magnus6": (magnus_steps, 6), "cf4": (cf4_steps, 4)}
+
+
+def choose_scheme(
+    fo: FirstOrder, t_end: float, steps: int, *, limit: int = 1024
+) -> tuple[str, int]:
+    """Scheme and starting step count.
+
+    Magnus-6 is accurate and safe while a step spans at most about two units of the
+    fastest eigenvalue (``h max|lambda| <= 2``); when that needs more than ``limit``
+    steps (stiff, heavily damped FE models) the commutator-free CF4 scheme is used.
+    """
+    n2 = 2 * fo.n
+    ts = np.linspace(0, fo.period_s, 4, endpoint=False)
+    lam = np.linalg.eigvals(fo.matrices(ts)[:, :n2, :n2])
+    rad = float(np.max(np.abs(lam), initial=0.0))
+    need = int(math.ceil(rad * t_end / 2.0))
+    if need <= max(limit, steps):
+        return "magnus6", max(steps, need)
+    return "cf4", steps
+
+
 def cumulative(step_mats: np.ndarray) -> np.ndarray:
     """Fundamental matrices ``Phi(t_i)``, i = 0..steps (``Phi(t_0) = I``)."""
     steps, ns, _ = step_mats.shape
@@ -279,6 +327,7 @@ def monodromy(
     tol: float = 1e-10,
     min_steps: int = 32,
     max_steps: int = 4096,
+    scheme: str = "auto",
 ) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Monodromy matrix of the free system over one coefficient period ``pi/Omega``.
 
@@ -295,26 +344,44 @@ def monodromy(
         Convergence tolerance on the multipliers (absolute).
     min_steps, max_steps
         Bounds of the automatic step count.
+    scheme
+        ``"magnus6"``, ``"cf4"`` (commutator-free, for stiff heavily damped systems) or
+        ``"auto"`` (:func:`choose_scheme`).
 
     Returns
     -------
     phi_T, phi_nodes, info
         ``Phi(T)`` (2N x 2N), the fundamental matrices at the step nodes
-        ``(steps + 1, 2N, 2N)`` and a dict with ``steps``, ``error_estimate``, ``converged``.
+        ``(steps + 1, 2N, 2N)`` and a dict with ``steps``, ``error_estimate``,
+        ``converged``, ``scheme``.
     """
     if not omega > 0:
         raise SolverError(f"Floquet analysis needs a positive speed, got omega = {omega!r} rad/s")
     fo = first_order(system, omega)
     T = fo.period_s
+    n = int(steps) if steps != "auto" else _initial_steps(fo, T, min_steps)
+    if scheme == "auto":
+        scheme, n = ("magnus6", n) if not system.is_periodic else choose_scheme(fo, T, n)
+    if scheme not in SCHEMES:
+        raise SolverError(
+            f"unknown integration scheme {scheme!r}; expected 'auto' or one of {sorted(SCHEMES)}"
+        )
+    step_fn, order = SCHEMES[scheme]
     if steps != "auto":
-        n = int(steps)
-        phi = cumulative(magnus_steps(fo, T, n))
-        return phi[-1], phi, {"steps": n, "error_estimate": float("nan"), "converged": None}
+        phi = cumulative(step_fn(fo, T, n))
+        return (
+            phi[-1],
+            phi,
+            {"steps": n, "error_estimate": float("nan"), "converged": None, "scheme": scheme},
+        )
     if not system.is_periodic:
         phi = cumulative(magnus_steps(fo, T, min_steps))
-        return phi[-1], phi, {"steps": min_steps, "error_estimate": 0.0, "converged": True}
-    n = _initial_steps(fo, T, min_steps)
-    phi = cumulative(magnus_steps(fo, T, n))
+        return (
+            phi[-1],
+            phi,
+            {"steps": min_steps, "error_estimate": 0.0, "converged": True, "scheme": scheme},
+        )
+    phi = cumulative(step_fn(fo, T, n))
     rho = np.linalg.eigvals(phi[-1])
     err = float("inf")
     while True:
@@ -322,18 +389,26 @@ def monodromy(
         if n2 > max_steps:
             warnings.warn(
                 f"Floquet monodromy at omega={omega:.6g} rad/s not converged to {tol:g} "
-                f"with {n} Magnus steps (last change {err:.3g})",
+                f"with {n} {scheme} steps (last change {err:.3g})",
                 ConvergenceWarning,
                 stacklevel=3,
             )
-            return phi[-1], phi, {"steps": n, "error_estimate": err, "converged": False}
-        phi2 = cumulative(magnus_steps(fo, T, n2))
+            return (
+                phi[-1],
+                phi,
+                {"steps": n, "error_estimate": err, "converged": False, "scheme": scheme},
+            )
+        phi2 = cumulative(step_fn(fo, T, n2))
         rho2 = np.linalg.eigvals(phi2[-1])
-        # Magnus-6: error(n2) ~ change / 63
-        err = _match_error(rho, rho2) / 63.0
+        # Richardson: error(n2) ~ change / (2^order - 1)
+        err = _match_error(rho, rho2) / (2.0**order - 1.0)
         n, phi, rho = n2, phi2, rho2
         if err <= tol:
-            return phi[-1], phi, {"steps": n, "error_estimate": err, "converged": True}
+            return (
+                phi[-1],
+                phi,
+                {"steps": n, "error_estimate": err, "converged": True, "scheme": scheme},
+            )
 
 
 def _dominant_harmonic(
@@ -382,6 +457,8 @@ def eigen_floquet(
     steps: int | str = "auto",
     tol: float = 1e-10,
     max_steps: int = 4096,
+    scheme: str = "auto",
+    reduce_modes: int | None = None,
     branch: str = "harmonic",
     hint: np.ndarray | None = None,
     previous: SpeedEigen | None = None,
@@ -397,8 +474,12 @@ def eigen_floquet(
     omega
         Shaft speed [rad/s]. At ``omega == 0`` the coefficients are constant and the
         eigenvalues of ``A`` are returned directly.
-    steps, tol, max_steps
-        Magnus integration control (see :func:`monodromy`).
+    steps, tol, max_steps, scheme
+        Integration control (see :func:`monodromy`).
+    reduce_modes
+        Run on the Galerkin projection on this many averaged modes
+        (:func:`rotorlab.solve.reduction.reduce_system`); ``modes`` are then modal
+        coordinates expanded back to the full DOFs.
     branch
         ``"harmonic"`` (default: the branch whose Floquet mode lives in harmonic
         u = 0, like Hill's basic eigenvalue) or ``"principal"`` (``|Im| <= Omega`` in
@@ -433,7 +514,16 @@ def eigen_floquet(
             method="floquet",
             info={"multipliers": None, "period_s": math.inf, "steps": 0, "branch": "constant"},
         )
-    phi_T, phi_nodes, minfo = monodromy(system, omega, steps=steps, tol=tol, max_steps=max_steps)
+    basis = None
+    if reduce_modes is not None:
+        from rotorlab.solve.reduction import cached_reduction
+
+        red = cached_reduction(system, int(reduce_modes))
+        system, basis = red.system, red.basis
+        n = system.ndof
+    phi_T, phi_nodes, minfo = monodromy(
+        system, omega, steps=steps, tol=tol, max_steps=max_steps, scheme=scheme
+    )
     T = math.pi / omega
     rho, vecs = sla.eig(phi_T)
     if np.any(rho == 0):
@@ -470,13 +560,14 @@ def eigen_floquet(
         "branch": used,
         "branch_index": k[order],
         "stable": bool(np.max(np.abs(rho)) < 1.0),
+        "reduced_modes": reduce_modes,
         **minfo,
     }
     return SpeedEigen(
         omega=float(omega),
         eigenvalues=lam[order],
         max_growth=growth,
-        modes=vecs[:n, order],
+        modes=vecs[:n, order] if basis is None else basis @ vecs[:n, order],
         method="floquet",
         info=info,
     )

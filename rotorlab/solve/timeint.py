@@ -27,7 +27,7 @@ import numpy as np
 
 from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicForce, PeriodicSystem
-from rotorlab.solve.floquet import cumulative, first_order, magnus_steps
+from rotorlab.solve.floquet import SCHEMES, choose_scheme, cumulative, first_order
 from rotorlab.solve.types import SpeedResponse, probe_orders_from_harmonics
 
 
@@ -56,11 +56,6 @@ def _orders(force: PeriodicForce, coefficient_harmonics: bool) -> set[int]:
     if not coefficient_harmonics:
         return set(force.orders)
     return {p for p in parities}
-
-
-def _samples_magnus(fo, t_end: float, steps: int) -> tuple[np.ndarray, np.ndarray]:
-    phi = cumulative(magnus_steps(fo, t_end, steps))
-    return phi, np.arange(steps) * (t_end / steps)
 
 
 def _samples_ivp(fo, t_end: float, steps: int, method: str, rtol: float) -> np.ndarray:
@@ -136,8 +131,10 @@ def response_timeint(
     max_steps
         Upper bound of the automatic step count.
     integrator
-        ``"magnus"`` (sixth-order Magnus) or a :func:`scipy.integrate.solve_ivp` method
-        name such as ``"DOP853"`` or ``"Radau"``.
+        ``"magnus"`` (default: sixth-order Magnus, or the commutator-free CF4 scheme for
+        stiff systems, see :func:`rotorlab.solve.floquet.choose_scheme`), ``"magnus6"``,
+        ``"cf4"``, or a :func:`scipy.integrate.solve_ivp` method name such as
+        ``"DOP853"`` or ``"Radau"``.
     max_order
         Highest order of Omega returned (default: a quarter of the step count, at most 15).
     harmonics
@@ -161,9 +158,16 @@ def response_timeint(
     periodic = system.is_periodic
     allowed_parity = _orders(force, periodic)
 
+    n_start = 64 if steps == "auto" else int(steps)
+    scheme = integrator
+    if integrator in ("magnus", "auto"):
+        scheme, n_start = choose_scheme(fo, t_f, n_start)
+        if steps != "auto":
+            n_start = int(steps)
+
     def solve(n: int):
-        if integrator == "magnus":
-            phi, _ = _samples_magnus(fo, t_f, n)
+        if scheme in SCHEMES:
+            phi = cumulative(SCHEMES[scheme][0](fo, t_f, n))
         else:
             phi = _samples_ivp(fo, t_f, n, integrator, rtol)
         q, cond = _steady_state(phi, fo, n2)
@@ -171,7 +175,7 @@ def response_timeint(
         return spec, phi, cond
 
     if steps == "auto":
-        n = 64
+        n = n_start
         spec, phi, cond = solve(n)
         change = float("inf")
         while True:
@@ -211,7 +215,7 @@ def response_timeint(
     info = {
         "steps": n,
         "change": change,
-        "integrator": integrator,
+        "integrator": scheme,
         "stable": bool(np.max(np.abs(rho)) < 1.0),
         "max_multiplier": float(np.max(np.abs(rho))),
         "condition": cond,
