@@ -44,8 +44,8 @@ class CampbellResult:
     whirl
         (S, B) ``"forward"``, ``"backward"``, ``"planar"`` or ``""`` (unknown).
     mode_numbers
-        (B,) branch numbers: 1, 2, ... for branches with mean frequency >= 0 in
-        ascending mean frequency; -1, -2, ... for their mirror images.
+        (B,) branch numbers 1, 2, ... in ascending mean frequency (every branch has
+        ``Im >= 0``; negative numbers only for results built from unfolded sets).
     modes
         Optional (S, ndof, B) system-frame mode shapes.
     method, frame, model
@@ -92,7 +92,7 @@ class CampbellResult:
         return self.eigenvalues[:, idx[0]]
 
     def to_dataframe(self, *, all_branches: bool = False) -> pd.DataFrame:
-        """One row per (speed, branch); by default only branches numbered > 0.
+        """One row per (speed, branch present at that speed); by default branches numbered > 0.
 
         Columns: ``speed_rpm, speed_rad_s, mode, frequency_rad_s, frequency_hz,
         growth_rate_1_per_s, damping_ratio, whirl``.
@@ -108,7 +108,7 @@ class CampbellResult:
         lam = self.eigenvalues[:, cols]
         with np.errstate(invalid="ignore", divide="ignore"):
             zeta = -lam.real / np.abs(lam)
-        return pd.DataFrame(
+        df = pd.DataFrame(
             {
                 "speed_rpm": np.repeat(self.speeds_rpm, cols.size),
                 "speed_rad_s": np.repeat(self.speeds_rad_s, cols.size),
@@ -120,6 +120,7 @@ class CampbellResult:
                 "whirl": self.whirl[:, cols].ravel(),
             }
         )
+        return df[np.isfinite(lam.ravel())].reset_index(drop=True)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict: speeds in rpm and one entry per positive branch."""

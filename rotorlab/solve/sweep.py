@@ -177,7 +177,7 @@ def track_branches(
     S = len(eigenvalues)
     idx = -np.ones((S, B), dtype=int)
     idx[0, : len(eigenvalues[0])] = np.arange(len(eigenvalues[0]))
-    hist = np.full((S, B), np.nan + 0j)
+    hist = np.full((S, B), complex(np.nan, np.nan))
     hist[0, : len(eigenvalues[0])] = eigenvalues[0]
     last_mode: list[np.ndarray | None] = [None] * B
     if modes[0] is not None:
@@ -239,6 +239,33 @@ def _whirl_of(system: PeriodicSystem, eig: SpeedEigen) -> np.ndarray:
     return np.full(len(eig.eigenvalues), "", dtype=object)
 
 
+def _fold(
+    system: PeriodicSystem, eig: SpeedEigen
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+    """One speed's eigenvalues folded to ``Im >= 0`` with conjugate duplicates removed.
+
+    A real system's free vibration ``phi e^{Lambda t} + c.c.`` is one motion for
+    ``Lambda`` and ``conj(Lambda)``; methods differ in which of the two (or both)
+    they list, so the Campbell diagram shows ``Re + j|Im|`` once. Mode shapes
+    are conjugated with their eigenvalue; whirl labels are unchanged by it.
+    """
+    lam = np.asarray(eig.eigenvalues)
+    whirl = _whirl_of(system, eig)
+    neg = lam.imag < 0
+    vals = np.where(neg, np.conj(lam), lam)
+    vecs = None
+    if eig.modes is not None:
+        vecs = np.where(neg[None, :], np.conj(eig.modes), eig.modes)
+    order = np.lexsort((vals.real, vals.imag))
+    keep: list[int] = []
+    for i in order:
+        if keep and abs(vals[i] - vals[keep[-1]]) <= 1e-9 * max(1.0, abs(vals[i])):
+            continue
+        keep.append(int(i))
+    k = np.array(keep, dtype=int)
+    return vals[k], None if vecs is None else vecs[:, k], whirl[k]
+
+
 def campbell(
     system_or_model: Any,
     speeds_rad_s: Sequence[float] | np.ndarray,
@@ -252,6 +279,11 @@ def campbell(
     **opts: Any,
 ) -> CampbellResult:
     """Campbell diagram: fixed-frame eigenvalues versus speed, tracked by continuity.
+
+    Each speed's eigenvalues are folded to ``Im >= 0`` (one entry per conjugate
+    pair), so a branch is one physical mode; inside an unstable range a locked
+    mode splits into a growing and a decaying branch at the same frequency, so
+    the number of branches present can change with speed (absent: NaN).
 
     Parameters
     ----------
@@ -282,27 +314,27 @@ def campbell(
     name = choose_method(system, method)
     fn = functools.partial(_eigen_at, name, system, _method_opts(name, harmonics, opts))
     eigs: list[SpeedEigen] = _map(executor, fn, w)
+    folded = [_fold(system, e) for e in eigs]
     idx = track_branches(
         w,
-        [e.eigenvalues for e in eigs],
-        [e.modes for e in eigs],
+        [f[0] for f in folded],
+        [f[1] for f in folded],
         mac_weight=mac_weight,
     )
     S, B = idx.shape
-    lam = np.full((S, B), np.nan + 0j)
+    lam = np.full((S, B), complex(np.nan, np.nan))
     whirl = np.full((S, B), "", dtype=object)
     ndof = eigs[0].modes.shape[0] if all(e.modes is not None for e in eigs) else 0
-    modes = np.full((S, ndof, B), np.nan + 0j) if ndof else None
-    for s, e in enumerate(eigs):
-        wl = _whirl_of(system, e)
+    modes = np.full((S, ndof, B), complex(np.nan, np.nan)) if ndof else None
+    for s, (vals, vecs, wl) in enumerate(folded):
         for b in range(B):
             k = idx[s, b]
             if k < 0:
                 continue
-            lam[s, b] = e.eigenvalues[k]
+            lam[s, b] = vals[k]
             whirl[s, b] = wl[k]
             if modes is not None:
-                modes[s, :, b] = e.modes[:, k]
+                modes[s, :, b] = vecs[:, k]
     return CampbellResult(
         speeds_rad_s=w,
         eigenvalues=lam,

@@ -67,7 +67,9 @@ def test_campbell_csv_json_plot(capsys, tmp_path):
         "whirl",
     ):
         assert col in df.columns
-    assert len(df) == 16 * 2  # 16 speeds x 2 positive modes of the 2-DOF rotor
+    # 16 speeds x 2 modes of the 2-DOF rotor, plus the split locked mode at 900 rpm (in 828-977)
+    assert len(df) == 16 * 2 + 1
+    assert len(df[df.speed_rpm == 900]) == 3
     assert df["frequency_hz"].to_numpy() == pytest.approx(
         df["frequency_rad_s"].to_numpy() / (2 * np.pi)
     )

@@ -72,11 +72,18 @@ def test_campbell_tracks_through_crossings_and_matches_closed_form():
         "damping_ratio",
         "whirl",
     }
-    # every speed has exactly two positive branches (4 eigenvalues, conjugate-closed)
-    assert sorted(set(c.mode_numbers[c.mode_numbers > 0])) == [1, 2]
+    # one branch per mode (conjugates folded): 2 outside the unstable range; inside it the
+    # locked mode splits into a growing and a decaying branch, both at Omega (eq. 4.6)
+    lo, hi = p.unstable_range()
+    present = np.isfinite(c.eigenvalues).sum(axis=1)
+    inside = (w > lo) & (w < hi)
+    assert np.all(present[~inside] == 2) and np.all(present[inside] == 3)
+    for s in np.flatnonzero(inside):
+        locked = c.eigenvalues[s][np.isclose(c.eigenvalues[s].imag, w[s], rtol=1e-9)]
+        assert locked.size == 2 and locked.real.max() > 0 > locked.real.min()
     # fixed-frame frequencies agree with eq. 4.6 mapped from eq. 4.5 as a set at every speed
     for s, W in enumerate(w):
-        got = np.sort(np.abs(c.eigenvalues[s].imag))
+        got = np.sort(np.abs(c.eigenvalues[s].imag[np.isfinite(c.eigenvalues[s])]))
         lam = p.eigenvalues_rotating(W)
         ref = np.sort(np.abs(np.concatenate([lam + 1j * W, lam - 1j * W]).imag))
         # the 4 basic values are a subset of the 8 images; 1e-6 rad/s is round-off
@@ -84,7 +91,7 @@ def test_campbell_tracks_through_crossings_and_matches_closed_form():
             assert np.min(np.abs(ref - v)) < 1e-6
     # continuity: no branch jumps by more than a few grid steps' worth of frequency
     f = c.frequencies_rad_s[:, c.mode_numbers > 0]
-    assert np.max(np.abs(np.diff(f, axis=0))) < 0.2 * p.omega_av
+    assert np.nanmax(np.abs(np.diff(f, axis=0))) < 0.2 * p.omega_av
 
 
 def test_tracking_follows_crossing_branches_not_sorting():

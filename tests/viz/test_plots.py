@@ -43,7 +43,7 @@ def test_campbell_and_damping(system, speeds, tmp_path):
     assert "rpm" in ax.get_xlabel() and "rad/s" in ax.get_ylabel()
     # one line per positive branch (whirl segments) plus the 1X, 2X order lines
     ydata = [line.get_ydata() for line in ax.lines]
-    assert any(np.allclose(y, speeds) for y in ydata)  # 1X line in rad/s
+    assert any(len(y) == len(speeds) and np.allclose(y, speeds) for y in ydata)  # 1X line in rad/s
     out = save_campbell(res, tmp_path / "c.png")
     assert out.read_bytes()[:8] == PNG
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.png"]
