@@ -118,6 +118,22 @@ class BlockOrders:
         )
 
 
+@functools.lru_cache(maxsize=64)
+def _decimation_fir(q: int) -> np.ndarray:
+    """Anti-alias FIR for decimation by q (Kaiser, beta 5, 8q + 1 taps, cutoff 1.2/q of
+    Nyquist, unit DC gain).
+
+    Decimation happens only when the low-pass cutoff fc is <= fs / (10 q) = 0.2/q of
+    Nyquist: there the FIR's gain error is <= 0.06 %, and the aliases that could land
+    below fc come from >= 1.8/q, where it attenuates by >= 59 dB (checked for q = 2..40).
+    The 8th-order Butterworth after it makes the sharp cut; this FIR is 2.5x shorter
+    than resample_poly's default (20q + 1 taps).
+    """
+    from scipy.signal import firwin
+
+    return firwin(8 * q + 1, min(1.2 / q, 0.99), window=("kaiser", 5.0))
+
+
 @functools.lru_cache(maxsize=256)
 def _lowpass_sos(wn: float) -> np.ndarray:
     """8th-order Butterworth low-pass, normalised cutoff ``wn`` (1 = Nyquist), as SOS."""
@@ -171,7 +187,7 @@ def angle_resample(
     fc = 0.5 * cutoff_fraction * samples_per_rev * f_min
     q = int(fs // (10.0 * fc))
     if q >= 2:
-        x = resample_poly(x, 1, q, axis=-1)
+        x = resample_poly(x, 1, q, window=_decimation_fir(q), axis=-1)
         fs = fs / q
     if fc < 0.45 * fs:
         # the design depends only on fc / fs: quantise it down to 1 % steps and cache it
