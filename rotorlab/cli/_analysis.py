@@ -29,7 +29,11 @@ def harmonics_arg(text: str) -> int | str:
     return u
 
 
-def add_model_arguments(p: argparse.ArgumentParser) -> None:
+def add_model_arguments(
+    p: argparse.ArgumentParser,
+    *,
+    methods: tuple[str, ...] = ("auto", "constant", "hill", "floquet"),
+) -> None:
     """MODEL, --rpm, --method, --harmonics, --stiffness, --frame, --jobs."""
     p.add_argument(
         "model",
@@ -45,7 +49,7 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--method",
-        choices=("auto", "constant", "hill", "floquet"),
+        choices=methods,
         default="auto",
         help="per-speed method; auto = constant for constant-coefficient systems, else hill",
     )

@@ -14,7 +14,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Steady-state forced response versus speed at the model's fixed-frame probes; "
         "resonance peaks refined with minimize_scalar.",
     )
-    _analysis.add_model_arguments(p)
+    _analysis.add_model_arguments(p, methods=("auto", "constant", "hill", "floquet", "timeint"))
     p.add_argument("--load", choices=("unbalance", "gravity", "both"), default="unbalance")
     p.add_argument(
         "--csv", metavar="FILE", help="write the order track (rotorlab.ordertrack columns)"
