@@ -343,12 +343,16 @@ def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tach
         groups.setdefault((s.t0_s, s.sample_rate_hz, s.samples.size, s.times_s is None), []).append(
             p
         )
+    # The static offset is always fitted (reported only if order 0 is requested), so an
+    # unrequested offset is not mistaken for non-synchronous content.
+    fit_orders_ = tuple(opt.orders) if 0 in opt.orders else (0, *opt.orders)
+    report = [fit_orders_.index(n) for n in opt.orders]
     for members in groups.values():
         s0 = sigs[members[0]]
-        if s0.samples.size < 4 * (1 + 2 * len(opt.orders)):
+        if s0.samples.size < 4 * (1 + 2 * len(fit_orders_)):
             continue
         Xr = [sigs[p].samples for p in members]  # P arrays, not stacked (no copy)
-        win = _DwellFit(Xr, s0, pw, opt.orders, nrev)
+        win = _DwellFit(Xr, s0, pw, fit_orders_, nrev)
         fit, fs = win.fit, win.fs
         ns_all = nonsync_content(
             win.residual_tail(opt.nonsync_revs), fs, rotation_hz=f_rot, orders=opt.orders
@@ -374,7 +378,8 @@ def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tach
                 steady=True,
             )
             complex_by_probe[p] = {}
-            for k, n in enumerate(fit.orders):
+            for k in report:
+                n = fit.orders[k]
                 complex_by_probe[p][n] = fit.complex_m[j, k]
                 rows.add(
                     speed_rpm=rpm,
