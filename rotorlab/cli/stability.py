@@ -21,6 +21,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="RPM",
         help="edge tolerance in rpm (default 0.05)",
     )
+    p.add_argument(
+        "--tongues",
+        action="store_true",
+        help="hill only: also search narrow parametric tongues between grid points (slow for FE models)",
+    )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--csv", metavar="FILE", help="also write the grid growth rates (CSV)")
     p.set_defaults(func=run)

@@ -537,6 +537,7 @@ def stability(
     stiffness: str | None = None,
     growth_tol: float | None = None,
     by_mode_ranges: bool = True,
+    tongues: bool = False,
     **opts: Any,
 ) -> StabilityResult:
     """Unstable speed ranges, with edges refined by root finding.
@@ -551,6 +552,11 @@ def stability(
         Growth rate [1/s] above which a speed counts as unstable. Default
         ``1e-9 * max |Lambda|`` over the grid (eigenvalue round-off of undamped
         systems stays far below it).
+    tongues
+        Method ``"hill"`` only: also search narrow parametric-resonance tongues
+        between grid points with :func:`rotorlab.solve.hill.narrow_unstable_ranges`
+        (Floquet-multiplier collisions; it refines the grid, so it is slow for FE
+        models with high natural frequencies). Off by default.
     by_mode_ranges
         Also give the unstable ranges of each tracked branch (ranges of
         different modes may overlap; the union is ``unstable_ranges_rad_s``).
@@ -610,6 +616,26 @@ def stability(
                 ranges.append((float(lo), float(hi)))
                 open_ends.append((False, False))
                 narrow += 1
+    n_tongues = 0
+    if tongues:
+        if name != "hill":
+            raise SolverError("tongues=True needs method 'hill'", key="tongues")
+        from rotorlab.solve.hill import narrow_unstable_ranges
+
+        pos = w > 0
+        extra = narrow_unstable_ranges(
+            system,
+            w[pos],
+            [e for e, p in zip(eigs, pos, strict=True) if p],
+            growth_tol=thr,
+            xtol=min(xtol, 1e-5),  # tongues can be far narrower than rpm_tol
+            **mopts,
+        )
+        for lo, hi in extra:
+            if not any(r0 <= 0.5 * (lo + hi) <= r1 for r0, r1 in ranges):
+                ranges.append((float(lo), float(hi)))
+                open_ends.append((False, False))
+                n_tongues += 1
     order = np.argsort([r[0] for r in ranges])
     ranges = [ranges[k] for k in order]
     open_ends = [open_ends[k] for k in order]
@@ -631,6 +657,7 @@ def stability(
         info={
             "refine_evaluations": n_eval[0],
             "narrow_ranges_found": narrow,
+            "tongues_found": n_tongues,
             "harmonics": harmonics,
         },
     )

@@ -156,3 +156,24 @@ def test_missing_method_is_a_clear_error():
         stability(sys, grid(0, 100, 50), method="magic")
     with pytest.raises(SolverError, match="strictly increasing"):
         stability(sys, [3.0, 1.0])
+
+
+def test_hill_tongue_between_grid_points():
+    # F.1 2-DOF on anisotropic bearings (exact series stiffness): an undamped parametric
+    # tongue ~0.001 rpm wide at 391.81 rpm (H3's narrow_unstable_ranges, confirmed there by an
+    # independent solve_ivp monodromy). Invisible on a 10 rpm grid; found with tongues=True.
+    from pathlib import Path
+
+    from rotorlab.model import load_model
+
+    model = load_model(
+        Path(__file__).resolve().parents[2] / "analysis" / "models" / "laval2dof_aniso.toml"
+    )
+    w = grid(380, 400, 10)
+    assert stability(model, w).unstable_ranges_rpm == []
+    st = stability(model, w, tongues=True)
+    assert st.info["tongues_found"] == 1
+    ((lo, hi),) = st.unstable_ranges_rpm
+    assert 391.81 < lo < hi < 391.82 and hi - lo < 0.01
+    with pytest.raises(SolverError, match="hill"):
+        stability(laval_system(LavalParameters.from_beam(**F1)), w, tongues=True)
