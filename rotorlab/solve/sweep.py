@@ -575,7 +575,7 @@ def stability(
     bounded :func:`scipy.optimize.minimize_scalar`; if the maximum exceeds the
     tolerance, both edges are refined with ``brentq``. Narrow ranges of
     *undamped* systems (where ``g`` is identically zero around them) are not
-    detectable this way: use a finer grid.
+    detectable this way: use a finer grid, or ``tongues=True`` with Hill.
     """
     w = _speeds(speeds_rad_s)
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
