@@ -33,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from rotorlab.errors import RotorlabError
-    from rotorlab.solve.sweep import stability
+    from rotorlab.solve.ranges import stability
 
     if args.rpm_tol <= 0:
         raise RotorlabError("--rpm-tol must be > 0 (rpm)", key="--rpm-tol")

@@ -1,0 +1,345 @@
+"""Stability over speed: unstable ranges with root-refined edges, per-mode ranges,
+undamped critical speeds. Built on the per-speed eigen methods through the
+helpers of :mod:`rotorlab.solve.sweep` (re-exported there as
+``rotorlab.solve.sweep.stability``).
+
+* Range edges by :func:`scipy.optimize.brentq` on the growth rate.
+* Narrow ranges hidden between grid points: at local maxima of the growth rate
+  with :func:`scipy.optimize.minimize_scalar`; Hill parametric tongues of undamped
+  systems optionally via :func:`rotorlab.solve.hill.narrow_unstable_ranges`.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import scipy.optimize
+
+from rotorlab.errors import SolverError
+from rotorlab.model.system import PeriodicSystem
+from rotorlab.solve.results import StabilityResult
+from rotorlab.solve.sweep import (
+    _eigen_at,
+    _map,
+    _method_opts,
+    _speeds,
+    choose_method,
+    resolve_system,
+)
+from rotorlab.solve.types import SpeedEigen
+from rotorlab.units import RPM_TO_RAD_S
+
+
+def critical_speeds(system: PeriodicSystem, speeds_rad_s: np.ndarray) -> tuple[list[float], str]:
+    """Undamped synchronous critical speeds [rad/s] inside the grid.
+
+    The speeds where the synchronous dynamic stiffness (order 1 of Omega in the
+    fixed frame, order 0 in the rotating frame) without its damping part
+    (Hermitian part: keeps stiffness, inertia and gyroscopic terms) is singular:
+    a natural frequency equals the unbalance excitation. Found by the change of
+    inertia (count of negative eigenvalues) between grid points and refined with
+    :func:`scipy.optimize.brentq`. Periodic systems use their time-averaged
+    (k = 0) coefficients, which the returned basis text says.
+    """
+    n_sync = 1 if system.frame == "fixed" else 0
+    basis = (
+        "speeds where the undamped synchronous dynamic stiffness "
+        f"(order {n_sync} in the {system.frame} frame) is singular"
+    )
+    if system.is_periodic:
+        basis += " -- of the time-averaged (k = 0) coefficients: an approximation for this periodic system"
+
+    def herm(om: float) -> np.ndarray:
+        M, C, K = (np.real(h[0]) for h in system.matrices(om))
+        nu = n_sync * om
+        Z = K + 1j * nu * C - nu**2 * M
+        return 0.5 * (Z + Z.conj().T)
+
+    def eig(om: float) -> np.ndarray:
+        return np.linalg.eigvalsh(herm(om))
+
+    vals = [eig(om) for om in speeds_rad_s]
+    out: list[float] = []
+    for i in range(len(speeds_rad_s) - 1):
+        c0 = int(np.sum(vals[i] < 0))
+        c1 = int(np.sum(vals[i + 1] < 0))
+        if c0 == c1:
+            continue
+        a, b = speeds_rad_s[i], speeds_rad_s[i + 1]
+        for j in range(min(c0, c1), max(c0, c1)):
+            f = functools.partial(lambda om, jj: eig(om)[jj], jj=j)
+            try:
+                out.append(float(scipy.optimize.brentq(f, a, b, xtol=1e-6)))
+            except ValueError:
+                out.append(0.5 * (a + b))
+    return sorted(out), basis
+
+
+def _ranges_from_mask(
+    w: np.ndarray, mask: np.ndarray, edge: Callable[[int], float]
+) -> tuple[list[tuple[float, float]], list[tuple[bool, bool]]]:
+    """Ranges where ``mask`` is True; ``edge(i)`` refines a change between w[i] and w[i+1]."""
+    ranges: list[tuple[float, float]] = []
+    ends: list[tuple[bool, bool]] = []
+    start = float(w[0]) if mask[0] else None
+    open_lo = bool(mask[0])
+    for i in range(w.size - 1):
+        if mask[i] == mask[i + 1]:
+            continue
+        x = edge(i)
+        if mask[i + 1]:
+            start, open_lo = x, False
+        else:
+            ranges.append((start if start is not None else float(w[0]), x))
+            ends.append((open_lo, False))
+            start = None
+    if start is not None:
+        ranges.append((start, float(w[-1])))
+        ends.append((open_lo, True))
+    return ranges, ends
+
+
+def _mode_ranges(
+    w: np.ndarray,
+    eigs: list[SpeedEigen],
+    fn: Callable[[float], SpeedEigen],
+    thr: float,
+    xtol: float,
+) -> list[dict[str, Any]]:
+    """Unstable ranges of each growing mode (ranges of different modes may overlap).
+
+    The growing eigenvalues (``Re > thr``; conjugates folded to ``Im >= 0``) are chained from grid point
+    to grid point by continuity of the eigenvalue (linear extrapolation, linear
+    assignment). Where their number changes between two grid points, the edge is
+    the root of the k-th largest growth rate (:func:`scipy.optimize.brentq`), so
+    each chain's ends are refined without having to follow mode shapes through
+    the eigenvalue collisions at the range edges.
+    """
+
+    def folded(lam: np.ndarray) -> np.ndarray:
+        """Eigenvalues as ``Re + j|Im|``, conjugate duplicates removed (any method's set)."""
+        f = lam.real + 1j * np.abs(lam.imag)
+        f = f[np.lexsort((f.imag, f.real))]
+        keep = [0] if f.size else []
+        for i in range(1, f.size):
+            if abs(f[i] - f[keep[-1]]) > 1e-9 * max(1.0, abs(f[i])):
+                keep.append(i)
+        return f[keep]
+
+    def growing(e: SpeedEigen) -> np.ndarray:
+        lam = folded(e.eigenvalues)
+        return lam[lam.real > thr]
+
+    def kth_growth(om: float, k: int) -> float:
+        re = np.sort(folded(fn(om).eigenvalues).real)[::-1]
+        return (float(re[k]) if k < re.size else -1e300) - thr
+
+    sets = [growing(e) for e in eigs]
+    chains: list[dict[str, Any]] = []
+    active: list[dict[str, Any]] = []
+    for s_, cur in enumerate(sets):
+        still: list[dict[str, Any]] = []
+        used: set[int] = set()
+        if active and cur.size:
+            pred = []
+            for ch in active:
+                h = ch["hist"]
+                if len(h) >= 2 and s_ >= 2:
+                    slope = (h[-1] - h[-2]) / (w[s_ - 1] - w[s_ - 2])
+                    pred.append(h[-1] + slope * (w[s_] - w[s_ - 1]))
+                else:
+                    pred.append(h[-1])
+            cost = np.abs(np.asarray(pred)[:, None] - cur[None, :])
+            rows, cols = scipy.optimize.linear_sum_assignment(cost)
+            for r, c in zip(rows, cols, strict=True):
+                ch = active[r]
+                ch["hist"].append(cur[c])
+                ch["last"] = s_
+                still.append(ch)
+                used.add(int(c))
+        chains.extend(ch for ch in active if ch not in still)
+        active = still
+        for c in range(cur.size):
+            if c not in used:
+                active.append({"first": s_, "last": s_, "hist": [cur[c]]})
+    chains.extend(active)
+
+    roots: dict[int, list[float]] = {}
+
+    def edges_in(i: int) -> list[float]:
+        if i not in roots:
+            n0, n1 = sets[i].size, sets[i + 1].size
+            found = []
+            for k in range(min(n0, n1), max(n0, n1)):
+                try:
+                    found.append(
+                        float(
+                            scipy.optimize.brentq(kth_growth, w[i], w[i + 1], args=(k,), xtol=xtol)
+                        )
+                    )
+                except ValueError:
+                    found.append(float(0.5 * (w[i] + w[i + 1])))
+            roots[i] = sorted(found)
+        return roots[i]
+
+    out: list[dict[str, Any]] = []
+    for ch in chains:
+        i0, i1 = ch["first"], ch["last"]
+        lo = float(w[0])
+        if i0 > 0:
+            r = edges_in(i0 - 1)
+            lo = r[0] if r else float(0.5 * (w[i0 - 1] + w[i0]))
+        hi = float(w[-1])
+        if i1 < w.size - 1:
+            r = edges_in(i1)
+            hi = r[-1] if r else float(0.5 * (w[i1] + w[i1 + 1]))
+        out.append(
+            {
+                "range_rad_s": (lo, hi),
+                "open_ends": (i0 == 0, i1 == w.size - 1),
+                "max_growth_1_per_s": float(max(np.real(ch["hist"]))),
+            }
+        )
+    out.sort(key=lambda d: d["range_rad_s"])
+    return out
+
+
+def stability(
+    system_or_model: Any,
+    speeds_rad_s: Sequence[float] | np.ndarray,
+    *,
+    rpm_tol: float = 0.05,
+    method: str = "auto",
+    harmonics: Any = "auto",
+    executor: Any = None,
+    frame: str = "auto",
+    stiffness: str | None = None,
+    growth_tol: float | None = None,
+    by_mode_ranges: bool = True,
+    tongues: bool = False,
+    **opts: Any,
+) -> StabilityResult:
+    """Unstable speed ranges, with edges refined by root finding.
+
+    Parameters
+    ----------
+    system_or_model, speeds_rad_s, method, harmonics, executor, frame, stiffness, **opts
+        As for :func:`campbell`.
+    rpm_tol
+        Tolerance of the range edges [rpm].
+    growth_tol
+        Growth rate [1/s] above which a speed counts as unstable. Default
+        ``1e-9 * max |Lambda|`` over the grid (eigenvalue round-off of undamped
+        systems stays far below it).
+    tongues
+        Method ``"hill"`` only: also search narrow parametric-resonance tongues
+        between grid points with :func:`rotorlab.solve.hill.narrow_unstable_ranges`
+        (Floquet-multiplier collisions; it refines the grid, so it is slow for FE
+        models with high natural frequencies). Off by default.
+    by_mode_ranges
+        Also give the unstable ranges of each tracked branch (ranges of
+        different modes may overlap; the union is ``unstable_ranges_rad_s``).
+
+    Returns
+    -------
+    StabilityResult
+
+    Notes
+    -----
+    ``g(Omega) = max Re(Lambda)`` is evaluated on the grid; every change of
+    ``g > growth_tol`` between neighbours is refined by :func:`scipy.optimize.brentq`
+    to ``rpm_tol``. At each strict interior local maximum of ``g`` that stays
+    below ``growth_tol`` (a range too narrow for the grid, typical of damped
+    systems), ``g`` is maximised between the neighbouring grid points with
+    bounded :func:`scipy.optimize.minimize_scalar`; if the maximum exceeds the
+    tolerance, both edges are refined with ``brentq``. Narrow ranges of
+    *undamped* systems (where ``g`` is identically zero around them) are not
+    detectable this way: use a finer grid, or ``tongues=True`` with Hill.
+    """
+    w = _speeds(speeds_rad_s)
+    system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
+    name = choose_method(system, method)
+    mopts = _method_opts(name, harmonics, opts)
+    fn = functools.partial(_eigen_at, name, system, mopts)
+    eigs: list[SpeedEigen] = _map(executor, fn, w)
+    g = np.array([e.max_growth for e in eigs])
+    if growth_tol is None:
+        scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
+        growth_tol = 1e-9 * max(scale, 1.0)
+    thr = float(growth_tol)
+    xtol = float(rpm_tol) * RPM_TO_RAD_S
+    n_eval = [0]
+
+    def growth(om: float) -> float:
+        n_eval[0] += 1
+        return float(fn(om).max_growth) - thr
+
+    unstable = g > thr
+    ranges, open_ends = _ranges_from_mask(
+        w, unstable, lambda i: float(scipy.optimize.brentq(growth, w[i], w[i + 1], xtol=xtol))
+    )
+    # narrow ranges between grid points
+    narrow = 0
+    for i in range(1, w.size - 1):
+        if unstable[i] or not (g[i] > g[i - 1] + thr and g[i] > g[i + 1] + thr):
+            continue
+        a, b = float(w[i - 1]), float(w[i + 1])
+        res = scipy.optimize.minimize_scalar(
+            lambda om: -growth(om), bounds=(a, b), method="bounded", options={"xatol": xtol}
+        )
+        x = float(res.x)
+        if -res.fun > 0:
+            lo = scipy.optimize.brentq(growth, a, x, xtol=xtol) if growth(a) < 0 else a
+            hi = scipy.optimize.brentq(growth, x, b, xtol=xtol) if growth(b) < 0 else b
+            if not any(r0 <= x <= r1 for r0, r1 in ranges):
+                ranges.append((float(lo), float(hi)))
+                open_ends.append((False, False))
+                narrow += 1
+    n_tongues = 0
+    if tongues:
+        if name != "hill":
+            raise SolverError("tongues=True needs method 'hill'", key="tongues")
+        from rotorlab.solve.hill import narrow_unstable_ranges
+
+        pos = w > 0
+        extra = narrow_unstable_ranges(
+            system,
+            w[pos],
+            [e for e, p in zip(eigs, pos, strict=True) if p],
+            growth_tol=thr,
+            xtol=min(xtol, 1e-5),  # tongues can be far narrower than rpm_tol
+            **mopts,
+        )
+        for lo, hi in extra:
+            if not any(r0 <= 0.5 * (lo + hi) <= r1 for r0, r1 in ranges):
+                ranges.append((float(lo), float(hi)))
+                open_ends.append((False, False))
+                n_tongues += 1
+    order = np.argsort([r[0] for r in ranges])
+    ranges = [ranges[k] for k in order]
+    open_ends = [open_ends[k] for k in order]
+    crit, basis = critical_speeds(system, w)
+    by_mode = _mode_ranges(w, eigs, fn, thr, xtol) if by_mode_ranges else []
+    return StabilityResult(
+        speeds_rad_s=w,
+        max_growth=g,
+        unstable_ranges_rad_s=ranges,
+        rpm_tol=float(rpm_tol),
+        growth_tol=thr,
+        method=name,
+        frame=system.frame,
+        model=system.name,
+        critical_speeds_rad_s=crit,
+        critical_speed_basis=basis,
+        open_ends=open_ends,
+        mode_ranges=by_mode,
+        info={
+            "refine_evaluations": n_eval[0],
+            "narrow_ranges_found": narrow,
+            "tongues_found": n_tongues,
+            "harmonics": harmonics,
+        },
+    )
