@@ -66,3 +66,17 @@ def test_cli_track_bad_input(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         main(["track", "x.mcap", "--orders", "1,a"])
     assert e.value.code == 2
+
+
+def test_cli_track_format_option_and_json_file(mcap_file, tmp_path, capsys):
+    import shutil
+
+    odd = tmp_path / "run.dat"
+    shutil.copy(mcap_file, odd)
+    assert main(["track", str(odd), "--no-ramps"]) == 2  # suffix unknown: error, exit 2
+    assert "format" in capsys.readouterr().err
+    out = tmp_path / "t.json"
+    assert main(["track", str(odd), "--format", "mcap", "--no-ramps", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["n_dwells"] == 2 and all(r["segment"] != "ramp" for r in data["rows"])
+    assert mcap_file.stat().st_size == odd.stat().st_size  # input untouched
