@@ -33,6 +33,8 @@ Criterion = Literal["basic", "max_real"]
 DEFAULT_TOL = 1e-6
 #: eigenvectors with |harmonic centroid| up to this count as central (robust growth rate)
 CENTRAL_CENTROID = 0.6
+#: modes with |lambda_0| > HIGH_FACTOR * 2 Omega (U + 1) are matched to the averaged system
+HIGH_FACTOR = 2.0
 #: smallest default for the largest truncation tried when ``harmonics="auto"``
 DEFAULT_U_MAX = 10
 #: the default largest U keeps the Hill matrix at most this size (first-order form)
@@ -66,7 +68,15 @@ def _solve_once(system: PeriodicSystem, omega: float, U: int, previous: np.ndarr
     if previous is not None and system.frame == "fixed":
         # rotating frame: the copy reported is decided by the fixed-frame dominance rule
         prev_sys = np.asarray(previous)
-    idx, shift = select_basic(lam, vec, n, U, omega, previous=prev_sys)
+    reference = None
+    if U > 0 and system.is_periodic:
+        A0, B0 = hill_eigenproblem(system, omega, 0)
+        reference = scipy.linalg.eigvals(A0) if B0 is None else scipy.linalg.eigvals(A0, B0)
+        if not np.all(np.isfinite(reference)):
+            reference = None
+    idx, shift = select_basic(
+        lam, vec, n, U, omega, previous=prev_sys, reference=reference, high_factor=HIGH_FACTOR
+    )
     nb = 2 * U + 1
     centroid = np.arange(-U, U + 1) @ block_energy(vec, n, U)
     central = np.abs(centroid) <= CENTRAL_CENTROID
@@ -86,6 +96,7 @@ def _solve_once(system: PeriodicSystem, omega: float, U: int, previous: np.ndarr
         "blocks": blocks,
         "redundant": lam[mask],
         "U": U,
+        "low_limit": HIGH_FACTOR * 2.0 * abs(omega) * (U + 1),
     }
 
 
@@ -147,14 +158,37 @@ def _fixed_frame_images(
     return out
 
 
+def _convergence_error(res: dict, nxt: dict, omega: float) -> float:
+    """Relative change of the basic eigenvalues (modulo j 2 Omega) between two truncations.
+
+    Only eigenvalues inside the harmonic window (``|lambda| <= low_limit``; above it
+    the basic choice is by proximity to the averaged system, see
+    :func:`~rotorlab.solve.hill_basic.select_basic`) are compared, when there are any.
+    """
+    a, b = res["basic"], nxt["basic"]
+    lim = res["low_limit"]
+    if omega and np.any(np.abs(a) <= lim):
+        a = a[np.abs(a) <= lim]
+        d = a[:, None] - b[None, :]
+        d = np.abs(d - 2j * omega * np.round(d.imag / (2.0 * omega)))
+        scale = max(float(np.max(np.abs(a))), 1e-300)
+        return float(np.max(d.min(axis=1))) / scale
+    scale = max(float(np.max(np.abs(b), initial=0.0)), 1e-300)
+    return _match_error(a, b, omega) / scale
+
+
 def _match_error(a: np.ndarray, b: np.ndarray, omega: float) -> float:
-    """Largest distance between two eigenvalue sets (optimal pairing, modulo j 2 Omega)."""
+    """Largest distance between two eigenvalue sets modulo ``j 2 Omega`` (optimal pairing).
+
+    Modulo ``j 2 Omega`` the eigenvalues are the Floquet exponents, which is what has to
+    converge; which copy is reported does not matter here.
+    """
     if a.size != b.size:
         return np.inf
-    d = np.abs(a[:, None] - b[None, :])
+    d = a[:, None] - b[None, :]
     if omega:
-        for m in (-1, 1):
-            d = np.minimum(d, np.abs(a[:, None] - b[None, :] - 1j * 2.0 * omega * m))
+        d = d - 2j * omega * np.round(d.imag / (2.0 * omega))
+    d = np.abs(d)
     r, c = scipy.optimize.linear_sum_assignment(d)
     return float(np.max(d[r, c], initial=0.0))
 
@@ -183,7 +217,10 @@ def eigen_hill(
         until the basic
         eigenvalues change by less than ``tol * max|lambda|`` from one U to the next
         (U + max(1, U // 4)).
-        Auto starts at U = 1 (0 for constant systems).
+        Auto starts at U = 1 (0 for constant systems). Only eigenvalues inside the
+        harmonic window (``|lambda| <= 4 Omega (U + 1)``) enter the test when there are
+        any: the high modes of an FE shaft are picked by proximity to the averaged
+        system and converge far more slowly without mattering for stability.
     criterion
         ``"basic"`` (default): ``max_growth`` is the largest real part of the basic
         eigenvalues. ``"max_real"``: the largest real part over *all* eigenvalues of
@@ -223,8 +260,7 @@ def eigen_hill(
             while U < u_max:
                 U1 = min(_next_u(U), u_max)
                 nxt = _solve_once(system, omega, U1, prev_eigs)
-                scale = max(float(np.max(np.abs(nxt["basic"]), initial=0.0)), 1e-300)
-                err = _match_error(res["basic"], nxt["basic"], omega) / scale
+                err = _convergence_error(res, nxt, omega)
                 res, U = nxt, U1
                 if err <= tol:
                     converged = True

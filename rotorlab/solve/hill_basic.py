@@ -92,6 +92,8 @@ def select_basic(
     omega: float,
     *,
     previous: np.ndarray | None = None,
+    reference: np.ndarray | None = None,
+    high_factor: float = 2.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Indices of the 2N basic eigenvalues among the 2N(2U+1) Hill eigenvalues.
 
@@ -105,6 +107,15 @@ def select_basic(
     nearby speed), a nearly half-way eigenvector (|c| > 0.35) is replaced by the
     copy closest to the previous set.
 
+    With ``reference`` (the 2N eigenvalues of the time-averaged system, U = 0), modes
+    far above the harmonic window (``|lambda_0| > high_factor * 2 Omega (U + 1)``, e.g.
+    the high bending modes of an FE shaft, whose near-degenerate copies LAPACK mixes
+    so that centroids lose their meaning) are matched one-to-one to the nearest Hill
+    eigenvalue (:func:`scipy.optimize.linear_sum_assignment` on ``|lambda - lambda_0|``),
+    and every Hill eigenvalue that is a copy of such a mode (nearest to
+    ``lambda_0 + j 2 Omega m`` of a high mode) leaves the pool; the centroid rule
+    picks the rest.
+
     Returns
     -------
     (indices, shift)
@@ -112,6 +123,8 @@ def select_basic(
         shift ``m`` to apply (``lambda + j 2 Omega m``, eigenvector blocks moved by m)
         that the continuity rule chose (0 unless ``previous`` moved it).
     """
+    import scipy.optimize
+
     nb = 2 * U + 1
     energy = block_energy(vectors, n, U)
     u = np.arange(-U, U + 1)
@@ -119,36 +132,48 @@ def select_basic(
     order = np.argsort(np.abs(centroid), kind="stable")
     want = 2 * n
     accepted: list[int] = []
+    if reference is not None and omega != 0.0 and len(reference) == want:
+        ref = np.asarray(reference)
+        high = np.abs(ref) > high_factor * 2.0 * abs(omega) * (U + 1)
+        if np.any(high):
+            # owner of every Hill eigenvalue: nearest lambda_0 + j 2 Omega m
+            shifts = 2j * omega * np.arange(-2 * U, 2 * U + 1)
+            dist = np.abs(lam[:, None, None] - ref[None, :, None] - shifts[None, None, :]).min(
+                axis=2
+            )
+            owner = np.argmin(dist, axis=1)
+            hk = np.flatnonzero(high)
+            cost = np.abs(lam[None, :] - ref[hk, None])
+            _, cols = scipy.optimize.linear_sum_assignment(cost)
+            accepted = [int(c) for c in cols]
+            drop = set(accepted) | set(np.flatnonzero(np.isin(owner, hk)).tolist())
+            order = np.array([i for i in order if int(i) not in drop], dtype=int)
     vv = vectors.reshape(nb, 2 * n, -1)[:, :n, :]
     norms = np.sqrt(np.sum(np.abs(vv) ** 2, axis=(0, 1)))
     norms[norms == 0] = 1.0
     scale = max(float(np.max(np.abs(lam), initial=0.0)), 2.0 * abs(omega), 1e-300)
+    tol_d = 1e-6 * scale + 1e-3 * abs(2.0 * omega)
     for i in order:
         if len(accepted) == want:
             break
         dup = False
-        for j in accepted:
-            d = lam[i] - lam[j]
-            if omega == 0.0:
-                continue
-            m = int(np.round(d.imag / (2.0 * omega)))
-            if (
-                m == 0
-                or abs(m) >= nb
-                or abs(d - 1j * 2.0 * omega * m) > 1e-6 * scale + 1e-3 * abs(2.0 * omega)
-            ):
-                continue
-            # is vector i the vector j shifted by m blocks?  X_i[u] ~ X_j[u + m]
-            a = vv[:, :, i]
-            b = np.zeros_like(a)
-            if m > 0:
-                b[: nb - m] = vv[m:, :, j]
-            else:
-                b[-m:] = vv[: nb + m, :, j]
-            overlap = abs(np.vdot(b.ravel(), a.ravel())) / (norms[i] * norms[j])
-            if overlap > 0.5:
-                dup = True
-                break
+        if omega != 0.0 and accepted:
+            acc = np.asarray(accepted)
+            d = lam[i] - lam[acc]
+            m = np.round(d.imag / (2.0 * omega)).astype(int)
+            close = (m != 0) & (np.abs(m) < nb) & (np.abs(d - 2j * omega * m) <= tol_d)
+            for j, mj in zip(acc[close], m[close], strict=True):
+                # is vector i the vector j shifted by m blocks?  X_i[u] ~ X_j[u + m]
+                a_ = vv[:, :, i]
+                b_ = np.zeros_like(a_)
+                if mj > 0:
+                    b_[: nb - mj] = vv[mj:, :, j]
+                else:
+                    b_[-mj:] = vv[: nb + mj, :, j]
+                overlap = abs(np.vdot(b_.ravel(), a_.ravel())) / (norms[i] * norms[j])
+                if overlap > 0.5:
+                    dup = True
+                    break
         if not dup:
             accepted.append(int(i))
     if len(accepted) < want:  # degenerate: fill by centroid
@@ -178,3 +203,64 @@ def shift_vector_blocks(vec: np.ndarray, m: int, nb: int) -> np.ndarray:
     else:
         out[-m:] = blocks[: nb + m]
     return out.ravel()
+
+
+def disentangle_clusters(
+    lam: np.ndarray, vectors: np.ndarray, n: int, U: int, *, rel_tol: float = 1e-5
+) -> tuple[np.ndarray, np.ndarray]:
+    """Re-split near-degenerate Hill eigenvectors into harmonically centred ones.
+
+    Where eigenvalues of different families nearly coincide (``|lambda_i - lambda_j| <=
+    rel_tol |lambda|``, e.g. a copy of the eta mode next to a copy of the zeta mode of a
+    slender non-circular shaft at high frequency), LAPACK returns arbitrary mixtures of
+    their eigenvectors, whose harmonic centroid is meaningless. Within each such
+    cluster the centroid operator ``N = blockdiag(u I)`` (on displacement energy) is
+    diagonalised in the span of the cluster's vectors (Hermitian generalized problem
+    ``V^H N V y = c V^H V y``); the new vectors have well-defined centroids, and their
+    eigenvalues are the Rayleigh quotients ``y^H G Lambda y / y^H G y`` with the full-state
+    Gram matrix ``G`` (exact when the cluster is exactly degenerate; otherwise within the
+    cluster's spread).
+
+    Returns
+    -------
+    (lam, vectors)
+        Copies with the clusters replaced.
+    """
+    import scipy.linalg
+
+    lam = np.array(lam, dtype=complex)
+    vectors = np.array(vectors, dtype=complex)
+    m = lam.size
+    if m < 2:
+        return lam, vectors
+    order = np.argsort(lam.imag, kind="stable")
+    nb = 2 * U + 1
+    u = np.repeat(np.arange(-U, U + 1), n)
+    disp = vectors.reshape(nb, 2 * n, -1)[:, :n, :].reshape(nb * n, -1)
+    i = 0
+    while i < m:
+        j = i + 1
+        while j < m and abs(lam[order[j]] - lam[order[j - 1]]) <= rel_tol * max(
+            abs(lam[order[j]]), 1e-300
+        ):
+            j += 1
+        if j - i > 1:
+            idx = order[i:j]
+            D = disp[:, idx]
+            G = D.conj().T @ D
+            C = D.conj().T @ (u[:, None] * D)
+            try:
+                _, Y = scipy.linalg.eigh(C, G)
+            except np.linalg.LinAlgError:
+                i = j
+                continue
+            F = vectors[:, idx]
+            Gf = F.conj().T @ F
+            L = np.diag(lam[idx])
+            newv = F @ Y
+            num = np.einsum("ik,ij,jk->k", Y.conj(), Gf @ L, Y)
+            den = np.einsum("ik,ij,jk->k", Y.conj(), Gf, Y)
+            lam[idx] = num / den
+            vectors[:, idx] = newv / np.linalg.norm(newv, axis=0)
+        i = j
+    return lam, vectors

@@ -385,3 +385,29 @@ def test_multiplier_gap_finds_the_undamped_higher_mathieu_tongues():
     assert multiplier_gap(eigen_hill(sysm, found[1][0])) < 0.01 * multiplier_gap(
         eigen_hill(sysm, 3.0)
     )
+
+
+def test_fe_rotor_keeps_its_low_modes_among_the_basic_eigenvalues():
+    # FE model of the F.1 rotor (28 DOF, analysis/models/laval_aniso.toml): its high bending
+    # modes (> 1e3 rad/s) have near-degenerate copies that LAPACK mixes, so a centroid-only
+    # selection loses the two low modes. With the averaged-system matching they must be basic:
+    # at 700 rpm, U = 2 (Table 7.2's U), 68.17 and 92.05 rad/s (Table 7.2 FEM Rayleigh column;
+    # this file uses Euler-Bernoulli, within 0.01 rad/s of it here) and their copies 2 Omega - w
+    # among the redundant ones (1e-3 rad/s: converged basic, so the inner copies are exact);
+    # the auto truncation converges.
+    from pathlib import Path
+
+    from rotorlab.model import load_model
+
+    path = Path(__file__).resolve().parents[2] / "analysis" / "models" / "laval_aniso.toml"
+    sysm = load_model(path).assemble(frame="fixed")
+    W = 700 * RPM
+    e = eigen_hill(sysm, W, harmonics=2)
+    pos = np.sort(e.eigenvalues.imag[e.eigenvalues.imag > 0])
+    np.testing.assert_allclose(pos[:2], [68.17, 92.05], atol=0.01)
+    assert np.sum(e.eigenvalues.imag > 0) == sysm.ndof
+    red = e.redundant.imag
+    for f in pos[:2]:
+        assert np.min(np.abs(red - (2 * W - f))) < 1e-3
+    a = eigen_hill(sysm, W)
+    assert a.info["converged"] and abs(a.max_growth) < 1e-6
