@@ -115,6 +115,10 @@ def test_six_unstable_ranges_linearized_U1_plain_criterion(linearized):
     # against 948 (see the issue text).
     got = _ranges(linearized, np.arange(250.0, 1100.0, 1.0), harmonics=1, criterion="max_real")
     thesis = [(326, 331), (387, 391), (447, 450), (608, 711), (748, 829), (875, 948)]
+    print(
+        "linearized U=1 plain ranges [rpm]:",
+        [(round(float(a), 2), round(float(b), 2)) for a, b in got],
+    )
     assert len(got) == 6, got
     for (lo, hi), (tlo, thi) in zip(got, thesis, strict=True):
         assert abs(lo - tlo) <= 1.0 and abs(hi - thi) <= 1.0, (lo, hi, tlo, thi)
@@ -125,6 +129,8 @@ def test_unbalance_and_gravity_resonances_linearized_U1(linearized):
     # 948 rpm; gravity maxima 331, 450 rpm. Tolerance 1.5 rpm (whole-rpm print + grid reading).
     unb = _peaks(linearized, "unbalance", np.arange(150.0, 1050.0, 1.0), harmonics=1)
     grav = _peaks(linearized, "gravity", np.arange(150.0, 1050.0, 1.0), harmonics=1)
+    print("linearized U=1 unbalance peaks [rpm]:", [round(float(x), 2) for x in unb])
+    print("linearized U=1 gravity peaks [rpm]:", [round(float(x), 2) for x in grav])
     for want, got in (([219, 299, 609, 711, 875, 948], unb), ([331, 450], grav)):
         assert len(got) == len(want), got
         for w, g in zip(want, got, strict=True):
@@ -141,6 +147,7 @@ def test_table_7_2_analytical_column_exact_stiffness():
         assert e.max_growth < GROWTH_TOL  # stable at 700 rpm with the exact stiffness
         lam = np.concatenate([e.eigenvalues, e.redundant])
         f = np.sort(lam.imag[(lam.imag > 0) & (lam.imag < 2 * W)])
+        print(f"Table 7.2 exact, U={e.info['harmonics']}: {np.round(f[:4], 4)} rad/s")
         np.testing.assert_allclose(f[:4], [52.82, 70.04, 76.57, 93.78], atol=0.01)
         basic = np.sort(e.eigenvalues.imag[e.eigenvalues.imag > 0])
         np.testing.assert_allclose(basic, [70.04, 93.78], atol=0.01)
@@ -164,7 +171,10 @@ def test_exact_converged_model_ranges_cross_checked_by_floquet():
     # the coupling for this rotor, k0s ~ 2 k_yb)
     main = [r for r in got if r[1] - r[0] > 10]
     assert len(main) == 3
-    print("exact converged unstable ranges [rpm]:", [(round(a, 2), round(b, 2)) for a, b in got])
+    print(
+        "exact converged unstable ranges [rpm]:",
+        [(round(float(a), 2), round(float(b), 2)) for a, b in got],
+    )
 
 
 def test_narrow_tongues_of_the_exact_model_found_from_a_coarse_grid():
@@ -185,5 +195,20 @@ def test_narrow_tongues_of_the_exact_model_found_from_a_coarse_grid():
         assert fl > 0 and eigen_hill(sysm, mid).max_growth == pytest.approx(fl, abs=1e-6)
     print(
         "exact-model narrow tongues [rpm]:",
-        [(round(a / RPM, 4), round(b / RPM, 4)) for a, b in found],
+        [(round(float(a / RPM), 4), round(float(b / RPM), 4)) for a, b in found],
     )
+
+
+def test_linearized_model_converged_vs_U1(linearized):
+    # The thesis' U = 1 is a truncation of its own linearized model: with U by convergence
+    # (basic criterion) the same six ranges remain, shifted by the truncation error. Stated
+    # bound: every edge within 4 rpm of the U = 1 edge (measured shifts are 0.3-2.8 rpm).
+    u1 = _ranges(linearized, np.arange(250.0, 1100.0, 1.0), harmonics=1, criterion="max_real")
+    conv = _ranges(linearized, np.arange(250.0, 1100.0, 1.0))
+    print(
+        "linearized converged ranges [rpm]:",
+        [(round(float(a), 2), round(float(b), 2)) for a, b in conv],
+    )
+    assert len(conv) == len(u1) == 6
+    for (a0, b0), (a1, b1) in zip(u1, conv, strict=True):
+        assert abs(a1 - a0) < 4.0 and abs(b1 - b0) < 4.0
