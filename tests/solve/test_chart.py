@@ -131,3 +131,30 @@ def test_progress_bar_goes_to_stderr(capsys):
     )
     cap = capsys.readouterr()
     assert "chart" in cap.err and "point" in cap.err and cap.out == ""
+
+
+def test_figure_4_11_upper_limit_claim_linearized_vs_exact():
+    # Thesis §4.1.2 on figure 4.11 (k0b = k0s, linearized stiffness): "the bearing anisotropy
+    # does not affect the upper stability limit". Measured here, mu_s = 0.2, mu_b = 0 / 0.9:
+    # linearized upper limit 0.837 / 0.880 (5 % change: the claim holds roughly), exact model
+    # 0.739 / 0.829 (12 %: the exact series stiffness does not support it). Edges by brentq to
+    # 1e-6; thresholds 6 % and 10 % sit between the two measured behaviours.
+    import scipy.optimize
+
+    from rotorlab.solve.hill import eigen_hill
+
+    def upper(stiffness: str, mu_b: float) -> float:
+        s = chart_system(1.0, 0.0, mu_b, 0.2, stiffness=stiffness)
+        W = np.arange(0.6, 1.0, 0.01)
+        g = np.array([eigen_hill(s, w).max_growth for w in W])
+        i = int(np.nonzero(g > 1e-8)[0].max())
+        return scipy.optimize.brentq(
+            lambda w: eigen_hill(s, w).max_growth - 1e-8, W[i], W[i + 1], xtol=1e-6
+        )
+
+    lin = [upper("linearized", b) for b in (0.0, 0.9)]
+    ex = [upper("exact", b) for b in (0.0, 0.9)]
+    assert abs(lin[1] / lin[0] - 1) < 0.06
+    assert ex[1] / ex[0] - 1 > 0.10
+    # mu_b = 0 has a closed form (isotropic bearings): sqrt(k0b k_eta / (k0b + k_eta)) = sqrt(1.2/2.2)
+    assert ex[0] == pytest.approx(math.sqrt(1.2 / 2.2), abs=1e-5)
