@@ -17,7 +17,7 @@ import scipy.linalg
 import scipy.optimize
 
 from rotorlab.errors import ConvergenceWarning, SolverError
-from rotorlab.model.system import PeriodicSystem
+from rotorlab.model.system import PeriodicForce, PeriodicMatrix, PeriodicSystem
 from rotorlab.solve.hill_basic import (
     block_energy,
     hill_eigenproblem,
@@ -193,6 +193,23 @@ def _match_error(a: np.ndarray, b: np.ndarray, omega: float) -> float:
     return float(np.max(d[r, c], initial=0.0))
 
 
+def frozen_system(system: PeriodicSystem) -> PeriodicSystem:
+    """The constant system of a rotor at standstill (Omega = 0, angle 0: the t = 0 matrices).
+
+    At Omega = 0 the period pi/Omega is infinite and Hill's harmonic balance degenerates
+    (every copy coincides); the physical system is the one frozen at its angle.
+    """
+    from dataclasses import replace
+
+    n = system.ndof
+
+    def frozen(a):
+        return PeriodicMatrix.constant(a.evaluate(0.0, 0.0)) if a.terms else PeriodicMatrix.zeros(n)
+
+    loads = {k: PeriodicForce(n, {(0, 0): f.evaluate(0.0, 0.0)}) for k, f in system.loads.items()}
+    return replace(system, M=frozen(system.M), C=frozen(system.C), K=frozen(system.K), loads=loads)
+
+
 def eigen_hill(
     system: PeriodicSystem,
     omega: float,
@@ -247,6 +264,8 @@ def eigen_hill(
     if criterion not in ("basic", "max_real"):
         raise ValueError(f"criterion must be 'basic' or 'max_real', got {criterion!r}")
     omega = float(omega)
+    if omega == 0.0 and system.is_periodic:
+        system = frozen_system(system)  # standstill: the rotor rests at its reference angle
     prev_eigs = None if previous is None else np.asarray(previous.eigenvalues)
     converged = True
     err = 0.0
@@ -444,6 +463,8 @@ def response_hill(
         gravity in the fixed frame).
     """
     omega = float(omega)
+    if omega == 0.0 and system.is_periodic:
+        system = frozen_system(system)  # standstill: the rotor rests at its reference angle
     forcing = _load_harmonics(system, omega, load)
     converged = True
     err = 0.0

@@ -411,3 +411,18 @@ def test_fe_rotor_keeps_its_low_modes_among_the_basic_eigenvalues():
         assert np.min(np.abs(red - (2 * W - f))) < 1e-3
     a = eigen_hill(sysm, W)
     assert a.info["converged"] and abs(a.max_growth) < 1e-6
+
+
+def test_standstill_is_the_frozen_system():
+    # Omega = 0: the rotor rests at angle 0, so the eigenvalues are those of K(t=0) and the
+    # gravity response is the static sag K(0)^-1 m g (closed form, 1e-12 relative).
+    p = _f1(damping=1.0)
+    fx = laval_periodic_system(p, frame="fixed")
+    e = eigen_hill(fx, 0.0)
+    K0 = fx.K.evaluate(0.0, 0.0)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-K0 / 2.125, -np.eye(2) / 2.125]])
+    assert _same_set(e.eigenvalues, np.linalg.eigvals(A)) < 1e-9 * 100
+    r = response_hill(fx, 0.0, load="gravity")
+    sag = np.linalg.solve(K0, [0.0, 2.125 * 9.81])
+    np.testing.assert_allclose(r.dof_harmonics[0].real, sag, rtol=1e-12)
+    assert r.probe_orders["disk_z"][0] == pytest.approx(sag[1], rel=1e-12)
