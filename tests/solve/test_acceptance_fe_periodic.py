@@ -142,3 +142,45 @@ def test_f2_2asym_rigid_floquet_agrees_with_constant_solver(asym_rigid):
         c = eigen_constant(asym_rigid, rpm * RPM).max_growth
         f = eigen_floquet(asym_rigid, rpm * RPM).max_growth
         assert f == pytest.approx(c, rel=1e-6)
+
+
+# ------------------------------------------------- F.2 uniform on visco-elastic bearings
+@pytest.fixture(scope="module")
+def visco_reduced():
+    # Table F.9 bearings: periodic in both frames. Reduced to 8 modes + bearing attachment
+    # modes (12 coordinates); the reduction is within 0.02 % of full-order Hill
+    # (tests/solve/test_floquet_reduction.py, benchmarks/bench_periodic_sweep.py)
+    from rotorlab.solve.reduction import cached_reduction
+
+    full = _model("f2_uniform_visco").assemble(frame="fixed")
+    return full, cached_reduction(full, 8).system
+
+
+@pytest.mark.parametrize(
+    ("rpm", "unstable"), [(1000, False), (1300, True), (1450, True), (1600, False)]
+)
+def test_f2_visco_stability_hill_equals_floquet(visco_reduced, rpm, unstable):
+    # rotorlab finds the uniform rotor still unstable between ~1190 and ~1530 rpm on these
+    # very stiff bearings (thesis: finite 41.54 mm unbalance maximum at 1380 rpm, i.e.
+    # stable there). Floquet (no truncation) confirms Hill's growth rate to 1e-4 relative
+    # to the critical eigenvalue's modulus (~140 rad/s): the instability is not a Hill artefact
+    from rotorlab.solve.reduction import eigen_reduced_hill
+
+    full, red = visco_reduced
+    h = eigen_reduced_hill(full, rpm * RPM, n_modes=8)
+    f = eigen_floquet(red, rpm * RPM, tol=1e-8)
+    assert h.max_growth == pytest.approx(f.max_growth, abs=1e-4 * 140)
+    assert (f.max_growth > 1.0) == unstable and (f.max_growth < -0.1) == (not unstable)
+
+
+@pytest.mark.parametrize("load", ["unbalance", "gravity"])
+def test_f2_visco_response_hill_equals_time_integration(visco_reduced, load):
+    # stable speeds 660 rpm (gravity resonance region) and 1000 rpm: Hill vs shooting time
+    # integration of the same periodic ODE, 1e-6 relative (measured ~3e-10)
+    from rotorlab.solve.crosscheck import crosscheck_response
+
+    _, red = visco_reduced
+    res = crosscheck_response(
+        red, [660 * RPM, 1000 * RPM], load=load, rtol=1e-6, timeint_options={"rtol": 1e-8}
+    )
+    assert np.all(res.stable) and np.max(res.difference) < 1e-6
