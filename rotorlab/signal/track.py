@@ -81,6 +81,7 @@ class TrackOptions:
     revs_per_block: int = 8
     ramp_overlap: float = 0.5
     nonsync_revs: int = 32
+    sync_orders_max: int = 64
     prefetch: bool = True
     spectra: bool = False
     spectrum_resolution_hz: float = 0.5
@@ -346,16 +347,29 @@ def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tach
     # The static offset is always fitted (reported only if order 0 is requested), so an
     # unrequested offset is not mistaken for non-synchronous content.
     fit_orders_ = tuple(opt.orders) if 0 in opt.orders else (0, *opt.orders)
-    report = [fit_orders_.index(n) for n in opt.orders]
     for members in groups.values():
         s0 = sigs[members[0]]
         if s0.samples.size < 4 * (1 + 2 * len(fit_orders_)):
             continue
         Xr = [sigs[p].samples for p in members]  # P arrays, not stacked (no copy)
         win = _DwellFit(Xr, s0, pw, fit_orders_, nrev)
+        # Synchronous orders above the fitted ones (up to sync_orders_max, below 0.45 fs)
+        # are not non-synchronous content: those significant over the tail are added to
+        # the fit (reported orders unchanged), so the residual statistics see only
+        # non-synchronous content.
+        k_max = min(int(opt.sync_orders_max), int(0.45 * win.fs / f_rot))
+        higher = win.significant_orders(
+            opt.nonsync_revs, tuple(n for n in range(1, k_max + 1) if n not in fit_orders_)
+        )
+        if higher:
+            win = _DwellFit(Xr, s0, pw, tuple(sorted({*fit_orders_, *higher})), nrev)
         fit, fs = win.fit, win.fs
+        report = [fit.orders.index(n) for n in opt.orders]
         ns_all = nonsync_content(
-            win.residual_tail(opt.nonsync_revs), fs, rotation_hz=f_rot, orders=opt.orders
+            win.residual_tail(opt.nonsync_revs),
+            fs,
+            rotation_hz=f_rot,
+            orders=range(1, int(0.5 * fs / f_rot) + 1),  # every synchronous line
         )
         for j, p in enumerate(members):
             x = Xr[j]
@@ -463,6 +477,8 @@ class _DwellFit:
         from rotorlab.signal.orders import fit_orders_uniform
 
         self.Xr = Xr
+        self.pw = pw
+        self.theta = None
         if s0.times_s is None and s0.sample_rate_hz:
             self.fs = float(s0.sample_rate_hz)
             # growth-rate statistics from at most ~128 evenly spaced revolutions
@@ -486,6 +502,7 @@ class _DwellFit:
 
             t = s0.times()
             th = shaft_angle(t, pw)
+            self.theta = th
             self.fs = (t.size - 1) / (t[-1] - t[0])
             self.fit, r = fit_orders(
                 np.vstack(Xr).T, th, orders=orders, n_revolutions=nrev, return_residual=True
@@ -509,6 +526,37 @@ class _DwellFit:
         """Residual ``(P, n)`` over the last ``n_revs`` revolutions (for the Welch PSD)."""
         R = self.rev_start.size - 1
         return self.residual(max(0, R - n_revs))
+
+    def significant_orders(
+        self, n_revs: int, candidates: Sequence[int], *, z: float = 5.0
+    ) -> tuple[int, ...]:
+        """Candidate synchronous orders present in the residual of the last ``n_revs``
+        revolutions: least-squares amplitude above ``z`` standard errors in any probe."""
+        if not candidates:
+            return ()
+        R = self.rev_start.size - 1
+        k0 = max(0, R - n_revs)
+        r = self.residual(k0)
+        if r.shape[1] <= 4 * (1 + 2 * len(candidates)):
+            return ()
+        if self.uf is not None:
+            from rotorlab.signal.orders import fit_orders_uniform
+
+            a = int(self.rev_start[k0]) - int(self.rev_start[0])
+            hfit = fit_orders_uniform(
+                list(r),
+                t0_s=self.t_first + a / self.fs,
+                sample_rate_hz=self.fs,
+                pulse_times_s=self.pw[k0:],
+                orders=candidates,
+                rev_stride=R + 1,
+            ).fit
+        else:
+            hfit = fit_orders(r.T, self.theta[self.rev_start[k0] :], orders=candidates)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            snr = hfit.amplitude_m / hfit.amplitude_std_m
+        keep = np.any(snr > z, axis=0)
+        return tuple(int(n) for n, k in zip(hfit.orders, keep, strict=True) if k)
 
     def envelope(self, j, nonsync, f_rot):
         """Envelope per revolution for the growth-rate fit.
