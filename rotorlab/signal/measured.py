@@ -204,26 +204,31 @@ class _Rows:
         self.add_many(1, **kw)
 
     def add_many(self, n: int, **kw: Any) -> None:
-        """Append ``n`` rows; each value is a scalar (broadcast) or an array of length n."""
+        """Append ``n`` rows; each value is a scalar (broadcast) or an array of length n.
+
+        Scalars are kept as ``(n, value)`` and expanded once in :meth:`arrays` (a
+        per-column ``broadcast_to`` per call cost more than the tracking of a window).
+        """
         for k, v in self.cols.items():
             val = kw.get(k, np.nan if k not in ("probe", "flags", "segment") else "")
-            if k in ("probe", "flags", "segment"):
-                arr = (
-                    np.full(n, val, dtype=object)
-                    if np.ndim(val) == 0
-                    else np.asarray(val, dtype=object)
-                )
+            if np.ndim(val) == 0:
+                v.append((n, val))
             else:
-                arr = np.broadcast_to(np.asarray(val), (n,))
-            v.append(arr)
+                v.append(np.asarray(val, dtype=object if k in _TEXT else None))
 
     def arrays(self) -> dict[str, np.ndarray]:
         dtypes = {"order": int, "_complex": complex}
         out = {}
         for k, v in self.cols.items():
-            dt = object if k in ("probe", "flags", "segment") else dtypes.get(k, float)
-            out[k] = np.concatenate([np.asarray(a, dtype=dt) for a in v]) if v else np.empty(0, dt)
+            dt = object if k in _TEXT else dtypes.get(k, float)
+            parts = [np.full(a[0], a[1], dtype=dt) if isinstance(a, tuple) else a for a in v]
+            out[k] = (
+                np.concatenate([np.asarray(a, dtype=dt) for a in parts]) if v else np.empty(0, dt)
+            )
         return out
+
+
+_TEXT = ("probe", "flags", "segment")
 
 
 def _spectrum_axis(sp) -> np.ndarray:

@@ -33,6 +33,11 @@ class NonSync:
     prominence
         Mean PSD within the line's +-2 bins over the median PSD of the searched band
         (a white residual gives ~1-2; a clear line >> 10).
+    sync_orders
+        Of the ``sync_candidates`` given to :func:`nonsync_content`, the synchronous
+        orders whose line (largest PSD within +-1 bin of ``n rotation_hz``) exceeds
+        ``sync_threshold`` times the median PSD of the searched band: synchronous
+        content the fit has not removed.
     """
 
     rms_m: float
@@ -40,6 +45,7 @@ class NonSync:
     peak_rms_m: float
     resolution_hz: float
     prominence: float = float("nan")
+    sync_orders: tuple[int, ...] = ()
 
 
 def nonsync_content(
@@ -51,6 +57,8 @@ def nonsync_content(
     resolution_hz: float | None = None,
     f_min_hz: float | None = None,
     exclude_bins: int = 2,
+    sync_candidates: Sequence[int] = (),
+    sync_threshold: float = 10.0,
 ) -> NonSync | list[NonSync]:
     """RMS and dominant non-synchronous frequency of a residual.
 
@@ -71,6 +79,9 @@ def nonsync_content(
         Lowest frequency searched; default ``rotation_hz / 4``.
     exclude_bins
         Half-width (bins) of the exclusion around each order line.
+    sync_candidates, sync_threshold
+        Synchronous orders to test for lines standing out of the noise floor (see
+        :attr:`NonSync.sync_orders`); the test reuses the same Welch PSD (no extra cost).
     """
     from scipy.signal import welch
 
@@ -89,9 +100,17 @@ def nonsync_content(
     )
     df = f[1] - f[0]
     mask = f >= (f_min_hz if f_min_hz is not None else rotation_hz / 4.0)
-    for m in orders:
-        if m > 0:
+    order_set = np.unique([int(m) for m in orders if m > 0])
+    if exclude_bins * df < 0.5 * rotation_hz:  # vectorised: the nearest order line only
+        near = np.rint(f / rotation_hz)
+        close = np.abs(f - near * rotation_hz) <= exclude_bins * df
+        mask &= ~(close & np.isin(near, order_set))
+    else:
+        for m in order_set:
             mask &= np.abs(f - m * rotation_hz) > exclude_bins * df
+    cand = [int(m) for m in sync_candidates if 0 < m * rotation_hz < f[-1]]
+    cbin = np.rint(np.array(cand, dtype=float) * rotation_hz / df).astype(np.int64)
+    cbin = np.clip(cbin[:, None] + np.arange(-1, 2)[None, :], 0, f.size - 1)
     out = []
     for j in range(R2.shape[0]):
         rms = float(np.sqrt(np.mean(R2[j] * R2[j]))) if n else float("nan")
@@ -104,5 +123,9 @@ def nonsync_content(
         peak = float(np.sqrt(np.sum(pj[lo:hi]) * df))
         med = float(np.median(pj[mask]))
         prom = float(np.mean(pj[lo:hi]) / med) if med > 0 else float("inf")
-        out.append(NonSync(rms, float(f[k]), peak, float(df), prom))
+        sync = ()
+        if cand:
+            hit = pj[cbin].max(axis=1) > sync_threshold * med
+            sync = tuple(m for m, h in zip(cand, hit, strict=True) if h)
+        out.append(NonSync(rms, float(f[k]), peak, float(df), prom, sync))
     return out[0] if one else out

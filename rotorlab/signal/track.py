@@ -354,23 +354,30 @@ def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tach
         Xr = [sigs[p].samples for p in members]  # P arrays, not stacked (no copy)
         win = _DwellFit(Xr, s0, pw, fit_orders_, nrev)
         # Synchronous orders above the fitted ones (up to sync_orders_max, below 0.45 fs)
-        # are not non-synchronous content: those significant over the tail are added to
-        # the fit (reported orders unchanged), so the residual statistics see only
-        # non-synchronous content.
+        # are not non-synchronous content: those whose lines stand out of the residual's
+        # Welch PSD are added to the fit (reported orders unchanged) and the residual is
+        # characterised again, so its statistics see only non-synchronous content.
+        f_nyq_orders = int(0.5 * win.fs / f_rot)
         k_max = min(int(opt.sync_orders_max), int(0.45 * win.fs / f_rot))
-        higher = win.significant_orders(
-            opt.nonsync_revs, tuple(n for n in range(1, k_max + 1) if n not in fit_orders_)
-        )
-        if higher:
-            win = _DwellFit(Xr, s0, pw, tuple(sorted({*fit_orders_, *higher})), nrev)
-        fit, fs = win.fit, win.fs
-        report = [fit.orders.index(n) for n in opt.orders]
+        higher = tuple(n for n in range(1, k_max + 1) if n not in fit_orders_)
         ns_all = nonsync_content(
             win.residual_tail(opt.nonsync_revs),
-            fs,
+            win.fs,
             rotation_hz=f_rot,
-            orders=range(1, int(0.5 * fs / f_rot) + 1),  # every synchronous line
+            orders=range(1, f_nyq_orders + 1),  # every synchronous line
+            sync_candidates=higher,
         )
+        extra = sorted({n for ns in ns_all for n in ns.sync_orders})
+        if extra:
+            win = _DwellFit(Xr, s0, pw, tuple(sorted({*fit_orders_, *extra})), nrev)
+            ns_all = nonsync_content(
+                win.residual_tail(opt.nonsync_revs),
+                win.fs,
+                rotation_hz=f_rot,
+                orders=range(1, f_nyq_orders + 1),
+            )
+        fit = win.fit
+        report = [fit.orders.index(n) for n in opt.orders]
         for j, p in enumerate(members):
             x = Xr[j]
             ns = ns_all[j]
@@ -481,14 +488,15 @@ class _DwellFit:
         self.theta = None
         if s0.times_s is None and s0.sample_rate_hz:
             self.fs = float(s0.sample_rate_hz)
-            # growth-rate statistics from at most ~128 evenly spaced revolutions
+            # growth-rate statistics from at most ~32 evenly spaced revolutions (each extra
+            # one costs a Python-level reduction per probe)
             self.uf = fit_orders_uniform(
                 Xr,
                 t0_s=s0.t0_s,
                 sample_rate_hz=self.fs,
                 pulse_times_s=pw,
                 orders=orders,
-                rev_stride=max(1, (pw.size - 1) // 128),
+                rev_stride=max(1, (pw.size - 1) // 32),
             )
             self.fit = self.uf.fit
             self.rev_start = self.uf.rev_start
@@ -526,37 +534,6 @@ class _DwellFit:
         """Residual ``(P, n)`` over the last ``n_revs`` revolutions (for the Welch PSD)."""
         R = self.rev_start.size - 1
         return self.residual(max(0, R - n_revs))
-
-    def significant_orders(
-        self, n_revs: int, candidates: Sequence[int], *, z: float = 5.0
-    ) -> tuple[int, ...]:
-        """Candidate synchronous orders present in the residual of the last ``n_revs``
-        revolutions: least-squares amplitude above ``z`` standard errors in any probe."""
-        if not candidates:
-            return ()
-        R = self.rev_start.size - 1
-        k0 = max(0, R - n_revs)
-        r = self.residual(k0)
-        if r.shape[1] <= 4 * (1 + 2 * len(candidates)):
-            return ()
-        if self.uf is not None:
-            from rotorlab.signal.orders import fit_orders_uniform
-
-            a = int(self.rev_start[k0]) - int(self.rev_start[0])
-            hfit = fit_orders_uniform(
-                list(r),
-                t0_s=self.t_first + a / self.fs,
-                sample_rate_hz=self.fs,
-                pulse_times_s=self.pw[k0:],
-                orders=candidates,
-                rev_stride=R + 1,
-            ).fit
-        else:
-            hfit = fit_orders(r.T, self.theta[self.rev_start[k0] :], orders=candidates)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            snr = hfit.amplitude_m / hfit.amplitude_std_m
-        keep = np.any(snr > z, axis=0)
-        return tuple(int(n) for n, k in zip(hfit.orders, keep, strict=True) if k)
 
     def envelope(self, j, nonsync, f_rot):
         """Envelope per revolution for the growth-rate fit.
