@@ -2,8 +2,9 @@
 
 Nothing is guessed: a file that is not in the rotorlab profile is read only through
 a mapping the user writes (a small TOML file, ``rotorlab ingest --map FILE``). The
-TOML is shared with the .mat readers (``variable`` keys are theirs, ``topic`` keys
-are MCAP's; each reader ignores the other's keys)::
+TOML is shared with the .mat readers (``variable``, ``sample_rate_variable``,
+``unit_key``, ``t0_s`` and ``t0_variable`` are theirs, ``topic`` keys are MCAP's; each
+reader ignores the other's keys, and a truly unknown key is an error with a suggestion)::
 
     [probes.disk_y]
     topic = "/laser/horizontal"   # MCAP topic
@@ -57,7 +58,9 @@ _PROBE_KEYS = {
     "axial_position_m",
     "sensor",
 }
-_MAT_KEYS = {"variable", "sample_rate_variable", "unit_key", "t0_variable"}
+#: Keys of the shared mapping TOML that only the .mat readers use (accepted and ignored
+#: here; rotorlab.io.mat_layout.MatProbeMap fields and ``unit_key``).
+_MAT_KEYS = {"variable", "sample_rate_variable", "unit_key", "unit_variable", "t0_s", "t0_variable"}
 
 
 @dataclass(frozen=True)
@@ -146,10 +149,19 @@ def _channel(name: str, spec: Any, key: str, where: str | None, *, kind: str) ->
         raise MappingError("expected a table", path=where, key=key)
     unknown = set(spec) - _PROBE_KEYS - _MAT_KEYS
     if unknown:
+        import difflib
+
+        hints = []
+        for k in sorted(unknown):
+            close = difflib.get_close_matches(k, sorted(_PROBE_KEYS | _MAT_KEYS), n=1)
+            if close:
+                hints.append(f"{k!r} -> did you mean {close[0]!r}?")
         raise MappingError(
-            f"unknown keys {sorted(unknown)}; expected some of {sorted(_PROBE_KEYS)}",
+            f"unknown keys {sorted(unknown)}; expected some of {sorted(_PROBE_KEYS)} "
+            f"(or the .mat keys {sorted(_MAT_KEYS)}, ignored for MCAP)"
+            + (f"; {'; '.join(hints)}" if hints else ""),
             path=where,
-            key=key,
+            key=f"{key}.{sorted(unknown)[0]}",
         )
     if "topic" not in spec:
         raise MappingError(

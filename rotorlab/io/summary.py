@@ -69,7 +69,8 @@ class RecordingSummary:
     dwell_steps
         Constant-speed intervals.
     gaps
-        ``{"probe", "sample", "t_s", "gap_s"}`` for each break between segments.
+        ``{"probe", "sample", "t_s", "gap_s"}`` for each break between segments
+        (segments that join end to end, within half a sample period, are no gap).
     nan_runs
         ``{"probe", "start_sample", "n_samples", "t_s"}`` (only when scanned).
     scanned
@@ -262,6 +263,8 @@ def summarize(rec: Recording, *, scan: bool = False) -> RecordingSummary:
         for prev, seg in zip(segs, segs[1:], strict=False):
             end_ns = prev.t0_ns + prev.n_samples * 1e9 / fs
             gap = (seg.t0_ns - end_ns) / 1e9
+            if abs(gap) < 0.5 / fs:  # end to end (e.g. one file per dwell): no gap
+                continue
             gaps.append(
                 {
                     "probe": name,
