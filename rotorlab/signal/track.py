@@ -576,13 +576,16 @@ class _DwellFit:
 
 
 def _ramp_windows(seg, pulses, opt):
-    """Ramp analysis windows: (pulses, read start, read stop) of about ramp_window_s each,
+    """Ramp analysis windows: (pulses, read start, read stop) of about ramp_window_s each
+    (a remainder shorter than half a window joins the last one: at most 1.5 ramp_window_s),
     read with two revolutions of padding on either side for the anti-alias filters."""
     out = []
     t = seg.t_start_s
     R = opt.revs_per_block
     while t < seg.t_stop_s:
         t_end = min(t + opt.ramp_window_s, seg.t_stop_s)
+        if seg.t_stop_s - t_end < 0.5 * opt.ramp_window_s:  # no short remainder window
+            t_end = seg.t_stop_s
         pw = _window_pulses(pulses, t, t_end)
         if pw.size < R + 1:
             break
