@@ -9,6 +9,7 @@ responses, and implements the registry entries ``hill`` of
 
 from __future__ import annotations
 
+import functools
 import warnings
 from typing import Literal
 
@@ -20,6 +21,7 @@ from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicForce, PeriodicMatrix, PeriodicSystem
 from rotorlab.solve.hill_basic import (
     block_energy,
+    hill_eig,
     hill_eigenproblem,
     select_basic,
     shift_vector_blocks,
@@ -58,12 +60,7 @@ def _sort_key(lam: np.ndarray) -> np.ndarray:
 def _solve_once(system: PeriodicSystem, omega: float, U: int, previous: np.ndarray | None) -> dict:
     n = system.ndof
     A, B = hill_eigenproblem(system, omega, U)
-    if B is None:
-        lam, vec = scipy.linalg.eig(A, check_finite=False)
-    else:
-        lam, vec = scipy.linalg.eig(A, B, check_finite=False)
-        ok = np.isfinite(lam)
-        lam, vec = lam[ok], vec[:, ok]
+    lam, vec = hill_eig(A, B, U)
     prev_sys = None
     if previous is not None and system.frame == "fixed":
         # rotating frame: the copy reported is decided by the fixed-frame dominance rule
@@ -158,31 +155,36 @@ def _fixed_frame_images(
     return out
 
 
-def _convergence_error(res: dict, nxt: dict, omega: float) -> float:
-    """Relative change of the basic eigenvalues (modulo j 2 Omega) between two truncations.
+def _all_eigenvalues(system: PeriodicSystem, omega: float, U: int) -> np.ndarray:
+    """Every eigenvalue of the Hill matrix of truncation ``U`` (no eigenvectors)."""
+    A, B = hill_eigenproblem(system, omega, U)
+    return hill_eig(A, B, U, vectors=False)[0]
 
-    Only eigenvalues inside the harmonic window (``|lambda| <= low_limit``; above it
-    the basic choice is by proximity to the averaged system, see
-    :func:`~rotorlab.solve.hill_basic.select_basic`) are compared, when there are any.
+
+def _convergence_error(lower: dict, nxt: dict, omega: float, solve_lower) -> float:
+    """Relative change of the basic eigenvalues from one truncation to the next.
+
+    Each basic eigenvalue of the higher truncation ``nxt`` inside the lower harmonic
+    window (``|lambda| <= 4 Omega (U_lower + 1)``; above it the basic choice is by
+    proximity to the averaged system, see
+    :func:`~rotorlab.solve.hill_basic.select_basic`) is compared with the nearest
+    eigenvalue of the lower truncation. A basic eigenvalue is a central copy (its
+    eigenvector lives in the low harmonic blocks), so the lower truncation holds the
+    same copy at nearly the same place, and the lower truncation needs no basic
+    selection (``lower["all"]`` suffices: no eigenvectors). The scale is the largest
+    compared ``|lambda|``. When no eigenvalue lies in the window (very low speed),
+    the basic sets of both truncations are paired one to one modulo ``j 2 Omega``
+    (:func:`scipy.optimize.linear_sum_assignment`), the lower one from
+    ``solve_lower()`` (with eigenvectors) unless ``lower`` has it.
     """
-    a, b = res["basic"], nxt["basic"]
-    lim = res["low_limit"]
-    if omega and np.any(np.abs(a) <= lim):
-        a = a[np.abs(a) <= lim]
-        d = a[:, None] - b[None, :]
-        d = np.abs(d - 2j * omega * np.round(d.imag / (2.0 * omega)))
-        scale = max(float(np.max(np.abs(a))), 1e-300)
-        return float(np.max(d.min(axis=1))) / scale
-    scale = max(float(np.max(np.abs(b), initial=0.0)), 1e-300)
-    return _match_error(a, b, omega) / scale
-
-
-def _match_error(a: np.ndarray, b: np.ndarray, omega: float) -> float:
-    """Largest distance between two eigenvalue sets modulo ``j 2 Omega`` (optimal pairing).
-
-    Modulo ``j 2 Omega`` the eigenvalues are the Floquet exponents, which is what has to
-    converge; which copy is reported does not matter here.
-    """
+    b = nxt["basic"]
+    lim = HIGH_FACTOR * 2.0 * abs(omega) * (lower["U"] + 1)
+    in_window = np.abs(b) <= lim
+    if omega and np.any(in_window):
+        b = b[in_window]
+        d = np.abs(b[:, None] - lower["all"][None, :]).min(axis=1)
+        return float(np.max(d)) / max(float(np.max(np.abs(b))), 1e-300)
+    a = lower["basic"] if "basic" in lower else solve_lower()["basic"]
     if a.size != b.size:
         return np.inf
     d = a[:, None] - b[None, :]
@@ -190,7 +192,16 @@ def _match_error(a: np.ndarray, b: np.ndarray, omega: float) -> float:
         d = d - 2j * omega * np.round(d.imag / (2.0 * omega))
     d = np.abs(d)
     r, c = scipy.optimize.linear_sum_assignment(d)
-    return float(np.max(d[r, c], initial=0.0))
+    scale = max(float(np.max(np.abs(b), initial=0.0)), 1e-300)
+    return float(np.max(d[r, c], initial=0.0)) / scale
+
+
+def _prev_u(U: int) -> int:
+    """The rung below ``U`` on the ladder of :func:`_next_u` (>= 1)."""
+    lo = max(1, U - 1)
+    while lo > 1 and _next_u(lo - 1) >= U:
+        lo -= 1
+    return lo
 
 
 def frozen_system(system: PeriodicSystem) -> PeriodicSystem:
@@ -219,6 +230,7 @@ def eigen_hill(
     tol: float = DEFAULT_TOL,
     u_max: int | None = None,
     previous: SpeedEigen | None = None,
+    start_harmonics: int | None = None,
     **_ignored,
 ) -> SpeedEigen:
     """Hill eigen-analysis of a periodic system at one speed.
@@ -252,6 +264,11 @@ def eigen_hill(
     previous
         Result at a nearby speed; used to pick the continuous copy when an
         eigenvector is spread evenly over two harmonic blocks.
+    start_harmonics
+        ``harmonics="auto"`` only: the first U tried (warm start in a sweep: the U that
+        converged at the previous speed): the ladder starts with the rung below it
+        (eigenvalues only) compared with it, and goes up when that fails. Default 2
+        (U = 1 against U = 2: the cold ladder).
 
     Returns
     -------
@@ -270,20 +287,33 @@ def eigen_hill(
     converged = True
     err = 0.0
     if harmonics == "auto" or harmonics is None:
-        U = 0 if not system.is_periodic else 1
-        res = _solve_once(system, omega, U, prev_eigs)
-        if system.is_periodic and omega != 0.0:
+        if not system.is_periodic or omega == 0.0:
+            U = 0 if not system.is_periodic else 1
+            res = _solve_once(system, omega, U, prev_eigs)
+        else:
             converged = False
             if u_max is None:
                 u_max = default_u_max(system.ndof)
-            while U < u_max:
-                U1 = min(_next_u(U), u_max)
-                nxt = _solve_once(system, omega, U1, prev_eigs)
-                err = _convergence_error(res, nxt, omega)
-                res, U = nxt, U1
+            start = 2 if start_harmonics is None else int(min(max(start_harmonics, 2), u_max))
+            # the rung below the start only needs its eigenvalues (see _convergence_error)
+            lower_u = _prev_u(start)
+            lower = {"U": lower_u, "all": _all_eigenvalues(system, omega, lower_u)}
+            U = start
+            while True:
+                res = _solve_once(system, omega, U, prev_eigs)
+                err = _convergence_error(
+                    lower,
+                    res,
+                    omega,
+                    functools.partial(_solve_once, system, omega, lower["U"], prev_eigs),
+                )
                 if err <= tol:
                     converged = True
                     break
+                if U >= u_max:
+                    break
+                lower = res
+                U = min(_next_u(U), u_max)
             if not converged:
                 warnings.warn(
                     f"Hill truncation not converged at U={U} (relative change {err:.2e} > {tol:.1e}) "

@@ -74,6 +74,93 @@ def hill_eigenproblem(
     return A, P
 
 
+def _realify(A: np.ndarray, nb: int) -> np.ndarray:
+    """``S^H A S`` for the unitary ``S`` that pairs harmonic blocks ``u`` and ``-u``.
+
+    Real coefficients give ``A_{-k} = conj(A_k)``, so the block reversal ``J``
+    (``X[u] -> X[-u]``) satisfies ``J A J = conj(A)`` and ``S^H A S`` is real with
+    ``S = [Q+, j Q-]`` (orthonormal real bases of the +1 and -1 eigenspaces of ``J``).
+    Column / row order: block 0, then ``(e_u + e_-u)/sqrt 2`` for u = 1..U, then
+    ``j (e_u - e_-u)/sqrt 2`` for u = 1..U.
+    """
+    U = (nb - 1) // 2
+    n = A.shape[0] // nb
+    r2 = np.sqrt(0.5)
+    hi = np.arange(U + 1, nb)  # blocks u = 1..U
+    lo = U - np.arange(1, U + 1)  # blocks u = -1..-U
+    a = A.reshape(nb, n, nb, n)
+    c = np.concatenate(
+        [
+            a[:, :, U : U + 1],
+            r2 * (a[:, :, hi] + a[:, :, lo]),
+            1j * r2 * (a[:, :, hi] - a[:, :, lo]),
+        ],
+        axis=2,
+    )
+    r = np.concatenate(
+        [c[U : U + 1], r2 * (c[hi] + c[lo]), -1j * r2 * (c[hi] - c[lo])],
+        axis=0,
+    )
+    return r.reshape(A.shape)
+
+
+def _unrealify(y: np.ndarray, nb: int) -> np.ndarray:
+    """Hill eigenvectors ``X = S y`` from eigenvectors ``y`` of :func:`_realify`'s matrix."""
+    U = (nb - 1) // 2
+    n = y.shape[0] // nb
+    r2 = np.sqrt(0.5)
+    b = y.reshape(nb, n, -1)
+    x = np.empty(b.shape, dtype=complex)
+    x[U] = b[0]
+    plus, minus = b[1 : U + 1], b[U + 1 :]
+    x[U + 1 :] = r2 * (plus + 1j * minus)
+    x[U - np.arange(1, U + 1)] = r2 * (plus - 1j * minus)
+    return x.reshape(y.shape)
+
+
+def hill_eig(
+    A: np.ndarray, B: np.ndarray | None, U: int, *, vectors: bool = True
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Eigenvalues (and right eigenvectors) of the Hill problem ``A X = lambda B X``.
+
+    For a real periodic system (``A_{-k} = conj(A_k)``, checked to 1e-12 of the norm)
+    the problem is first turned into an equivalent *real* one by the unitary
+    similarity of :func:`_realify` (same eigenvalues; eigenvectors mapped back), which
+    LAPACK solves about three times faster than the complex one; otherwise the
+    complex problem is solved as it is. Infinite eigenvalues of a singular ``B`` are
+    dropped. ``vectors=False`` skips the eigenvectors (returns None for them).
+    """
+    import scipy.linalg
+
+    nb = 2 * U + 1
+    mats = [A] if B is None else [A, B]
+    real = []
+    if U > 0 and np.iscomplexobj(A):
+        for m in mats:
+            r = _realify(m, nb)
+            scale = max(float(np.max(np.abs(r))), 1e-300)
+            if float(np.max(np.abs(r.imag))) > 1e-12 * scale:
+                real = []
+                break
+            real.append(np.ascontiguousarray(r.real))
+    use = real if real else mats
+    lam, vec = (
+        scipy.linalg.eig(use[0], None if B is None else use[1], right=vectors, check_finite=False)
+        if vectors
+        else (
+            scipy.linalg.eigvals(use[0], None if B is None else use[1], check_finite=False),
+            None,
+        )
+    )
+    if B is not None:
+        ok = np.isfinite(lam)
+        lam = lam[ok]
+        vec = None if vec is None else vec[:, ok]
+    if vec is not None and real:
+        vec = _unrealify(vec, nb)
+    return lam, vec
+
+
 def block_energy(vectors: np.ndarray, n: int, U: int) -> np.ndarray:
     """Fraction of each eigenvector's displacement energy per harmonic block, shape (2U+1, nvec)."""
     nb = 2 * U + 1

@@ -23,10 +23,11 @@ from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.results import StabilityResult
 from rotorlab.solve.sweep import (
     _eigen_at,
-    _map,
     _method_opts,
     _speeds,
+    _warm,
     choose_method,
+    eigen_grid,
     resolve_system,
 )
 from rotorlab.solve.types import SpeedEigen
@@ -76,6 +77,42 @@ def critical_speeds(system: PeriodicSystem, speeds_rad_s: np.ndarray) -> tuple[l
             except ValueError:
                 out.append(0.5 * (a + b))
     return sorted(out), basis
+
+
+class _Evaluator:
+    """Memoised per-speed eigen method for the refinement (root finding between grid points).
+
+    Grid results are reused (brentq starts at grid points); Hill with auto U starts
+    its truncation ladder at the largest U of the two grid neighbours.
+    """
+
+    def __init__(
+        self, method: str, system: PeriodicSystem, opts: dict[str, Any], w: np.ndarray, eigs
+    ) -> None:
+        self.method, self.system, self.opts = method, system, opts
+        self.w = np.asarray(w, dtype=float)
+        self.eigs = list(eigs)
+        self.cache: dict[float, SpeedEigen] = {float(x): e for x, e in zip(w, eigs, strict=True)}
+        self.evaluations = 0
+
+    def _start(self, om: float) -> int | None:
+        i = int(np.clip(np.searchsorted(self.w, om), 1, max(1, self.w.size - 1)))
+        near = [e for e in self.eigs[max(0, i - 1) : i + 1] if e.info.get("converged", False)]
+        us = [int(e.info["harmonics"]) for e in near if "harmonics" in e.info]
+        return max(us) if us else None
+
+    def __call__(self, om: float) -> SpeedEigen:
+        om = float(om)
+        hit = self.cache.get(om)
+        if hit is not None:
+            return hit
+        self.evaluations += 1
+        opts = self.opts
+        if _warm(self.method, opts):
+            opts = {**opts, "start_harmonics": self._start(om)}
+        e = _eigen_at(self.method, self.system, opts, om)
+        self.cache[om] = e
+        return e
 
 
 def _ranges_from_mask(
@@ -263,18 +300,16 @@ def stability(
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
     name = choose_method(system, method)
     mopts = _method_opts(name, harmonics, opts)
-    fn = functools.partial(_eigen_at, name, system, mopts)
-    eigs: list[SpeedEigen] = _map(executor, fn, w)
+    eigs: list[SpeedEigen] = eigen_grid(name, system, mopts, w, executor)
+    fn = _Evaluator(name, system, mopts, w, eigs)
     g = np.array([e.max_growth for e in eigs])
     if growth_tol is None:
         scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
         growth_tol = 1e-9 * max(scale, 1.0)
     thr = float(growth_tol)
     xtol = float(rpm_tol) * RPM_TO_RAD_S
-    n_eval = [0]
 
     def growth(om: float) -> float:
-        n_eval[0] += 1
         return float(fn(om).max_growth) - thr
 
     unstable = g > thr
@@ -337,7 +372,7 @@ def stability(
         open_ends=open_ends,
         mode_ranges=by_mode,
         info={
-            "refine_evaluations": n_eval[0],
+            "refine_evaluations": fn.evaluations,
             "narrow_ranges_found": narrow,
             "tongues_found": n_tongues,
             "harmonics": harmonics,

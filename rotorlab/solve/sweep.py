@@ -98,6 +98,71 @@ def _response_at(
     return _lookup(method, "response")(system, float(omega), load=load, **opts)
 
 
+def _warm(method: str, opts: dict[str, Any]) -> bool:
+    """Whether consecutive speeds can warm-start the Hill truncation ladder."""
+    return method == "hill" and opts.get("harmonics", "auto") in ("auto", None)
+
+
+def next_start_harmonics(eig: SpeedEigen, tol: float) -> int | None:
+    """First U to try at the next speed of a sweep (``eigen_hill(start_harmonics=...)``).
+
+    The U that converged here, one rung lower when the convergence error was already
+    below ``tol / 100`` (so the truncation can come down again as the speed changes),
+    None (cold ladder) when this speed did not converge.
+    """
+    info = eig.info
+    if not info.get("converged", False) or "harmonics" not in info:
+        return None
+    U = int(info["harmonics"])
+    if U < 2:
+        return None
+    if float(info.get("convergence_error", np.inf)) <= 1e-2 * tol:
+        return max(2, U - 1)
+    return U
+
+
+def _eigen_chunk(
+    method: str, system: PeriodicSystem, opts: dict[str, Any], omegas: Sequence[float]
+) -> list[SpeedEigen]:
+    """Eigen results at consecutive speeds; Hill with auto U warm-starts from the last speed."""
+    fn = _lookup(method, "eigen")
+    if not _warm(method, opts):
+        return [fn(system, float(om), **opts) for om in omegas]
+    from rotorlab.solve.hill import DEFAULT_TOL
+
+    tol = float(opts.get("tol", DEFAULT_TOL))
+    out: list[SpeedEigen] = []
+    start: int | None = opts.get("start_harmonics")
+    for om in omegas:
+        e = fn(system, float(om), **{**opts, "start_harmonics": start})
+        out.append(e)
+        start = next_start_harmonics(e, tol)
+    return out
+
+
+def eigen_grid(
+    method: str, system: PeriodicSystem, opts: dict[str, Any], speeds: np.ndarray, executor: Any
+) -> list[SpeedEigen]:
+    """Eigen results on a speed grid, in contiguous chunks (one per worker).
+
+    Within a chunk the speeds run in order, so Hill with ``harmonics="auto"`` starts
+    each speed's truncation ladder at the U that converged at the previous speed
+    (:func:`next_start_harmonics`) instead of at U = 1; an executor gets three
+    chunks per worker (``executor.workers``, default 2).
+    """
+    w = [float(x) for x in speeds]
+    workers = 1 if executor is None else int(getattr(executor, "workers", 2) or 2)
+    if not _warm(method, opts):
+        return _map(executor, functools.partial(_eigen_at, method, system, opts), w)
+    if workers <= 1:
+        return _eigen_chunk(method, system, opts, w)
+    # a few chunks per worker balance the uneven per-speed cost; each starts cold
+    n_chunks = max(1, min(len(w), 3 * workers))
+    chunks = [list(c) for c in np.array_split(np.asarray(w), n_chunks)]
+    parts = _map(executor, functools.partial(_eigen_chunk, method, system, opts), chunks)
+    return [e for part in parts for e in part]
+
+
 def _map(executor: Any, fn: Callable, items: Iterable) -> list:
     items = list(items)
     if executor is None:
@@ -312,8 +377,7 @@ def campbell(
     w = _speeds(speeds_rad_s)
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
     name = choose_method(system, method)
-    fn = functools.partial(_eigen_at, name, system, _method_opts(name, harmonics, opts))
-    eigs: list[SpeedEigen] = _map(executor, fn, w)
+    eigs = eigen_grid(name, system, _method_opts(name, harmonics, opts), w, executor)
     folded = [_fold(system, e) for e in eigs]
     idx = track_branches(
         w,
@@ -429,7 +493,7 @@ def response_sweep(
 
         ename = name if name in EIGEN_METHODS else choose_method(system, "auto")
         eopts = _method_opts(ename, harmonics, opts)
-        eigs = _map(executor, functools.partial(_eigen_at, ename, system, eopts), w)
+        eigs = eigen_grid(ename, system, eopts, w, executor)
         scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
         growth_tol = 1e-9 * max(scale, 1.0)
         unstable = np.array([e.max_growth > growth_tol for e in eigs])

@@ -1,0 +1,91 @@
+"""Fast Hill paths: the real form of the Hill matrix, vectors-free lower rungs, warm-started sweeps."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from rotorlab.model import load_model
+from rotorlab.model.system import PeriodicMatrix, PeriodicSystem
+from rotorlab.solve.hill import eigen_hill
+from rotorlab.solve.hill_basic import hill_eig, hill_eigenproblem
+from rotorlab.solve.sweep import eigen_grid
+
+MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
+RPM = np.pi / 30.0
+
+
+def _f1_fe() -> PeriodicSystem:
+    return load_model(MODELS / "laval_aniso.toml").assemble()
+
+
+def _nearest(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a[:, None] - b[None, :]).min(axis=1)))
+
+
+@pytest.mark.parametrize("U", [1, 3])
+def test_real_form_has_the_complex_spectrum_and_true_eigenvectors(U):
+    # F.1 FE rotor (28 DOF, non-circular shaft on anisotropic bearings) at 700 rpm.
+    # The real form is a unitary similarity: same eigenvalues up to LAPACK round-off
+    # (1e-12 of the spectral radius ~2.4e5 rad/s), and X = S y must satisfy A X = lambda X
+    # (residual 1e-11 of |A|; an error in the block mapping gives O(1) residuals).
+    s = _f1_fe()
+    A, B = hill_eigenproblem(s, 700 * RPM, U)
+    ref = scipy.linalg.eigvals(A)
+    lam, vec = hill_eig(A, B, U)
+    scale = float(np.max(np.abs(ref)))
+    assert lam.size == ref.size
+    assert _nearest(lam, ref) <= 1e-12 * scale and _nearest(ref, lam) <= 1e-12 * scale
+    resid = np.linalg.norm(A @ vec - vec * lam, axis=0) / np.linalg.norm(vec, axis=0)
+    assert float(np.max(resid)) <= 1e-11 * float(np.linalg.norm(A, 2))
+    vals_only, none = hill_eig(A, B, U, vectors=False)
+    assert none is None and _nearest(vals_only, ref) <= 1e-12 * scale
+
+
+def test_real_form_generalized_problem_and_complex_fallback():
+    # periodic mass (generalized pencil) in real form vs QZ on the complex pencil (1e-10 rel);
+    # a complex-coefficient system (A_-k != conj A_k) must fall back to the complex solver.
+    m = {(0, 0): np.eye(2), (0, 1): 0.1 * np.eye(2), (0, -1): 0.1 * np.eye(2)}
+    k0 = np.array([[100.0, 5.0], [-5.0, 150.0]])
+    k = {(0, 0): k0, (0, 1): np.array([[10.0, 2j], [2j, -10.0]])}
+    k[(0, -1)] = np.conj(k[(0, 1)])
+    s = PeriodicSystem(
+        frame="fixed",
+        M=PeriodicMatrix(2, m),
+        C=PeriodicMatrix.constant(0.2 * np.eye(2)),
+        K=PeriodicMatrix(2, k),
+    )
+    A, B = hill_eigenproblem(s, 3.0, 2)
+    assert B is not None
+    ref = scipy.linalg.eigvals(A, B)
+    lam, _ = hill_eig(A, B, 2)
+    assert _nearest(lam, ref) <= 1e-10 * np.max(np.abs(ref))
+    Ac = A.copy()
+    Ac[0, 1] += 0.5j  # breaks the conjugate symmetry
+    refc = scipy.linalg.eigvals(Ac, B)
+    lamc, _ = hill_eig(Ac, B, 2)
+    assert _nearest(lamc, refc) <= 1e-10 * np.max(np.abs(refc))
+
+
+def test_warm_started_sweep_equals_cold_solves():
+    # a sweep starts each speed's U ladder at the previous speed's U; the result must equal
+    # an independent cold solve at the same U (same matrices: 1e-9 rel) and be within the
+    # convergence tolerance (1e-6 of the largest in-window |lambda|, so 1e-5 rad/s on
+    # ~100 rad/s modes) of the cold auto-U result.
+    s = _f1_fe()
+    w = np.array([640.0, 650.0, 660.0, 670.0]) * RPM
+    warm = eigen_grid("hill", s, {"harmonics": "auto"}, w, None)
+    for om, e in zip(w, warm, strict=True):
+        assert e.info["converged"]
+        fixed = eigen_hill(s, om, harmonics=e.info["harmonics"])
+        np.testing.assert_allclose(e.eigenvalues, fixed.eigenvalues, rtol=1e-9, atol=1e-9)
+        cold = eigen_hill(s, om)
+        low = np.abs(cold.eigenvalues) < 200.0
+        assert _nearest(cold.eigenvalues[low], e.eigenvalues) <= 1e-5 * 200.0
+        assert e.max_growth == pytest.approx(cold.max_growth, abs=1e-4)
+    # 640-660 rpm lie inside the unstable range 635.43-665.25 rpm (dense Hill before the
+    # speed-up), 670 rpm outside it: growth > 0.1 1/s vs < 1e-6 1/s (round-off ~1e-9)
+    assert all(e.max_growth > 0.1 for e in warm[:3]) and warm[3].max_growth < 1e-6
