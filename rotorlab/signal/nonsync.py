@@ -10,6 +10,7 @@ non-synchronous line.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -48,6 +49,37 @@ class NonSync:
     sync_orders: tuple[int, ...] = ()
 
 
+@functools.lru_cache(maxsize=32)
+def _stft(nperseg: int, sample_rate_hz: float):
+    """The ``scipy.signal.ShortTimeFFT`` of :func:`welch_psd` (cached: its set-up sums the
+    window in Python, which cost more than the FFTs of a dwell's tail)."""
+    from scipy.signal import ShortTimeFFT, get_window
+
+    win = get_window("hann", nperseg)  # periodic, as scipy.signal.welch
+    return ShortTimeFFT(
+        win,
+        nperseg - nperseg // 2,
+        sample_rate_hz,
+        fft_mode="onesided",
+        scale_to="psd",
+        phase_shift=None,
+    )
+
+
+def welch_psd(x: np.ndarray, sample_rate_hz: float, nperseg: int) -> tuple[np.ndarray, np.ndarray]:
+    """``scipy.signal.welch(x, fs, nperseg=nperseg, detrend=False)`` (Hann, 50 % overlap,
+    one-sided density, mean of the segments) along the last axis, through a cached
+    ``ShortTimeFFT`` exactly as ``welch`` calls it (scipy's documented equivalence)."""
+    SFT = _stft(int(nperseg), float(sample_rate_hz))
+    n = x.shape[-1]
+    pxx = SFT.spectrogram(
+        x, detr=None, p0=0, p1=(n - nperseg // 2) // SFT.hop, k_offset=nperseg // 2, axis=-1
+    )
+    pxx = np.moveaxis(pxx, -2, -1)  # (..., segments, freq)
+    pxx[..., 1 : -1 if SFT.mfft % 2 == 0 else None] *= 2.0
+    return SFT.f, (pxx.mean(axis=-2) if pxx.shape[-2] > 1 else pxx[..., 0, :])
+
+
 def nonsync_content(
     residual: np.ndarray,
     sample_rate_hz: float,
@@ -83,21 +115,13 @@ def nonsync_content(
         Synchronous orders to test for lines standing out of the noise floor (see
         :attr:`NonSync.sync_orders`); the test reuses the same Welch PSD (no extra cost).
     """
-    from scipy.signal import welch
-
     r = np.asarray(residual, dtype=float)
     one = r.ndim == 1
     R2 = r[None, :] if one else r
     n = R2.shape[-1]
     res = resolution_hz if resolution_hz is not None else rotation_hz / 8.0
     nper = int(min(n, max(64, 2 ** int(np.ceil(np.log2(sample_rate_hz / res))))))
-    f, pxx = welch(
-        R2 - R2.mean(axis=-1, keepdims=True),
-        fs=sample_rate_hz,
-        nperseg=nper,
-        detrend=False,
-        axis=-1,
-    )
+    f, pxx = welch_psd(R2 - R2.mean(axis=-1, keepdims=True), sample_rate_hz, nper)
     df = f[1] - f[0]
     mask = f >= (f_min_hz if f_min_hz is not None else rotation_hz / 4.0)
     order_set = np.unique([int(m) for m in orders if m > 0])
