@@ -39,7 +39,8 @@ COLUMNS: tuple[str, ...] = (
 
 def phase_lag_deg(x: np.ndarray | complex) -> np.ndarray:
     """Phase lag in degrees [0, 360) of complex amplitude(s) ``x`` (design.md §3)."""
-    return np.mod(-np.degrees(np.angle(x)), 360.0)
+    p = np.mod(-np.degrees(np.angle(x)), 360.0)
+    return np.where(p >= 360.0, 0.0, p)[()]  # mod of a tiny negative angle rounds to 360.0
 
 
 @dataclass

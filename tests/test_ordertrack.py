@@ -11,6 +11,15 @@ def test_phase_lag_of_known_signal():
         assert phase_lag_deg(x) == pytest.approx(phi % 360.0, abs=1e-12)
 
 
+def test_phase_lag_is_below_360_for_tiny_angles():
+    # np.mod(5.7e-16, 360) of a tiny negative lag rounds to 360.0; the convention is [0, 360)
+    x = np.array([1.0 + 1e-17j, 1.0 - 1e-17j, 1.0 + 0j, -1.0 + 0j])
+    p = phase_lag_deg(x)
+    assert np.all((p >= 0.0) & (p < 360.0))
+    assert p[0] == 0.0 and p[1] == pytest.approx(5.7e-16, abs=1e-16) and p[3] == 180.0
+    assert isinstance(phase_lag_deg(1.0 + 1e-17j), float)
+
+
 def test_phase_lag_matches_time_signal_peak():
     # the positive peak of Re(X e^{j theta}) occurs at theta = lag
     X = 1.3 * np.exp(1j * 0.7)
