@@ -64,12 +64,18 @@ def growth_rate(t_s: np.ndarray, envelope: np.ndarray) -> float:
 
 def clip_fraction(x: np.ndarray) -> float:
     """Fraction of samples equal to the window maximum or minimum (the larger of the two)."""
+    return clip_stats(x)[0]
+
+
+def clip_stats(x: np.ndarray) -> tuple[float, float, float]:
+    """``(clip_fraction(x), min(x), max(x))`` with one pass for each extreme."""
     x = np.asarray(x)
     if x.size == 0:
-        return 0.0
+        return 0.0, float("nan"), float("nan")
     hi, lo = x.max(), x.min()
     tol = 1e-12 * max(abs(hi), abs(lo), 1e-300)
-    return float(max(np.count_nonzero(x >= hi - tol), np.count_nonzero(x <= lo + tol)) / x.size)
+    frac = max(np.count_nonzero(x >= hi - tol), np.count_nonzero(x <= lo + tol)) / x.size
+    return float(frac), float(lo), float(hi)
 
 
 def point_flags(

@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rotorlab.errors import RecordingError
-from rotorlab.signal.flags import FlagOptions, clip_fraction, growth_rate, point_flags
+from rotorlab.signal.flags import FlagOptions, clip_stats, growth_rate, point_flags
 from rotorlab.signal.keyphasor import (
     SpeedTrace,
     clean_pulses,
@@ -386,14 +386,14 @@ def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tach
             g = growth_rate(env_t, env)
             pos = [k for k, n in enumerate(fit.orders) if n > 0]
             sync_rms = float(np.sqrt(0.5 * np.sum(fit.amplitude_m[j, pos] ** 2))) if pos else 0.0
-            cf = clip_fraction(x)
+            cf, x_lo, x_hi = clip_stats(x)
             words = point_flags(
                 growth_1_per_s=g,
                 nonsync_rms_m=ns.rms_m,
                 sync_rms_m=sync_rms,
                 clip_frac=cf,
-                x_min_m=float(x.min()),
-                x_max_m=float(x.max()),
+                x_min_m=x_lo,
+                x_max_m=x_hi,
                 options=opt.flags,
                 tacholess=tacholess,
                 steady=True,
@@ -637,14 +637,14 @@ def _ramp_rows(p, x, sig, opt, rows, tacholess):
 
     R = opt.revs_per_block
     bo = block_orders(sig, orders=opt.orders, revs_per_block=R, overlap=opt.ramp_overlap)
-    cf = clip_fraction(x)
+    cf, x_lo, x_hi = clip_stats(x)
     words = point_flags(
         growth_1_per_s=np.nan,
         nonsync_rms_m=0.0,
         sync_rms_m=1.0,
         clip_frac=cf,
-        x_min_m=float(x.min()),
-        x_max_m=float(x.max()),
+        x_min_m=x_lo,
+        x_max_m=x_hi,
         options=opt.flags,
         tacholess=tacholess,
         steady=True,
