@@ -89,10 +89,12 @@ def modal_basis(
     w2, v = sla.eigh(ks, m0, subset_by_index=[0, n_modes - 1])
     if attachments and n_modes < n:
         cols = []
-        for a in (c0, k0 - k0.T):
-            if np.any(a):
+        scale = float(np.max(np.abs(k0)))
+        for a, ref in ((c0, float(np.max(np.abs(c0)))), (k0 - k0.T, scale)):
+            # only a genuine damping / cross-coupling part (not round-off asymmetry)
+            if ref > 0 and float(np.max(np.abs(a))) > 1e-9 * max(ref, scale * 1e-12):
                 u, sv, _ = np.linalg.svd(a)
-                cols.append(u[:, sv > 1e-10 * sv[0]])
+                cols.append(u[:, sv > 1e-8 * sv[0]])
         if cols:
             u = np.hstack(cols)
             w = np.linalg.solve(ks, u)

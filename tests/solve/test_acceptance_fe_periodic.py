@@ -184,3 +184,30 @@ def test_f2_visco_response_hill_equals_time_integration(visco_reduced, load):
         red, [660 * RPM, 1000 * RPM], load=load, rtol=1e-6, timeint_options={"rtol": 1e-8}
     )
     assert np.all(res.stable) and np.max(res.difference) < 1e-6
+
+
+# ----------------------------------------------------- F.2 uniform on elastic bearings
+def test_f2_elastic_bearings_hill_floquet_timeint_agree():
+    # Table F.8 (no damping): unstable between the first-mode critical speeds as on rigid
+    # bearings (grid 1200-1500 rpm, growth 17.2 1/s at 1350 rpm); Hill (reduced, 8 modes)
+    # = Floquet growth to 1e-6 relative to |lambda_crit| ~ 140 rad/s; stable speeds have
+    # zero growth (undamped) to round-off. Hill responses = time integration to 1e-6
+    # (measured 3e-11).
+    from rotorlab.solve.crosscheck import crosscheck_response
+    from rotorlab.solve.reduction import cached_reduction, eigen_reduced_hill
+
+    full = _model("f2_uniform_elastic").assemble(frame="fixed")
+    red = cached_reduction(full, 8).system
+    for rpm, unstable in ((1000, False), (1300, True), (2000, False)):
+        h = eigen_reduced_hill(full, rpm * RPM, n_modes=8)
+        f = eigen_floquet(red, rpm * RPM, tol=1e-8)
+        assert h.max_growth == pytest.approx(f.max_growth, abs=1e-6 * 140)
+        if unstable:
+            assert f.max_growth > 1.0
+        else:
+            assert abs(f.max_growth) < 1e-6
+    for load in ("unbalance", "gravity"):
+        res = crosscheck_response(
+            red, [660 * RPM, 1000 * RPM], load=load, rtol=1e-6, timeint_options={"rtol": 1e-8}
+        )
+        assert np.max(res.difference) < 1e-6
