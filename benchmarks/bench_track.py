@@ -11,7 +11,10 @@ rotorlab's writer. Then, each in a fresh interpreter and in the same run:
 Libraries are imported before timing and each operation is timed as the best of
 3 runs in the same interpreter (steady state, OS file cache warm for both).
 
-Throughput = samples (both probes) / wall time. Target: track >= 50 % of read.
+Throughput = samples (both probes) / wall time. Target: track >= 50 % of read. The CPU
+time of the process (``time.process_time``, all threads) is printed too: on a shared,
+loaded machine the wall-clock ratio swings with the load (and the read-ahead thread then
+overlaps nothing), the CPU ratio does not.
 Wall time is taken in an untraced interpreter; peak memory = ``tracemalloc``
 peak during the same operation in a second interpreter (numpy buffers are traced); "flat in recording length" means the peak at 2x the length is within
 1.25x of the peak at 1x.
@@ -109,18 +112,29 @@ def _child(mode: str, path: str, trace: bool) -> None:
 
     with read_recording(path) as rec:
         n = sum(i.n_samples for i in rec.probes.values())
-        best = float("inf")
+        best = best_cpu = float("inf")
         for _ in range(1 if trace else REPEATS):
             if trace:
                 tracemalloc.start()
+            c0 = time.process_time()
             t0 = time.perf_counter()
             rows = op(rec)
             best = min(best, time.perf_counter() - t0)
+            best_cpu = min(best_cpu, time.process_time() - c0)
             peak = tracemalloc.get_traced_memory()[1] if trace else 0
             if trace:
                 tracemalloc.stop()
     print(
-        json.dumps({"mode": mode, "samples": n, "seconds": best, "peak_bytes": peak, "rows": rows})
+        json.dumps(
+            {
+                "mode": mode,
+                "samples": n,
+                "seconds": best,
+                "cpu_seconds": best_cpu,
+                "peak_bytes": peak,
+                "rows": rows,
+            }
+        )
     )
 
 
@@ -173,7 +187,9 @@ def main() -> int:
         print(
             f"{L:5.0f} s: read {r_tp:7.2f} MS/s ({rd['seconds']:.2f} s, peak {rd['peak_bytes'] / 1e6:.1f} MB) | "
             f"track {t_tp:7.2f} MS/s ({tr['seconds']:.2f} s, peak {tr['peak_bytes'] / 1e6:.1f} MB, "
-            f"{tr['rows']} rows) | track/read = {t_tp / r_tp * 100:5.1f} %"
+            f"{tr['rows']} rows) | track/read = {t_tp / r_tp * 100:5.1f} % "
+            f"(CPU time: read {rd['cpu_seconds']:.3f} s, track {tr['cpu_seconds']:.3f} s, "
+            f"{rd['cpu_seconds'] / tr['cpu_seconds'] * 100:5.1f} %)"
         )
     (_r1, t1), (r2, t2) = results[lengths[0]], results[lengths[1]]
     ratio = (t2["samples"] / t2["seconds"]) / (r2["samples"] / r2["seconds"])
