@@ -63,6 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     rpm = np.linspace(args.rpm_min, args.rpm_max, args.speeds)
 
     t0 = time.perf_counter()
+    c0 = time.process_time()
     red = cached_reduction(system, args.modes)
     results = []
     prev = None
@@ -78,6 +79,7 @@ def main(argv: list[str] | None = None) -> int:
             prev.info["converged"] = prev.info["converged"] if h == "auto" else None
             results.append(prev)
     t_fast = time.perf_counter() - t0
+    cpu_fast = time.process_time() - c0
     growth = np.array([r.max_growth for r in results])
     us = np.array([r.info["harmonics"] for r in results])
     unconverged = sum(1 for r in results if r.info["converged"] is False)
@@ -126,7 +128,8 @@ def main(argv: list[str] | None = None) -> int:
         f"watched |lambda| <= {cutoff:.0f} rad/s"
     )
     print(
-        f"fast sweep: {args.speeds} speeds {args.rpm_min:.0f}-{args.rpm_max:.0f} rpm in {t_fast:.2f} s "
+        f"fast sweep: {args.speeds} speeds {args.rpm_min:.0f}-{args.rpm_max:.0f} rpm in {t_fast:.2f} s wall, "
+        f"{cpu_fast:.2f} s CPU "
         f"({1e3 * t_fast / args.speeds:.1f} ms/speed), U by convergence {us.min()}..{us.max()} "
         f"(tol 1e-6, checked at {checked} speeds), unconverged: {unconverged}, warnings: {len(caught)}"
     )
