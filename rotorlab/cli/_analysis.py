@@ -13,6 +13,9 @@ from typing import Any
 
 from rotorlab.cli._common import parse_rpm_range
 
+#: ``--jobs`` default: periodic-system sweeps with at least this many speeds use 2 workers
+AUTO_JOBS_MIN_SPEEDS = 40
+
 
 def harmonics_arg(text: str) -> int | str:
     """``--harmonics``: a non-negative integer U or ``auto``."""
@@ -75,9 +78,10 @@ def add_model_arguments(
     p.add_argument(
         "--jobs",
         type=int,
-        default=1,
+        default=None,
         metavar="N",
-        help="worker processes (1: serial, 0: one per CPU)",
+        help="worker processes (1: serial, 0: one per CPU; default: 2 (at most the CPUs) "
+        f"for Hill sweeps of periodic systems with >= {AUTO_JOBS_MIN_SPEEDS} speeds, else 1)",
     )
 
 
@@ -111,11 +115,36 @@ def speeds_rad_s(args: argparse.Namespace):
     return rpm_to_rad_s(args.rpm)
 
 
-def executor(args: argparse.Namespace):
-    """A context-managed executor from ``--jobs``."""
+def resolve(args: argparse.Namespace, model: Any) -> Any:
+    """The model's :class:`~rotorlab.model.system.PeriodicSystem` for ``--frame``/``--stiffness``."""
+    from rotorlab.solve.sweep import resolve_system
+
+    return resolve_system(model, frame=args.frame, stiffness=args.stiffness)
+
+
+def executor(args: argparse.Namespace, system: Any = None, n_speeds: int = 0):
+    """A context-managed executor from ``--jobs``.
+
+    Without ``--jobs``: 2 worker processes (at most ``os.cpu_count()``) when ``system``
+    has periodic coefficients and the grid has at least ``AUTO_JOBS_MIN_SPEEDS`` speeds
+    (Hill sweeps cost ~0.1-1 s per speed; starting a worker ~1 s), else serial. Worker
+    processes are started with one BLAS thread each (``OPENBLAS_NUM_THREADS`` etc.
+    unless already set), so that the workers do not oversubscribe the cores.
+    """
+    import os
+
     from rotorlab.parallel import get_executor
 
-    return get_executor(workers=args.jobs)
+    workers = args.jobs
+    if workers is None:
+        periodic = bool(getattr(system, "is_periodic", False))
+        workers = (
+            min(2, os.cpu_count() or 1) if periodic and n_speeds >= AUTO_JOBS_MIN_SPEEDS else 1
+        )
+    if workers != 1:
+        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ.setdefault(var, "1")  # inherited by the spawned workers
+    return get_executor(workers=workers)
 
 
 def print_json(obj: Any) -> None:

@@ -31,11 +31,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.plot:
         _analysis.check_png(args.plot)
-    model = _analysis.load(args)
-    with _analysis.executor(args) as ex:
-        res = campbell(
-            model, _analysis.speeds_rad_s(args), executor=ex, **_analysis.sweep_kwargs(args)
-        )
+    system = _analysis.resolve(args, _analysis.load(args))
+    w = _analysis.speeds_rad_s(args)
+    with _analysis.executor(args, system, len(w)) as ex:
+        res = campbell(system, w, executor=ex, **_analysis.sweep_kwargs(args))
     if args.json:
         _analysis.print_json(res.to_dict())
         return 0

@@ -36,10 +36,11 @@ def run(args: argparse.Namespace) -> int:
             "floquet gives eigenvalues only; use --method hill (or auto/constant) for forced responses",
             key="--method",
         )
-    model = _analysis.load(args)
+    system = _analysis.resolve(args, _analysis.load(args))
     kw = _analysis.sweep_kwargs(args)
-    with _analysis.executor(args) as ex:
-        res = response_sweep(model, _analysis.speeds_rad_s(args), load=args.load, executor=ex, **kw)
+    w = _analysis.speeds_rad_s(args)
+    with _analysis.executor(args, system, len(w)) as ex:
+        res = response_sweep(system, w, load=args.load, executor=ex, **kw)
     track = res.to_ordertrack()
     if args.csv:
         track.to_csv(args.csv)

@@ -37,12 +37,14 @@ def run(args: argparse.Namespace) -> int:
 
     if args.rpm_tol <= 0:
         raise RotorlabError("--rpm-tol must be > 0 (rpm)", key="--rpm-tol")
-    model = _analysis.load(args)
-    with _analysis.executor(args) as ex:
+    system = _analysis.resolve(args, _analysis.load(args))
+    w = _analysis.speeds_rad_s(args)
+    with _analysis.executor(args, system, len(w)) as ex:
         res = stability(
-            model,
-            _analysis.speeds_rad_s(args),
+            system,
+            w,
             rpm_tol=args.rpm_tol,
+            tongues=args.tongues,
             executor=ex,
             **_analysis.sweep_kwargs(args),
         )

@@ -23,6 +23,7 @@ from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.results import StabilityResult
 from rotorlab.solve.sweep import (
     _eigen_at,
+    _map,
     _method_opts,
     _speeds,
     _warm,
@@ -115,6 +116,28 @@ class _Evaluator:
         return e
 
 
+def _edge_root(
+    method: str,
+    system: PeriodicSystem,
+    opts: dict[str, Any],
+    thr: float,
+    xtol: float,
+    item: tuple[float, float, float, float, int | None],
+) -> float:
+    """Root of ``max_growth - thr`` in ``[a, b]`` (known end values; picklable for executors)."""
+    a, b, ga, gb, start = item
+    o = {**opts, "start_harmonics": start} if _warm(method, opts) else opts
+
+    def f(om: float) -> float:
+        if om == a:
+            return ga
+        if om == b:
+            return gb
+        return float(_eigen_at(method, system, o, om).max_growth) - thr
+
+    return float(scipy.optimize.brentq(f, a, b, xtol=xtol))
+
+
 def _ranges_from_mask(
     w: np.ndarray, mask: np.ndarray, edge: Callable[[int], float]
 ) -> tuple[list[tuple[float, float]], list[tuple[bool, bool]]]:
@@ -145,6 +168,7 @@ def _mode_ranges(
     fn: Callable[[float], SpeedEigen],
     thr: float,
     xtol: float,
+    known_edges: dict[int, float] | None = None,
 ) -> list[dict[str, Any]]:
     """Unstable ranges of each growing mode (ranges of different modes may overlap).
 
@@ -209,6 +233,10 @@ def _mode_ranges(
     def edges_in(i: int) -> list[float]:
         if i not in roots:
             n0, n1 = sets[i].size, sets[i + 1].size
+            if known_edges and i in known_edges and {n0, n1} == {0, 1}:
+                # the only growing mode appears/disappears: the edge of the union range
+                roots[i] = [known_edges[i]]
+                return roots[i]
             found = []
             for k in range(min(n0, n1), max(n0, n1)):
                 try:
@@ -313,9 +341,24 @@ def stability(
         return float(fn(om).max_growth) - thr
 
     unstable = g > thr
-    ranges, open_ends = _ranges_from_mask(
-        w, unstable, lambda i: float(scipy.optimize.brentq(growth, w[i], w[i + 1], xtol=xtol))
-    )
+    # the edges are independent root searches: run them on the executor too
+    changes = [i for i in range(w.size - 1) if unstable[i] != unstable[i + 1]]
+    items = [
+        (
+            float(w[i]),
+            float(w[i + 1]),
+            g[i] - thr,
+            g[i + 1] - thr,
+            fn._start(0.5 * (w[i] + w[i + 1])),
+        )
+        for i in changes
+    ]
+    if executor is None or len(items) < 2:
+        roots = [float(scipy.optimize.brentq(growth, a, b, xtol=xtol)) for a, b, *_ in items]
+    else:
+        roots = _map(executor, functools.partial(_edge_root, name, system, mopts, thr, xtol), items)
+    edge_at = dict(zip(changes, roots, strict=True))
+    ranges, open_ends = _ranges_from_mask(w, unstable, lambda i: edge_at[i])
     # narrow ranges between grid points
     narrow = 0
     for i in range(1, w.size - 1):
@@ -357,7 +400,7 @@ def stability(
     ranges = [ranges[k] for k in order]
     open_ends = [open_ends[k] for k in order]
     crit, basis = critical_speeds(system, w)
-    by_mode = _mode_ranges(w, eigs, fn, thr, xtol) if by_mode_ranges else []
+    by_mode = _mode_ranges(w, eigs, fn, thr, xtol, edge_at) if by_mode_ranges else []
     return StabilityResult(
         speeds_rad_s=w,
         max_growth=g,

@@ -148,3 +148,20 @@ def test_periodic_model_runs_with_hill_options(capsys):
     d = json.loads(out)
     assert d["method"] == "hill"
     assert "unstable_ranges_rpm" in d
+
+
+def test_stability_tongues_flag_finds_the_narrow_tongue(capsys):
+    # F.1 Laval 2-DOF, exact series stiffness, undamped: a parametric tongue only ~0.001 rpm
+    # wide at 391.8137-391.8149 rpm (narrow_unstable_ranges, confirmed in H3's tests by an
+    # independent solve_ivp monodromy). A 10 rpm grid alone cannot see it (growth is exactly
+    # 0 around it); --tongues must find it end to end. Edges within 0.005 rpm (xtol 1e-5 rad/s
+    # = 1e-4 rpm inside the search; the width check also rejects a grid-cell-wide "range").
+    args = ("stability", ANISO2, "--rpm", "380:400:10", "--json")
+    code, out, err = run(capsys, *args)
+    assert code == 0, err
+    assert json.loads(out)["unstable_ranges_rpm"] == []
+    code, out, err = run(capsys, *args, "--tongues")
+    assert code == 0, err
+    ((lo, hi),) = json.loads(out)["unstable_ranges_rpm"]
+    assert lo == pytest.approx(391.8137, abs=5e-3) and hi == pytest.approx(391.8149, abs=5e-3)
+    assert 0 < hi - lo < 0.01

@@ -89,3 +89,34 @@ def test_warm_started_sweep_equals_cold_solves():
     # 640-660 rpm lie inside the unstable range 635.43-665.25 rpm (dense Hill before the
     # speed-up), 670 rpm outside it: growth > 0.1 1/s vs < 1e-6 1/s (round-off ~1e-9)
     assert all(e.max_growth > 0.1 for e in warm[:3]) and warm[3].max_growth < 1e-6
+
+
+class _TwoWorkers:
+    """In-process executor that reports 2 workers (exercises the chunked / parallel-edge paths)."""
+
+    workers = 2
+
+    def __init__(self):
+        self.calls = 0
+
+    def map(self, fn, items):
+        self.calls += 1
+        return [fn(x) for x in items]
+
+
+def test_chunked_sweep_and_parallel_edges_equal_the_serial_result():
+    # Laval 2-DOF on anisotropic bearings (exact stiffness, Hill auto U): the chunked grid
+    # (each chunk starts cold) and the edge searches run through the executor must give the
+    # serial ranges to the edge tolerance (rpm_tol 0.05 rpm; brentq brackets are identical,
+    # so in practice to ~1e-9 rpm) and the same grid growth rates (1e-9 1/s).
+    from rotorlab.solve.ranges import stability
+
+    model = load_model(MODELS / "laval2dof_aniso.toml")
+    w = np.arange(560.0, 1000.0, 20.0) * RPM
+    serial = stability(model, w)
+    ex = _TwoWorkers()
+    par = stability(model, w, executor=ex)
+    assert ex.calls == 2  # one map for the grid chunks, one for the edges
+    assert len(serial.unstable_ranges_rpm) >= 2
+    np.testing.assert_allclose(par.unstable_ranges_rpm, serial.unstable_ranges_rpm, atol=0.05)
+    np.testing.assert_allclose(par.max_growth, serial.max_growth, atol=1e-9)
