@@ -37,8 +37,8 @@ class NonSync:
     sync_orders
         Of the ``sync_candidates`` given to :func:`nonsync_content`, the synchronous
         orders whose line (largest PSD within +-1 bin of ``n rotation_hz``) exceeds
-        ``sync_threshold`` times the median PSD of the searched band: synchronous
-        content the fit has not removed.
+        ``sync_threshold`` times the median PSD of the bins more than 1.5 bins off every
+        synchronous line: synchronous content the fit has not removed.
     """
 
     rms_m: float
@@ -135,21 +135,27 @@ def nonsync_content(
     cand = [int(m) for m in sync_candidates if 0 < m * rotation_hz < f[-1]]
     cbin = np.rint(np.array(cand, dtype=float) * rotation_hz / df).astype(np.int64)
     cbin = np.clip(cbin[:, None] + np.arange(-1, 2)[None, :], 0, f.size - 1)
+    # noise floor for the synchronous-line test: bins off every n*rotation_hz by more than
+    # one bin (exists also for a few revolutions, where the +-exclude_bins mask is empty)
+    off_sync = (f >= rotation_hz / 4.0) & (
+        np.abs(f - np.rint(f / rotation_hz) * rotation_hz) > 1.5 * df
+    )
     out = []
     for j in range(R2.shape[0]):
         rms = float(np.sqrt(np.mean(R2[j] * R2[j]))) if n else float("nan")
-        if not np.any(mask):
-            out.append(NonSync(rms, float("nan"), 0.0, float(df), 0.0))
-            continue
         pj = pxx[j]
+        sync = ()
+        if cand and np.count_nonzero(off_sync) >= 8:
+            floor = float(np.median(pj[off_sync]))
+            hit = pj[cbin].max(axis=1) > sync_threshold * floor
+            sync = tuple(m for m, h in zip(cand, hit, strict=True) if h)
+        if not np.any(mask):
+            out.append(NonSync(rms, float("nan"), 0.0, float(df), 0.0, sync))
+            continue
         k = int(np.flatnonzero(mask)[np.argmax(pj[mask])])
         lo, hi = max(k - 2, 0), min(k + 3, f.size)
         peak = float(np.sqrt(np.sum(pj[lo:hi]) * df))
         med = float(np.median(pj[mask]))
         prom = float(np.mean(pj[lo:hi]) / med) if med > 0 else float("inf")
-        sync = ()
-        if cand:
-            hit = pj[cbin].max(axis=1) > sync_threshold * med
-            sync = tuple(m for m, h in zip(cand, hit, strict=True) if h)
         out.append(NonSync(rms, float(f[k]), peak, float(df), prom, sync))
     return out[0] if one else out

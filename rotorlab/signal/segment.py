@@ -3,7 +3,9 @@
 Criterion (stated in the docs and in every :class:`Segment`):
 
 1. The local speed slope is the least-squares slope of rpm vs time over a
-   centred window of ``window_s`` seconds. Samples with
+   centred window of ``window_s`` seconds, widened to +-1.5 local sample
+   spacings where the speed samples are sparser (one per revolution below
+   ~120 rpm for a 1 s window), so that it always holds ~3 samples. Samples with
    ``|slope| <= max_rate_rpm_per_s`` are *steady*.
 2. Runs of steady samples lasting at least ``min_dwell_s`` are dwell
    candidates. Gaps in the speed trace longer than ``max_gap_s`` split runs.
@@ -64,7 +66,7 @@ class Segment:
         return self.t_stop_s - self.t_start_s
 
 
-def _rolling_slope(t: np.ndarray, y: np.ndarray, half_window_s: float) -> np.ndarray:
+def _rolling_slope(t: np.ndarray, y: np.ndarray, half_window_s: float | np.ndarray) -> np.ndarray:
     """Least-squares slope of y(t) over [t_i - h, t_i + h] for every i (cumulative sums)."""
     lo = np.searchsorted(t, t - half_window_s, side="left")
     hi = np.searchsorted(t, t + half_window_s, side="right")
@@ -131,7 +133,11 @@ def segment_speed(
     rpm = np.asarray(speed.rpm, dtype=float)
     if t.size < 3:
         return [_stats("ramp", t, rpm, 0.0)] if t.size else []
-    slope = _rolling_slope(t, rpm, 0.5 * window_s)
+    # the window holds at least ~3 speed samples (one per revolution from a keyphasor:
+    # at 100 rpm a 1 s window would hold one or two and no slope)
+    dt = np.diff(t)
+    local = np.maximum(np.concatenate([dt[:1], dt]), np.concatenate([dt, dt[-1:]]))
+    slope = _rolling_slope(t, rpm, np.maximum(0.5 * window_s, 1.5 * local))
     steady = np.abs(slope) <= max_rate_rpm_per_s
     gap = np.diff(t) > max_gap_s
     # run boundaries: change of steadiness or a gap

@@ -368,6 +368,8 @@ def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tach
             sync_candidates=higher,
         )
         extra = sorted({n for ns in ns_all for n in ns.sync_orders})
+        if win.rev_start.size - 1 < 8 and higher:  # too few revolutions for the PSD test
+            extra = list(win.significant_orders(opt.nonsync_revs, higher))
         if extra:
             win = _DwellFit(Xr, s0, pw, tuple(sorted({*fit_orders_, *extra})), nrev)
             ns_all = nonsync_content(
@@ -534,6 +536,37 @@ class _DwellFit:
         """Residual ``(P, n)`` over the last ``n_revs`` revolutions (for the Welch PSD)."""
         R = self.rev_start.size - 1
         return self.residual(max(0, R - n_revs))
+
+    def significant_orders(
+        self, n_revs: int, candidates: Sequence[int], *, z: float = 5.0
+    ) -> tuple[int, ...]:
+        """Candidate synchronous orders present in the residual of the last ``n_revs``
+        revolutions: least-squares amplitude above ``z`` standard errors in any probe."""
+        if not candidates:
+            return ()
+        R = self.rev_start.size - 1
+        k0 = max(0, R - n_revs)
+        r = self.residual(k0)
+        if r.shape[1] <= 4 * (1 + 2 * len(candidates)):
+            return ()
+        if self.uf is not None:
+            from rotorlab.signal.orders import fit_orders_uniform
+
+            a = int(self.rev_start[k0]) - int(self.rev_start[0])
+            hfit = fit_orders_uniform(
+                list(r),
+                t0_s=self.t_first + a / self.fs,
+                sample_rate_hz=self.fs,
+                pulse_times_s=self.pw[k0:],
+                orders=candidates,
+                rev_stride=R + 1,
+            ).fit
+        else:
+            hfit = fit_orders(r.T, self.theta[self.rev_start[k0] :], orders=candidates)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            snr = hfit.amplitude_m / hfit.amplitude_std_m
+        keep = np.any(snr > z, axis=0)
+        return tuple(int(n) for n, k in zip(hfit.orders, keep, strict=True) if k)
 
     def envelope(self, j, nonsync, f_rot):
         """Envelope per revolution for the growth-rate fit.
