@@ -1,4 +1,4 @@
-"""``rotorlab campbell MODEL --rpm START:STOP:STEP [--json | --csv FILE | --plot FILE.png]``."""
+"""``rotorlab campbell MODEL --rpm START:STOP:STEP [--json | [--csv FILE] [--plot FILE.png]]``."""
 
 from __future__ import annotations
 
@@ -15,13 +15,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         "reported in the fixed frame.",
     )
     _analysis.add_model_arguments(p)
-    out = p.add_mutually_exclusive_group()
-    out.add_argument("--json", action="store_true", help="print the result as JSON")
-    out.add_argument(
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument(
         "--csv", metavar="FILE", help="write one row per (speed, mode) with unit-suffixed columns"
     )
-    out.add_argument(
+    p.add_argument(
         "--plot", metavar="FILE.png", help="write Campbell and damping-ratio plots (PNG)"
+    )
+    p.add_argument(
+        "--max-frequency",
+        type=float,
+        default=None,
+        metavar="RAD_S",
+        help="plot only branches below this frequency [rad/s] (default: 4 x the top speed; "
+        "CSV/JSON keep every branch)",
     )
     p.set_defaults(func=run)
 
@@ -29,6 +36,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from rotorlab.solve.sweep import campbell
 
+    if args.json and (args.csv or args.plot):
+        from rotorlab.errors import RotorlabError
+
+        raise RotorlabError("--json prints to stdout; use it without --csv/--plot", key="--json")
     if args.plot:
         _analysis.check_png(args.plot)
     system = _analysis.resolve(args, _analysis.load(args))
@@ -42,12 +53,17 @@ def run(args: argparse.Namespace) -> int:
     if args.csv:
         _analysis.write_csv(df, args.csv)
         print(f"wrote {len(df)} rows ({res.speeds_rad_s.size} speeds) to {args.csv}")
-        return 0
     if args.plot:
+        import numpy as np
+
         from rotorlab.viz.plots import save_campbell
 
-        save_campbell(res, args.plot)
+        top = args.max_frequency
+        if top is None:
+            top = 4.0 * float(w[-1]) if float(w[-1]) > 0 else np.inf
+        save_campbell(res.below(top), args.plot)
         print(f"wrote {args.plot}")
+    if args.csv or args.plot:
         return 0
     wide = df.pivot_table(index="speed_rpm", columns="mode", values="frequency_rad_s")
     wide.columns = [f"mode{m}_rad_s" for m in wide.columns]

@@ -122,6 +122,25 @@ class CampbellResult:
         )
         return df[np.isfinite(lam.ravel())].reset_index(drop=True)
 
+    def below(self, max_frequency_rad_s: float) -> CampbellResult:
+        """Only the points at or below ``max_frequency_rad_s`` [rad/s] (``|Im|``), for plots.
+
+        Points above become NaN; branches left empty are dropped.
+        """
+        from dataclasses import replace
+
+        lam = np.where(
+            np.abs(self.eigenvalues.imag) <= max_frequency_rad_s, self.eigenvalues, np.nan
+        )
+        cols = np.flatnonzero(np.any(np.isfinite(lam), axis=0))
+        return replace(
+            self,
+            eigenvalues=lam[:, cols],
+            whirl=self.whirl[:, cols],
+            mode_numbers=self.mode_numbers[cols],
+            modes=None if self.modes is None else self.modes[:, :, cols],
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict: speeds in rpm and one entry per positive branch."""
         branches = []

@@ -331,6 +331,36 @@ def _fold(
     return vals[k], None if vecs is None else vecs[:, k], whirl[k]
 
 
+def _with_sidebands(system: PeriodicSystem, eig: SpeedEigen, enabled: bool) -> SpeedEigen:
+    """Hill result plus the ``2 Omega`` images of the low modes (the thesis' convention).
+
+    A periodic system's free vibration of exponent ``lambda`` contains every frequency
+    ``Im(lambda) + 2 u Omega``. For a basic eigenvalue with ``-2 Omega < Im(lambda) < 0``
+    the copy ``lambda + j 2 Omega`` has a positive frequency ``2 Omega - |Im(lambda)|``;
+    the thesis lists it as an eigenvalue of its own (Table 7.2, F.1 at 700 rpm:
+    54.5 = 2 Omega - 92.0 and 78.4 = 2 Omega - 68.2 rad/s next to 68.2 and 92.0). These
+    copies are added with whirl label ``"sideband"`` (a zero mode-shape column: they are
+    tracked by their eigenvalue). The rule uses no eigenvector weights, so each line is
+    continuous in speed.
+    """
+    if not enabled or eig.method != "hill" or eig.omega == 0.0 or system.frame != "fixed":
+        return eig
+    from dataclasses import replace
+
+    lam = np.asarray(eig.eigenvalues)
+    sel = (lam.imag < 0) & (lam.imag > -2.0 * eig.omega)
+    if not np.any(sel):
+        return eig
+    side = lam[sel] + 2j * eig.omega
+    whirl = _whirl_of(system, eig)
+    modes = eig.modes
+    if modes is not None:
+        modes = np.concatenate([modes, np.zeros((modes.shape[0], side.size), complex)], axis=1)
+    info = dict(eig.info)
+    info["whirl"] = np.concatenate([whirl, np.full(side.size, "sideband", dtype=object)])
+    return replace(eig, eigenvalues=np.concatenate([lam, side]), modes=modes, info=info)
+
+
 def campbell(
     system_or_model: Any,
     speeds_rad_s: Sequence[float] | np.ndarray,
@@ -341,6 +371,7 @@ def campbell(
     frame: str = "auto",
     stiffness: str | None = None,
     mac_weight: float = 1.0,
+    sidebands: bool = True,
     **opts: Any,
 ) -> CampbellResult:
     """Campbell diagram: fixed-frame eigenvalues versus speed, tracked by continuity.
@@ -367,6 +398,11 @@ def campbell(
         Passed to ``model.assemble`` when a model is given.
     mac_weight
         Weight of the mode-shape MAC in the tracking cost.
+    sidebands
+        Hill, fixed frame: also show the ``2 Omega - |Im(lambda)|`` images of the modes
+        below ``2 Omega`` (whirl ``"sideband"``; the thesis lists them as eigenvalues,
+        e.g. Table 7.2's 54.5 and 78.4 rad/s of the F.1 rotor at 700 rpm). False:
+        basic eigenvalues only.
     **opts
         Further options of the eigen method.
 
@@ -378,7 +414,7 @@ def campbell(
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
     name = choose_method(system, method)
     eigs = eigen_grid(name, system, _method_opts(name, harmonics, opts), w, executor)
-    folded = [_fold(system, e) for e in eigs]
+    folded = [_fold(system, _with_sidebands(system, e, sidebands)) for e in eigs]
     idx = track_branches(
         w,
         [f[0] for f in folded],

@@ -165,3 +165,18 @@ def test_stability_tongues_flag_finds_the_narrow_tongue(capsys):
     ((lo, hi),) = json.loads(out)["unstable_ranges_rpm"]
     assert lo == pytest.approx(391.8137, abs=5e-3) and hi == pytest.approx(391.8149, abs=5e-3)
     assert 0 < hi - lo < 0.01
+
+
+def test_campbell_csv_and_plot_together(capsys, tmp_path):
+    # README/issue usage: one run writes both the CSV and the PNG; --json cannot be combined
+    csv, png = tmp_path / "c.csv", tmp_path / "c.png"
+    code, out, err = run(
+        capsys, "campbell", RIGID2, "--rpm", "0:1500:100", "--csv", str(csv), "--plot", str(png)
+    )
+    assert code == 0, err
+    assert len(pd.read_csv(csv)) == 16 * 2 + 1  # as in test_campbell_csv_json_plot
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    code, out, err = run(
+        capsys, "campbell", RIGID2, "--rpm", "0:1500:100", "--json", "--csv", str(csv)
+    )
+    assert code != 0 and "--json" in err

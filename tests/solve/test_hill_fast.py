@@ -120,3 +120,29 @@ def test_chunked_sweep_and_parallel_edges_equal_the_serial_result():
     assert len(serial.unstable_ranges_rpm) >= 2
     np.testing.assert_allclose(par.unstable_ranges_rpm, serial.unstable_ranges_rpm, atol=0.05)
     np.testing.assert_allclose(par.max_growth, serial.max_growth, atol=1e-9)
+
+
+def test_periodic_fe_campbell_shows_table_7_2_low_modes():
+    # F.1 FE rotor (non-circular shaft, anisotropic bearings, fixed frame, Hill auto U) at
+    # 700 rpm: Table 7.2 FEM lists 54.47/68.17/78.42/92.05 rad/s (Rayleigh, thesis U = 1);
+    # converged Hill = Floquet gives 54.558/68.167/78.441/92.049 (H3b's FE acceptance test).
+    # 54.56 and 78.44 are the 2 Omega images of 92.05 and 68.17 ("sideband" rows): they must
+    # sum with their parent to 2 Omega (1e-9 rad/s: the same eigenvalue shifted by j 2 Omega).
+    from rotorlab.solve.sweep import campbell
+
+    model = load_model(MODELS / "laval_aniso.toml")
+    w = np.array([680.0, 690.0, 700.0]) * RPM
+    df = campbell(model, w).to_dataframe()
+    at = df[df.speed_rpm == 700.0].sort_values("frequency_rad_s")
+    low = at.frequency_rad_s.to_numpy()[:4]
+    assert low == pytest.approx([54.558, 68.167, 78.441, 92.049], abs=0.01)
+    assert low == pytest.approx([54.47, 68.17, 78.42, 92.05], abs=0.1)
+    assert list(at.whirl[:4]) == ["sideband", "forward", "sideband", "backward"]
+    assert low[0] + low[3] == pytest.approx(2 * w[2], abs=1e-9)
+    assert low[1] + low[2] == pytest.approx(2 * w[2], abs=1e-9)
+    # tracked along speed, the sideband branch is 2 Omega minus its parent branch (1e-9 rad/s)
+    side = df[df["mode"] == at["mode"].iloc[0]].sort_values("speed_rpm").frequency_rad_s
+    parent = df[df["mode"] == at["mode"].iloc[3]].sort_values("speed_rpm").frequency_rad_s
+    assert side.to_numpy() + parent.to_numpy() == pytest.approx(2 * w, abs=1e-9)
+    basic = campbell(model, w, sidebands=False).to_dataframe()
+    assert not (basic.whirl == "sideband").any()
