@@ -257,11 +257,15 @@ def track_branches(
             slope = (hist[s - 1] - hist[s - 2]) / h0
             ok = np.isfinite(slope)
             pred[ok] = prev[ok] + slope[ok] * h1
-        spacing = np.diff(np.sort(np.abs(new.imag)))
-        scale = max(float(np.median(spacing[spacing > 0])) if np.any(spacing > 0) else 1.0, 1e-9)
-        scale = max(scale, 1e-6 * float(np.max(np.abs(new), initial=1.0)))
+        # distance in units of each candidate's own gap to its nearest neighbour: the
+        # low modes of an FE rotor are tens of rad/s apart, the high ones thousands
+        gap = np.abs(new[:, None] - new[None, :])
+        gap[np.diag_indices_from(gap)] = np.inf
+        gap = gap.min(axis=1) if new.size > 1 else np.ones(new.size)
+        floor = 1e-6 * float(np.max(np.abs(new), initial=1.0))
+        scale = np.maximum(np.where(np.isfinite(gap), gap, 1.0), max(floor, 1e-9))
         fill = np.where(np.isfinite(pred), pred, 0.0)
-        cost = np.abs(fill[:, None] - new[None, :]) / scale
+        cost = np.abs(fill[:, None] - new[None, :]) / scale[None, :]
         cost[~np.isfinite(pred), :] = 1e6
         if modes[s] is not None and mac_weight:
             for b in range(B):
@@ -352,6 +356,13 @@ def _with_sidebands(system: PeriodicSystem, eig: SpeedEigen, enabled: bool) -> S
     if not np.any(sel):
         return eig
     side = lam[sel] + 2j * eig.omega
+    # inside a parametric tongue the locked exponents sit at Im = -Omega: their image is
+    # the conjugate of an eigenvalue already listed (equal to round-off, not to 1e-9)
+    known = np.concatenate([lam, np.conj(lam)])
+    tol = 1e-7 * max(float(np.max(np.abs(side))), 1.0)
+    side = side[np.abs(side[:, None] - known[None, :]).min(axis=1) > tol]
+    if side.size == 0:
+        return eig
     whirl = _whirl_of(system, eig)
     modes = eig.modes
     if modes is not None:
