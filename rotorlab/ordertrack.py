@@ -74,21 +74,31 @@ class OrderTrack:
 
     def __post_init__(self) -> None:
         if self.source not in ("measured", "model"):
-            raise ValueError(f"OrderTrack.source must be 'measured' or 'model', got {self.source!r}")
+            raise ValueError(
+                f"OrderTrack.source must be 'measured' or 'model', got {self.source!r}"
+            )
         self.speed_rpm = np.asarray(self.speed_rpm, dtype=float)
         n = self.speed_rpm.shape[0]
         self.probe = np.asarray(self.probe, dtype=object)
         self.order = np.asarray(self.order, dtype=int)
         self.amplitude_m = np.asarray(self.amplitude_m, dtype=float)
         self.phase_deg = np.asarray(self.phase_deg, dtype=float)
-        self.flags = np.asarray(self.flags, dtype=object) if len(self.flags) else np.full(n, "", dtype=object)
+        self.flags = (
+            np.asarray(self.flags, dtype=object)
+            if len(self.flags)
+            else np.full(n, "", dtype=object)
+        )
         self.extra = {k: np.asarray(v) for k, v in self.extra.items()}
         for name in ("probe", "order", "amplitude_m", "phase_deg", "flags"):
             if getattr(self, name).shape != (n,):
-                raise ValueError(f"OrderTrack column {name!r} has shape {getattr(self, name).shape}, expected ({n},)")
+                raise ValueError(
+                    f"OrderTrack column {name!r} has shape {getattr(self, name).shape}, expected ({n},)"
+                )
         for k, v in self.extra.items():
             if v.shape[:1] != (n,):
-                raise ValueError(f"OrderTrack extra column {k!r} has length {v.shape[:1]}, expected {n}")
+                raise ValueError(
+                    f"OrderTrack extra column {k!r} has length {v.shape[:1]}, expected {n}"
+                )
 
     def __len__(self) -> int:
         return int(self.speed_rpm.shape[0])
@@ -123,7 +133,9 @@ class OrderTrack:
             order=order,
             amplitude_m=amp,
             phase_deg=ph,
-            flags=np.full(n, "", dtype=object) if flags is None else np.asarray(flags, dtype=object),
+            flags=np.full(n, "", dtype=object)
+            if flags is None
+            else np.asarray(flags, dtype=object),
             extra=dict(extra or {}),
         )
 

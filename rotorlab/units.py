@@ -29,13 +29,17 @@ SPEED_UNITS: dict[str, float] = {
 
 def rpm_to_rad_s(rpm):
     """Convert shaft speed from rpm to rad/s (works on scalars and arrays)."""
-    return np.asarray(rpm, dtype=float) * RPM_TO_RAD_S if np.ndim(rpm) else float(rpm) * RPM_TO_RAD_S
+    return (
+        np.asarray(rpm, dtype=float) * RPM_TO_RAD_S if np.ndim(rpm) else float(rpm) * RPM_TO_RAD_S
+    )
 
 
 def rad_s_to_rpm(omega):
     """Convert shaft speed from rad/s to rpm (works on scalars and arrays)."""
     return (
-        np.asarray(omega, dtype=float) * RAD_S_TO_RPM if np.ndim(omega) else float(omega) * RAD_S_TO_RPM
+        np.asarray(omega, dtype=float) * RAD_S_TO_RPM
+        if np.ndim(omega)
+        else float(omega) * RAD_S_TO_RPM
     )
 
 

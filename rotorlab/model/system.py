@@ -55,7 +55,9 @@ def _check_real_pairs(terms: Mapping[tuple[int, int], np.ndarray], what: str) ->
                 raise ValueError(f"{what}[{p},{k}] must be real for the time signal to be real")
             continue
         partner = terms.get((p, -k))
-        if partner is None or not np.allclose(partner, np.conj(a), rtol=1e-10, atol=1e-14 * (1 + np.max(np.abs(a)))):
+        if partner is None or not np.allclose(
+            partner, np.conj(a), rtol=1e-10, atol=1e-14 * (1 + np.max(np.abs(a)))
+        ):
             raise ValueError(f"{what}[{p},{-k}] must equal conj({what}[{p},{k}])")
 
 
@@ -112,7 +114,11 @@ class PeriodicMatrix:
         out: dict[int, np.ndarray] = {}
         for (p, k), a in self.terms.items():
             term = a * (omega**p)
-            out[k] = out[k] + term if k in out else term.astype(complex if np.iscomplexobj(a) or k else float)
+            out[k] = (
+                out[k] + term
+                if k in out
+                else term.astype(complex if np.iscomplexobj(a) or k else float)
+            )
         if 0 not in out:
             out[0] = np.zeros((self.n, self.n))
         return out
@@ -257,7 +263,9 @@ class PeriodicSystem:
     def max_harmonic(self) -> int:
         return max(self.M.max_harmonic, self.C.max_harmonic, self.K.max_harmonic)
 
-    def matrices(self, omega: float) -> tuple[dict[int, np.ndarray], dict[int, np.ndarray], dict[int, np.ndarray]]:
+    def matrices(
+        self, omega: float
+    ) -> tuple[dict[int, np.ndarray], dict[int, np.ndarray], dict[int, np.ndarray]]:
         """Harmonic parts ``(M_k, C_k, K_k)`` at speed ``omega`` [rad/s]."""
         return self.M.harmonics(omega), self.C.harmonics(omega), self.K.harmonics(omega)
 

@@ -118,7 +118,10 @@ def probe_orders_from_harmonics(
     for probe in system.probes:
         th = np.radians(probe.direction_deg)
         if system.frame == "fixed":
-            S = {n: np.cos(th) * (probe.row_a @ q) + np.sin(th) * (probe.row_b @ q) for n, q in dof_harmonics.items()}
+            S = {
+                n: np.cos(th) * (probe.row_a @ q) + np.sin(th) * (probe.row_b @ q)
+                for n, q in dof_harmonics.items()
+            }
         else:
             s = system.rotation_sign
             W = {n: probe.row_a @ q + 1j * (probe.row_b @ q) for n, q in dof_harmonics.items()}

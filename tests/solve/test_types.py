@@ -11,7 +11,9 @@ def _sys(frame, sign=1):
         ProbeMap("y", 0.0, 0.0, np.array([1.0, 0.0]), np.array([0.0, 1.0])),
         ProbeMap("z", 90.0, 0.0, np.array([1.0, 0.0]), np.array([0.0, 1.0])),
     )
-    return PeriodicSystem(frame, eye, PeriodicMatrix.zeros(2), eye, probes=probes, rotation_sign=sign)
+    return PeriodicSystem(
+        frame, eye, PeriodicMatrix.zeros(2), eye, probes=probes, rotation_sign=sign
+    )
 
 
 @pytest.mark.parametrize("sign", [1, -1])
