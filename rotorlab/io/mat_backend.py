@@ -18,7 +18,13 @@ import numpy as np
 from rotorlab.errors import RecordingError
 from rotorlab.io.mat_common import MatStore, open_store
 from rotorlab.io.mat_layout import MatLayout, MatMapping, resolve_layout, tacho_to_ns
-from rotorlab.io.recording import ProbeInfo, RecordingBackend, RecordingMetadata, Segment
+from rotorlab.io.recording import (
+    ProbeInfo,
+    RecordingBackend,
+    RecordingMetadata,
+    Segment,
+    window_sorted,
+)
 
 NS_PER_S = 1_000_000_000
 
@@ -178,9 +184,7 @@ class MatFileBackend(RecordingBackend):
     def tacho_times_ns(self, t_start_ns=None, t_stop_ns=None):
         if self._tacho is None:
             return None
-        a = 0 if t_start_ns is None else int(np.searchsorted(self._tacho, t_start_ns))
-        b = self._tacho.size if t_stop_ns is None else int(np.searchsorted(self._tacho, t_stop_ns))
-        return self._tacho[a:b]
+        return window_sorted(self._tacho, t_start_ns, t_stop_ns)
 
     def speed_info(self) -> ProbeInfo | None:
         return self._speed

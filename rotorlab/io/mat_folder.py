@@ -37,7 +37,13 @@ from rotorlab.errors import MappingError, RecordingError
 from rotorlab.io.mat_backend import MatFileBackend, check_monotonic, mapping_from_any
 from rotorlab.io.mat_common import open_store
 from rotorlab.io.mat_layout import resolve_layout
-from rotorlab.io.recording import ProbeInfo, RecordingBackend, RecordingMetadata, Segment
+from rotorlab.io.recording import (
+    ProbeInfo,
+    RecordingBackend,
+    RecordingMetadata,
+    Segment,
+    window_sorted,
+)
 
 NS_PER_S = 1_000_000_000
 _ORDERS = ("speed", "time", "name")
@@ -428,9 +434,7 @@ class MatFolderBackend(RecordingBackend):
     def tacho_times_ns(self, t_start_ns=None, t_stop_ns=None):
         if self._tacho is None:
             return None
-        a = 0 if t_start_ns is None else int(np.searchsorted(self._tacho, t_start_ns))
-        b = self._tacho.size if t_stop_ns is None else int(np.searchsorted(self._tacho, t_stop_ns))
-        return self._tacho[a:b]
+        return window_sorted(self._tacho, t_start_ns, t_stop_ns)
 
     def metadata(self) -> RecordingMetadata:
         base = self._backends[0].metadata().to_dict()

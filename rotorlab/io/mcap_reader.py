@@ -27,7 +27,13 @@ from rotorlab.errors import MappingError, RecordingError
 from rotorlab.io import mcap_schema as ms
 from rotorlab.io.mcap_file import McapFile
 from rotorlab.io.mcap_mapping import TIME_UNITS_NS, ChannelMap, McapMapping, load_mapping
-from rotorlab.io.recording import ProbeInfo, RecordingBackend, RecordingMetadata, Segment
+from rotorlab.io.recording import (
+    ProbeInfo,
+    RecordingBackend,
+    RecordingMetadata,
+    Segment,
+    window_sorted,
+)
 
 PROBE_PREFIX = "/probe/"
 INDEX_RECORD = "rotorlab.index"
@@ -576,9 +582,7 @@ class McapBackend(RecordingBackend):
     def tacho_times_ns(self, t_start_ns=None, t_stop_ns=None):
         if self._tacho is None:
             return None
-        a = 0 if t_start_ns is None else int(np.searchsorted(self._tacho, t_start_ns))
-        b = self._tacho.size if t_stop_ns is None else int(np.searchsorted(self._tacho, t_stop_ns))
-        return self._tacho[a:b]
+        return window_sorted(self._tacho, t_start_ns, t_stop_ns)
 
     def speed_info(self) -> ProbeInfo | None:
         if "speed" not in self._tables:

@@ -362,7 +362,7 @@ class ArrayBackend(RecordingBackend):
     def tacho_times_ns(self, t_start_ns=None, t_stop_ns=None):
         if self._tacho is None:
             return None
-        return _window_sorted(self._tacho, t_start_ns, t_stop_ns)
+        return window_sorted(self._tacho, t_start_ns, t_stop_ns)
 
     def speed_info(self) -> ProbeInfo | None:
         return None if self._speed is None else self._speed[0]
@@ -376,7 +376,10 @@ class ArrayBackend(RecordingBackend):
         return self._meta
 
 
-def _window_sorted(times_ns: np.ndarray, t_start_ns: int | None, t_stop_ns: int | None):
+def window_sorted(
+    times_ns: np.ndarray, t_start_ns: int | None, t_stop_ns: int | None
+) -> np.ndarray:
+    """The slice of sorted int64 ns times in [t_start_ns, t_stop_ns) (None: open end)."""
     a = 0 if t_start_ns is None else int(np.searchsorted(times_ns, t_start_ns, side="left"))
     b = times_ns.size if t_stop_ns is None else int(np.searchsorted(times_ns, t_stop_ns, "left"))
     return times_ns[a:b]
@@ -692,7 +695,7 @@ class Recording:
             return None
         a = None if t_start is None else self.start_ns + _s_to_ns(t_start)
         b = None if t_stop is None else self.start_ns + _s_to_ns(t_stop)
-        sel = _window_sorted(self._tacho_ns, a, b)
+        sel = window_sorted(self._tacho_ns, a, b)
         return (sel - self.start_ns).astype(np.float64) / NS_PER_S
 
     def tacho_times_ns(self) -> np.ndarray | None:
