@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         top = args.max_frequency
         if top is None:
             top = 4.0 * float(w[-1]) if float(w[-1]) > 0 else np.inf
-        save_campbell(res.below(top), args.plot)
+        save_campbell(res.below(top), args.plot, unstable=res)
         print(f"wrote {args.plot}")
     if args.csv or args.plot:
         return 0

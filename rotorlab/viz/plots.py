@@ -18,7 +18,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
     from rotorlab.model.system import PeriodicSystem
-    from rotorlab.solve.results import CampbellResult, ResponseResult
+    from rotorlab.solve.results import CampbellResult, ResponseResult, StabilityResult
     from rotorlab.solve.types import SpeedEigen
 
 _WHIRL_STYLE = {"forward": "-", "backward": "--", "planar": ":", "": "-"}
@@ -53,17 +53,81 @@ def _branch_segments(speed: np.ndarray, values: np.ndarray, whirl: np.ndarray):
             start = i
 
 
+def unstable_ranges_rpm(
+    source: CampbellResult | StabilityResult | Sequence[tuple[float, float]],
+    *,
+    growth_tol: float | None = None,
+) -> list[tuple[float, float]]:
+    """Unstable speed ranges ``[(lo, hi), ...]`` [rpm] to shade on a plot.
+
+    Parameters
+    ----------
+    source
+        A :class:`~rotorlab.solve.results.StabilityResult` (its root-refined
+        ``unstable_ranges_rad_s`` are used as they are), a
+        :class:`~rotorlab.solve.results.CampbellResult`, or ranges already in rpm.
+        For a Campbell result a grid speed is unstable where the largest growth
+        rate ``max Re(Lambda)`` over all branches exceeds the tolerance; each
+        contiguous run of unstable grid speeds becomes one range reaching half a
+        grid step beyond its first and last unstable speeds (clipped to the grid),
+        so an edge is within half a grid step of the true one.
+    growth_tol
+        Growth rate [1/s] above which a speed counts as unstable (Campbell results
+        only). Default: ``result.info["growth_tol"]`` if set, else the rule of
+        :func:`rotorlab.solve.ranges.stability`, ``1e-9 * max |Lambda|`` over the grid.
+
+    Returns
+    -------
+    list of (float, float)
+    """
+    if hasattr(source, "unstable_ranges_rad_s"):
+        k = 30.0 / np.pi
+        return [(float(lo) * k, float(hi) * k) for lo, hi in source.unstable_ranges_rad_s]
+    if not hasattr(source, "growth_rates"):
+        return [(float(lo), float(hi)) for lo, hi in source]
+    rpm = np.asarray(source.speeds_rpm, dtype=float)
+    lam = np.asarray(source.eigenvalues)
+    if rpm.size == 0 or not np.any(np.isfinite(lam)):
+        return []
+    if growth_tol is None:
+        growth_tol = source.info.get("growth_tol")
+    if growth_tol is None:
+        growth_tol = 1e-9 * max(float(np.nanmax(np.abs(lam))), 1.0)
+    with np.errstate(invalid="ignore"):
+        growth = np.nanmax(np.where(np.isfinite(lam), lam.real, -np.inf), axis=1)
+    unstable = growth > float(growth_tol)
+    edges = np.diff(np.concatenate(([0], unstable.astype(np.int8), [0])))
+    mids = np.concatenate(([rpm[0]], 0.5 * (rpm[1:] + rpm[:-1]), [rpm[-1]]))
+    starts = np.flatnonzero(edges == 1)
+    stops = np.flatnonzero(edges == -1)  # one past the last unstable index
+    return [(float(mids[a]), float(mids[b])) for a, b in zip(starts, stops, strict=True)]
+
+
+def _shade_unstable(ax: Any, ranges: Sequence[tuple[float, float]]) -> None:
+    for i, (lo, hi) in enumerate(ranges):
+        ax.axvspan(lo, hi, color="red", alpha=0.12, lw=0, label="unstable" if i == 0 else None)
+
+
 def plot_campbell(
     result: CampbellResult,
     *,
     ax: Any = None,
     orders: Sequence[float] = (1.0, 2.0),
     frequency_unit: str = "rad/s",
+    unstable: Any = None,
 ) -> Figure:
     """Campbell diagram: fixed-frame frequency of every positive branch vs speed [rpm].
 
     Solid: forward whirl, dashed: backward, dotted: planar. Grey lines are the
-    excitation orders ``n * Omega``.
+    excitation orders ``n * Omega``. Unstable speed ranges are shaded red.
+
+    Parameters
+    ----------
+    unstable
+        What to shade, anything :func:`unstable_ranges_rpm` accepts (e.g. a
+        StabilityResult with refined edges, or the full Campbell result when
+        ``result`` is a :meth:`~rotorlab.solve.results.CampbellResult.below`
+        view). Default: ``result`` itself.
     """
     if ax is None:
         fig, axes = _figure()
@@ -85,9 +149,10 @@ def plot_campbell(
             textcoords="offset points",
         )
     omega = result.speeds_rad_s * scale
-    for n in orders:
-        ax.plot(rpm, n * omega, color="0.6", lw=0.8)
+    for n, ls in zip(orders, ("-", "-.", ":", (0, (5, 1))) * len(orders), strict=False):
+        ax.plot(rpm, n * omega, ls, color="0.5", lw=0.8, label=f"{n:g}X excitation")
         ax.annotate(f"{n:g}X", (rpm[-1], n * omega[-1]), fontsize=7, color="0.4")
+    _shade_unstable(ax, unstable_ranges_rpm(result if unstable is None else unstable))
     ax.set_xlabel("shaft speed [rpm]")
     ax.set_ylabel(f"natural frequency, fixed frame [{'Hz' if scale != 1.0 else 'rad/s'}]")
     ax.set_title(
@@ -97,11 +162,15 @@ def plot_campbell(
     )
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
     return fig
 
 
-def plot_damping(result: CampbellResult, *, ax: Any = None) -> Figure:
-    """Damping ratio ``-Re(Lambda)/|Lambda|`` of every positive branch vs speed [rpm]."""
+def plot_damping(result: CampbellResult, *, ax: Any = None, unstable: Any = None) -> Figure:
+    """Damping ratio ``-Re(Lambda)/|Lambda|`` of every positive branch vs speed [rpm].
+
+    Unstable speed ranges are shaded red; ``unstable`` as for :func:`plot_campbell`.
+    """
     if ax is None:
         fig, axes = _figure()
         ax = axes[0, 0]
@@ -110,19 +179,25 @@ def plot_damping(result: CampbellResult, *, ax: Any = None) -> Figure:
     for b in np.flatnonzero(result.mode_numbers > 0):
         ax.plot(result.speeds_rpm, zeta[:, b], lw=1.2, label=f"mode {result.mode_numbers[b]}")
     ax.axhline(0.0, color="k", lw=0.8)
+    _shade_unstable(ax, unstable_ranges_rpm(result if unstable is None else unstable))
     ax.set_xlabel("shaft speed [rpm]")
     ax.set_ylabel("damping ratio [-] (< 0: unstable)")
     ax.grid(True, alpha=0.3)
     if np.count_nonzero(result.mode_numbers > 0) <= 12:
         ax.legend(fontsize=7, ncols=2)
+    elif ax.patches:  # too many modes to list: the legend names only the shading
+        ax.legend(handles=ax.patches[:1], fontsize=7)
     return fig
 
 
-def save_campbell(result: CampbellResult, path: str | Path) -> Path:
-    """Campbell diagram over damping ratios, one PNG (written atomically)."""
+def save_campbell(result: CampbellResult, path: str | Path, *, unstable: Any = None) -> Path:
+    """Campbell diagram over damping ratios, one PNG (written atomically).
+
+    ``unstable``: what to shade, as for :func:`plot_campbell` (default ``result``).
+    """
     fig, axes = _figure(2, 1, size=(7.0, 8.0))
-    plot_campbell(result, ax=axes[0, 0])
-    plot_damping(result, ax=axes[1, 0])
+    plot_campbell(result, ax=axes[0, 0], unstable=unstable)
+    plot_damping(result, ax=axes[1, 0], unstable=unstable)
     return save_figure(fig, path)
 
 

@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -80,3 +81,99 @@ def test_mode_shape(system, tmp_path):
 def test_import_does_not_load_matplotlib():
     code = "import sys, rotorlab.viz.plots, rotorlab.solve.sweep; assert 'matplotlib' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+# --- unstable-range shading -------------------------------------------------------------
+
+MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
+STEP_RPM = 10.0
+
+
+@pytest.fixture(scope="module")
+def laval2dof():
+    from rotorlab.model import load_model
+    from rotorlab.solve.sweep import resolve_system
+
+    system = resolve_system(load_model(MODELS / "laval2dof_rigid.toml"))
+    w = np.arange(0.0, 1500.0 + 0.5 * STEP_RPM, STEP_RPM) * RPM_TO_RAD_S
+    return system, w, campbell(system, w)
+
+
+def _spans(ax):
+    out = []
+    for p in ax.patches:
+        x0, x1 = sorted(p.get_x() + np.array([0.0, p.get_width()]))
+        out.append((x0, x1))
+    return out
+
+
+def test_unstable_spans_match_refined_stability_edges(laval2dof, tmp_path):
+    from rotorlab.solve.sweep import stability
+    from rotorlab.viz.plots import plot_campbell, plot_damping, save_campbell, unstable_ranges_rpm
+
+    system, w, res = laval2dof
+    # independent reference: root-refined edges (brentq to 0.05 rpm) of the stability module;
+    # for this anisotropic Laval rotor they are the two critical speeds, ~829 and ~977 rpm
+    ref = stability(system, w, rpm_tol=0.05)
+    ((lo, hi),) = [(a * 30 / np.pi, b * 30 / np.pi) for a, b in ref.unstable_ranges_rad_s]
+    assert 820 < lo < 840 and 965 < hi < 985
+    for fig in (plot_campbell(res), plot_damping(res)):
+        ax = fig.axes[0]
+        spans = _spans(ax)
+        assert len(spans) == 1
+        # grid spans end half a step beyond the outermost unstable grid speeds, so each edge
+        # is within STEP/2 of the true edge (plus the 0.05 rpm refinement tolerance)
+        assert spans[0][0] == pytest.approx(lo, abs=STEP_RPM / 2 + 0.05)
+        assert spans[0][1] == pytest.approx(hi, abs=STEP_RPM / 2 + 0.05)
+        assert "unstable" in [t.get_text() for t in ax.get_legend().get_texts()]
+        assert "rpm" in ax.get_xlabel()
+    # a StabilityResult's refined edges are drawn as they are (tolerance: float round-off)
+    fig = plot_campbell(res, unstable=ref)
+    assert _spans(fig.axes[0])[0] == pytest.approx((lo, hi), abs=1e-9)
+    assert unstable_ranges_rpm([(1.0, 2.0)]) == [(1.0, 2.0)]
+    assert save_campbell(res, tmp_path / "c.png", unstable=ref).read_bytes()[:8] == PNG
+
+
+def test_excitation_lines_labelled(laval2dof):
+    from rotorlab.viz.plots import plot_campbell
+
+    _, w, res = laval2dof
+    ax = plot_campbell(res).axes[0]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "1X excitation" in labels and "2X excitation" in labels
+    two = next(ln for ln in ax.lines if ln.get_label() == "2X excitation")
+    assert two.get_ydata() == pytest.approx(2.0 * w)  # rad/s axis: 2 * Omega
+
+
+def test_no_spans_when_damped(tmp_path):
+    from rotorlab.viz.plots import plot_campbell, plot_damping
+
+    # F.1 Laval rotor with 50 N s/m external damping: max Re(Lambda) ~ -4 1/s on 0-1500 rpm,
+    # stable everywhere, so nothing may be shaded (the 0.5 N s/m case above has one range)
+    p = dict(F1, damping=50.0)
+    sys_d = laval_system(LavalParameters.from_beam(**p), eccentricity=1e-3, g=9.81)
+    res = campbell(sys_d, np.arange(0, 1500.1, 50) * RPM_TO_RAD_S)
+    assert np.nanmax(res.growth_rates) < 0
+    assert _spans(plot_campbell(res).axes[0]) == []
+    assert _spans(plot_damping(res).axes[0]) == []
+
+
+def test_cli_plot_shades_unstable_range(tmp_path, monkeypatch):
+    from rotorlab.cli import main
+
+    calls = []
+    import rotorlab.viz.plots as plots
+
+    real = plots.save_campbell
+
+    def spy(result, path, **kw):
+        calls.append(plots.unstable_ranges_rpm(kw.get("unstable") or result))
+        return real(result, path, **kw)
+
+    monkeypatch.setattr(plots, "save_campbell", spy)
+    out = tmp_path / "c.png"
+    argv = ["campbell", str(MODELS / "laval2dof_rigid.toml"), "--rpm", "0:1500:10"]
+    assert main([*argv, "--plot", str(out)]) == 0
+    assert out.read_bytes()[:8] == PNG
+    ((lo, hi),) = calls[0]
+    assert 820 < lo < 840 and 965 < hi < 985  # refined edges ~829/~977 rpm, +- 5 rpm grid
