@@ -40,8 +40,8 @@ def system():
 
 
 def _floquet(system, rpm):
-    # 8 averaged modes: at 369 rpm the growth rate equals the full (32-DOF) Floquet run's
-    # 0.230819 1/s to 6e-5 relative (16 modes: 1e-6), at 0.05 s instead of 41 s
+    # 8 averaged modes: at 369 rpm the growth rate equals the full (52-DOF) Floquet run's
+    # 0.230819 1/s to 6e-5 relative (16 modes: 6e-6), at 0.05 s instead of 41 s
     return eigen_floquet(system, rpm * RPM, reduce_modes=8).max_growth
 
 
