@@ -10,8 +10,7 @@ Public names listed in ``_LAZY`` are resolved on first attribute access.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from rotorlab._lazy import lazy_attributes
 
 __version__ = "0.1.0"
 
@@ -24,16 +23,4 @@ _LAZY: dict[str, str] = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    try:
-        target = _LAZY[name]
-    except KeyError:
-        raise AttributeError(f"module 'rotorlab' has no attribute {name!r}") from None
-    module_name, attr = target.split(":")
-    value = getattr(importlib.import_module(module_name), attr)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(list(globals()) + list(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, globals())

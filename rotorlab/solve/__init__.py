@@ -6,8 +6,7 @@ cheap; per-speed methods are dispatched through :mod:`rotorlab.solve.methods`.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from rotorlab._lazy import lazy_attributes
 
 _LAZY: dict[str, str] = {
     "SpeedEigen": "rotorlab.solve.types:SpeedEigen",
@@ -29,16 +28,4 @@ _LAZY: dict[str, str] = {
 __all__ = sorted(_LAZY)
 
 
-def __getattr__(name: str) -> Any:
-    try:
-        target = _LAZY[name]
-    except KeyError:
-        raise AttributeError(f"module 'rotorlab.solve' has no attribute {name!r}") from None
-    mod, attr = target.split(":")
-    value = getattr(importlib.import_module(mod), attr)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(list(globals()) + list(_LAZY))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, globals())
