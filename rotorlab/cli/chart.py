@@ -5,24 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-import numpy as np
-
-
-def _grid(text: str) -> np.ndarray:
-    """``START:STOP:STEP`` (STOP inclusive) or a comma list of numbers."""
-    try:
-        if ":" in text:
-            parts = [float(p) for p in text.split(":")]
-            if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
-                raise ValueError
-            start, stop, step = parts
-            n = int(np.floor((stop - start) / step + 1e-9)) + 1
-            return start + step * np.arange(n)
-        return np.array([float(p) for p in text.split(",")])
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: expected START:STOP:STEP with STEP > 0 (e.g. 0:0.5:0.05) or a comma list"
-        ) from None
+from rotorlab.cli._common import parse_grid
 
 
 def register(subparsers) -> None:
@@ -38,29 +21,31 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--mu-s",
-        type=_grid,
-        default=_grid("0:0.5:0.05"),
+        type=parse_grid,
+        default=parse_grid("0:0.5:0.05"),
         help="shaft non-circularity grid [-] (default 0:0.5:0.05)",
     )
     p.add_argument(
         "--mu-b",
-        type=_grid,
-        default=_grid("0,0.25,0.5,0.75"),
+        type=parse_grid,
+        default=parse_grid("0,0.25,0.5,0.75"),
         help="bearing anisotropy grid [-] (default 0,0.25,0.5,0.75)",
     )
     p.add_argument(
         "--speed-ratio",
-        type=_grid,
-        default=_grid("0.1:2.0:0.02"),
+        type=parse_grid,
+        default=parse_grid("0.1:2.0:0.02"),
         help="Omega/omega_av grid [-] (default 0.1:2.0:0.02)",
     )
     p.add_argument(
         "--stiffness-ratio",
-        type=_grid,
-        default=_grid("10,1,0.1"),
+        type=parse_grid,
+        default=parse_grid("10,1,0.1"),
         help="k0b/k0s values (default 10,1,0.1)",
     )
-    p.add_argument("--damping", type=_grid, default=_grid("0"), help="damping ratios D (default 0)")
+    p.add_argument(
+        "--damping", type=parse_grid, default=parse_grid("0"), help="damping ratios D (default 0)"
+    )
     p.add_argument(
         "--stiffness",
         choices=("exact", "linearized"),

@@ -35,3 +35,15 @@ def test_import_is_light():
         "assert not bad, bad"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_parse_grid_allows_negative_values_and_names_the_expectation():
+    import argparse
+
+    from rotorlab.cli._common import parse_grid
+
+    np.testing.assert_allclose(parse_grid("-0.5:0.5:0.5"), [-0.5, 0.0, 0.5])
+    with pytest.raises(argparse.ArgumentTypeError, match="STEP > 0"):
+        parse_grid("0:1:0")
+    with pytest.raises(argparse.ArgumentTypeError, match="rpm"):
+        parse_rpm_range("-10:100:10")  # START < 0 is not a speed
