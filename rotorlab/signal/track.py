@@ -95,7 +95,7 @@ class TrackOptions:
 def track(
     recording: Recording,
     *,
-    orders: Sequence[int] = (0, 1, 2),
+    orders: Sequence[int] | None = None,
     slow_roll_rpm: float | None = None,
     probes: Sequence[str] | None = None,
     options: TrackOptions | None = None,
@@ -108,15 +108,16 @@ def track(
     recording
         A :class:`rotorlab.io.Recording`.
     orders
-        Orders to estimate (0 = static offset).
+        Orders to estimate (0 = static offset); default ``options.orders``
+        (``(0, 1, 2)`` without options).
     slow_roll_rpm
         Subtract the order vectors of the dwell nearest this speed (runout
         compensation, orders >= 1); the dwell used is reported.
     probes
         Probes to track (default: all).
     options
-        Further :class:`TrackOptions` (``orders``/``slow_roll_rpm``/``probes`` given
-        here override it).
+        Further :class:`TrackOptions`; ``orders``/``slow_roll_rpm``/``probes`` given
+        here (not ``None``) override its fields, the others keep the options' values.
     label
         Label of the track (default: the recording's file name).
 
@@ -131,12 +132,14 @@ def track(
     """
     import dataclasses
 
-    opt = dataclasses.replace(
-        options or TrackOptions(),
-        orders=tuple(int(n) for n in orders),
-        slow_roll_rpm=slow_roll_rpm,
-        probes=None if probes is None else tuple(probes),
-    )
+    given: dict[str, Any] = {}
+    if orders is not None:
+        given["orders"] = tuple(int(n) for n in orders)
+    if slow_roll_rpm is not None:
+        given["slow_roll_rpm"] = slow_roll_rpm
+    if probes is not None:
+        given["probes"] = tuple(probes)
+    opt = dataclasses.replace(options or TrackOptions(), **given)
     where = str(recording.sources[0]) if recording.sources else "<memory>"
     names = list(opt.probes) if opt.probes is not None else list(recording.probes)
     for p in names:

@@ -19,6 +19,7 @@ import scipy.optimize
 
 from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicForce, PeriodicMatrix, PeriodicSystem
+from rotorlab.solve.forced import load_harmonics
 from rotorlab.solve.hill_basic import (
     block_energy,
     hill_eig,
@@ -368,21 +369,6 @@ def growth_rate(system: PeriodicSystem, omega: float, **options) -> float:
 # --------------------------------------------------------------------------- forced response
 
 
-def _load_harmonics(system: PeriodicSystem, omega: float, load: str) -> dict[int, np.ndarray]:
-    names = ["unbalance", "gravity"] if load == "both" else [load]
-    total: dict[int, np.ndarray] = {}
-    for name in names:
-        if name not in system.loads:
-            if load == "both":
-                continue
-            raise SolverError(
-                f"the system has no load {name!r}; available: {sorted(system.loads)}", key=name
-            )
-        for n, f in system.loads[name].harmonics(omega).items():
-            total[n] = total[n] + f if n in total else f.astype(complex)
-    return total
-
-
 def _window_response(
     system: PeriodicSystem, omega: float, n0: int, f: np.ndarray, U: int
 ) -> dict[int, np.ndarray]:
@@ -495,7 +481,7 @@ def response_hill(
     omega = float(omega)
     if omega == 0.0 and system.is_periodic:
         system = frozen_system(system)  # standstill: the rotor rests at its reference angle
-    forcing = _load_harmonics(system, omega, load)
+    forcing = load_harmonics(system, omega, load)
     converged = True
     err = 0.0
     if harmonics == "auto" or harmonics is None:

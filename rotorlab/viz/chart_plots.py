@@ -1,6 +1,7 @@
 """Plots of stability charts (:class:`rotorlab.solve.chart.ChartResult`), thesis fig. 4.10-4.14 style.
 
-matplotlib is imported inside the functions (Agg backend).
+matplotlib is imported inside the functions; figures are built with the Figure API
+(no pyplot, no backend switch), so the user's matplotlib backend is left alone.
 """
 
 from __future__ import annotations
@@ -39,23 +40,18 @@ def plot_chart(
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     nb = result.mu_b.size
     cols = np.unique(np.linspace(0, nb - 1, min(nb, max_columns)).round().astype(int))
     cases = [(i, j) for i in range(result.stiffness_ratio.size) for j in range(result.damping.size)]
-    fig, axes = plt.subplots(
-        len(cases),
-        len(cols),
+    fig = Figure(
         figsize=(2.6 * len(cols) + 1.2, 2.3 * len(cases) + 0.8),
-        squeeze=False,
-        sharex=True,
-        sharey=True,
         layout="constrained",
     )
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(len(cases), len(cols), squeeze=False, sharex=True, sharey=True)
     g = np.where(result.unstable, result.growth, np.nan)
     vmax = float(np.nanmax(g)) if np.any(result.unstable) else 1.0
     mesh = None

@@ -223,3 +223,17 @@ def test_unrequested_offset_is_not_nonsynchronous(synth):
     assert list(d.order) == [1, 1] and (d["flags"] == "").all()
     assert (d.nonsync_rms_m < 1e-9).all()
     np.testing.assert_allclose(d.amplitude_m, 50e-6, rtol=1e-9)
+
+
+def test_options_fields_are_kept_unless_given_as_keywords(synth):
+    # TrackOptions(orders=(1,)) alone must track order 1 only (the keyword defaults used to
+    # overwrite the options with orders 0, 1, 2); a keyword given explicitly still wins.
+    _, rec = _stepped(synth, [600.0, 900.0])
+    only1 = track(rec, options=TrackOptions(orders=(1,), ramps=False)).to_dataframe()
+    assert sorted(set(only1.order)) == [1]
+    both = track(rec, orders=(1, 2), options=TrackOptions(orders=(1,), ramps=False))
+    assert sorted(set(both.to_dataframe().order)) == [1, 2]
+    sr = track(rec, options=TrackOptions(orders=(1,), slow_roll_rpm=600.0, ramps=False))
+    assert sr.slow_roll["speed_rpm"] == pytest.approx(600.0, abs=0.01)
+    default = track(rec, options=TrackOptions(ramps=False)).to_dataframe()
+    assert sorted(set(default.order)) == [0, 1, 2]
