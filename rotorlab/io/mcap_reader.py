@@ -210,7 +210,7 @@ class McapBackend(RecordingBackend):
         schema = self.file.schemas.get(ch.schema_id)
         enc = ch.message_encoding
         if enc == "json":
-            parse = lambda d: json.loads(bytes(d))  # noqa: E731
+            parse = ms.json_loads
         elif enc == "protobuf" and schema is not None and schema.encoding == "protobuf":
             cls = _protobuf_class(schema.data, schema.name)
             parse = lambda d: _parsed(cls, d)  # noqa: E731
