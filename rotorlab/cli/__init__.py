@@ -48,24 +48,9 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _pin_blas_threads() -> None:
-    """One BLAS thread per process unless the user set it.
-
-    rotorlab parallelises sweeps over speeds with processes; multi-threaded BLAS
-    on top oversubscribes small machines (measured 10-20x slower eigenproblems on
-    2 cores). Only effective when numpy has not been imported yet.
-    """
-    import os
-
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the process exit code (0 ok, 1 failure, 2 usage/input error)."""
-    if "numpy" not in sys.modules:
-        _pin_blas_threads()
-    from rotorlab.errors import RotorlabError
+    from rotorlab.errors import RotorlabError  # importing rotorlab pinned BLAS threads
 
     parser = build_parser()
     args = parser.parse_args(None if argv is None else list(argv))

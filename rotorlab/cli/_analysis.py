@@ -128,8 +128,8 @@ def executor(args: argparse.Namespace, system: Any = None, n_speeds: int = 0):
     Without ``--jobs``: 2 worker processes (at most ``os.cpu_count()``) when ``system``
     has periodic coefficients and the grid has at least ``AUTO_JOBS_MIN_SPEEDS`` speeds
     (Hill sweeps cost ~0.1-1 s per speed; starting a worker ~1 s), else serial. Worker
-    processes are started with one BLAS thread each (``OPENBLAS_NUM_THREADS`` etc.
-    unless already set), so that the workers do not oversubscribe the cores.
+    processes inherit rotorlab's BLAS thread policy (:mod:`rotorlab._threads`), so that
+    the workers do not oversubscribe the cores.
     """
     import os
 
@@ -141,9 +141,6 @@ def executor(args: argparse.Namespace, system: Any = None, n_speeds: int = 0):
         workers = (
             min(2, os.cpu_count() or 1) if periodic and n_speeds >= AUTO_JOBS_MIN_SPEEDS else 1
         )
-    if workers != 1:
-        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-            os.environ.setdefault(var, "1")  # inherited by the spawned workers
     return get_executor(workers=workers)
 
 
