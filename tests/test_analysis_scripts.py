@@ -52,3 +52,46 @@ def test_sample_recording_script_regenerates_the_bundled_samples(tmp_path):
             assert (a == b).all(), name  # deterministic generator: bit-identical samples
         assert (new.tacho_times() == old.tacho_times()).all()
         assert new.metadata.dwell_setpoints_rpm == old.metadata.dwell_setpoints_rpm
+
+
+def test_thesis_rig_script_regenerates_the_bundled_recordings(tmp_path):
+    """Full generation takes ~45 s (two runs of ~650-850 s simulated), so CI runs the
+    script's --fast mode: the same run up to 200 rpm, whose samples must equal the first
+    samples of the bundled files bit for bit (the simulation is causal and every random
+    stream is drawn per probe / per keyphasor effect, so a prefix of the schedule gives a
+    prefix of the data)."""
+    subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "analysis" / "make_thesis_rig_recordings.py"),
+            "--fast",
+            "--out-dir",
+            str(tmp_path),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    for name in ("thesis_rig_rigid.mcap", "thesis_rig_aniso.mcap"):
+        with (
+            read_recording(tmp_path / name) as new,
+            read_recording(ROOT / "recordings" / name) as old,
+        ):
+            assert list(new.probes) == list(old.probes)
+            assert new.start_ns == old.start_ns
+            for p in old.probes:
+                a = new.read_raw(p)
+                assert a.size > 50_000
+                b = old.read_raw(p, start=0, stop=a.size)
+                assert (a == b).all(), (name, p)  # bit-identical prefix
+            t_new = new.tacho_times_ns()
+            t_old = old.tacho_times_ns()
+            assert (t_new == t_old[: t_new.size]).all()
+            assert new.metadata.extra["rig"]["truth"] == old.metadata.extra["rig"]["truth"]
+            sp = new.metadata.dwell_setpoints_rpm
+            assert old.metadata.dwell_setpoints_rpm[: len(sp)] == sp
+    folder = tmp_path / "thesis_rig_aniso_mat"
+    bundled = ROOT / "recordings" / "thesis_rig_aniso_mat"
+    with read_recording(folder) as new, read_recording(bundled) as old:
+        n = new.probes["disk_y"].n_samples
+        assert (new.read_raw("disk_z") == old.read_raw("disk_z", start=0, stop=n)).all()
