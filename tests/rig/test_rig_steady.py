@@ -87,7 +87,7 @@ def test_fe_dwell_matches_hill():
     s = rotor.assemble("fixed")
     m0 = np.real(s.M.harmonics(0.0)[0])
     s = dataclasses.replace(s, C=s.C + PeriodicMatrix.constant(16.0 * m0))
-    rec = simulate(s, _dwell(500.0, settle=2.0, revs=10, fs=1000.0), seed=0)
+    rec = simulate(s, _dwell(500.0, settle=1.5, revs=20, fs=1000.0), seed=0)
     assert rec.simulation.scheme == "cf4"  # stiff: h |lambda|max >> 1
     errs = _errors(s, rec)
     assert len(errs) == 4
