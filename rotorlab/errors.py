@@ -72,4 +72,22 @@ class SolverError(RotorlabError):
 
 
 class ConvergenceWarning(UserWarning):
-    """A convergence criterion (e.g. Hill truncation) was not reached."""
+    """A convergence criterion (e.g. Hill truncation) was not reached.
+
+    Parameters
+    ----------
+    message
+        The full text.
+    what
+        What did not converge, without numbers (``"Hill truncation not converged"``),
+        so that repeated warnings can be summarised; default: the message.
+    speed_rad_s
+        The rotor speed [rad/s] it happened at, if any.
+    """
+
+    def __init__(
+        self, message: str, *, what: str | None = None, speed_rad_s: float | None = None
+    ) -> None:
+        super().__init__(message)
+        self.what = message if what is None else what
+        self.speed_rad_s = None if speed_rad_s is None else float(speed_rad_s)

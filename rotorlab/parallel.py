@@ -27,9 +27,20 @@ class SerialExecutor:
     workers = 1
     kind = "serial"
 
-    def map(self, fn: Callable[[Any], Any], iterable: Iterable[Any]) -> list[Any]:
-        """Apply ``fn`` to every item, in order."""
-        return [fn(x) for x in iterable]
+    def map(
+        self,
+        fn: Callable[[Any], Any],
+        iterable: Iterable[Any],
+        *,
+        progress: Callable[[int], None] | None = None,
+    ) -> list[Any]:
+        """Apply ``fn`` to every item, in order (``progress(1)`` after each)."""
+        out = []
+        for x in iterable:
+            out.append(fn(x))
+            if progress is not None:
+                progress(1)
+        return out
 
     def shutdown(self) -> None:
         """Nothing to release."""
@@ -42,7 +53,13 @@ class SerialExecutor:
 
 
 class ProcessExecutor:
-    """``concurrent.futures.ProcessPoolExecutor`` with the spawn start method, chunked.
+    """A ``multiprocessing`` pool with the spawn start method, chunked.
+
+    Worker processes ignore SIGINT: Ctrl-C reaches the calling process only, and
+    leaving the context manager on an exception (e.g. ``KeyboardInterrupt``)
+    terminates the workers at once instead of waiting for their running tasks.
+    Warnings raised in a worker are re-issued in the calling process (after the
+    item's result arrives), so ``warnings.catch_warnings`` there sees them.
 
     Parameters
     ----------
@@ -55,32 +72,89 @@ class ProcessExecutor:
     kind = "process"
 
     def __init__(self, workers: int, *, chunksize: int | None = None) -> None:
-        import concurrent.futures
         import multiprocessing
+
+        import signal
+        import threading
 
         self.workers = int(workers)
         self.chunksize = chunksize
-        self._pool = concurrent.futures.ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=multiprocessing.get_context("spawn")
-        )
+        # ignored while the workers start, so that a Ctrl-C (sent to the whole process
+        # group by a terminal) cannot interrupt their start-up either
+        main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            self._pool = multiprocessing.get_context("spawn").Pool(
+                self.workers, initializer=_ignore_sigint
+            )
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, previous)
 
-    def map(self, fn: Callable[[Any], Any], iterable: Iterable[Any]) -> list[Any]:
-        """Apply ``fn`` to every item in the worker processes; results in input order."""
+    def map(
+        self,
+        fn: Callable[[Any], Any],
+        iterable: Iterable[Any],
+        *,
+        progress: Callable[[int], None] | None = None,
+    ) -> list[Any]:
+        """Apply ``fn`` to every item in the worker processes; results in input order.
+
+        ``progress(1)`` is called as each result arrives (in input order).
+        """
+        import functools
+
         items = list(iterable)
         if not items:
             return []
         chunk = self.chunksize or max(1, math.ceil(len(items) / (4 * self.workers)))
-        return list(self._pool.map(fn, items, chunksize=chunk))
+        out: list[Any] = []
+        for result, caught in self._pool.imap(
+            functools.partial(_call_keeping_warnings, fn), items, chunksize=chunk
+        ):
+            _reissue(caught)
+            out.append(result)
+            if progress is not None:
+                progress(1)
+        return out
 
-    def shutdown(self) -> None:
-        """Stop the worker processes."""
-        self._pool.shutdown(wait=True, cancel_futures=True)
+    def shutdown(self, *, terminate: bool = False) -> None:
+        """Stop the worker processes (``terminate``: without waiting for running tasks)."""
+        if terminate:
+            self._pool.terminate()
+        else:
+            self._pool.close()
+        self._pool.join()
 
     def __enter__(self) -> ProcessExecutor:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.shutdown()
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        self.shutdown(terminate=exc_type is not None)
+
+
+def _ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C is the parent's to handle."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _call_keeping_warnings(fn: Callable[[Any], Any], item: Any) -> tuple[Any, list[tuple]]:
+    """``fn(item)`` and the warnings it raised, as picklable tuples."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = fn(item)
+    return result, [(w.message, w.category, w.filename, w.lineno) for w in caught]
+
+
+def _reissue(caught: list[tuple]) -> None:
+    import warnings
+
+    for message, category, filename, lineno in caught:
+        warnings.warn_explicit(message, category, filename, lineno)
 
 
 class DaskExecutor:
@@ -106,8 +180,17 @@ class DaskExecutor:
         except Exception:  # pragma: no cover - info is optional
             self.workers = 1
 
-    def map(self, fn: Callable[[Any], Any], iterable: Iterable[Any]) -> list[Any]:
-        """Apply ``fn`` to every item on the cluster; results in input order."""
+    def map(
+        self,
+        fn: Callable[[Any], Any],
+        iterable: Iterable[Any],
+        *,
+        progress: Callable[[int], None] | None = None,
+    ) -> list[Any]:
+        """Apply ``fn`` to every item on the cluster; results in input order.
+
+        ``progress(n)`` is called as each batch of ``n`` items arrives.
+        """
         items = list(iterable)
         if not items:
             return []
@@ -115,8 +198,11 @@ class DaskExecutor:
         chunks = [items[i : i + batch] for i in range(0, len(items), batch)]
         futures = self.client.map(_apply_chunk, [fn] * len(chunks), chunks, pure=False)
         out: list[Any] = []
-        for part in self.client.gather(futures):
+        for future in futures:
+            part = future.result()
             out.extend(part)
+            if progress is not None:
+                progress(len(part))
         return out
 
     def shutdown(self) -> None:
@@ -164,8 +250,19 @@ def get_executor(
     if dask_client is not None:
         return DaskExecutor(dask_client, batch=chunksize)
     if dask_scheduler:
-        from distributed import Client
+        try:
+            from distributed import Client
+        except ModuleNotFoundError as exc:
+            if exc.name is None or exc.name.split(".")[0] != "distributed":
+                raise
+            from rotorlab.errors import RotorlabError
 
+            raise RotorlabError(
+                f"a Dask scheduler ({dask_scheduler}) needs the 'distributed' package, which is "
+                "not installed: install rotorlab's dask extra (pip install '.[dask]' in a "
+                "rotorlab checkout, or pip install 'dask[distributed]')",
+                key="dask_scheduler",
+            ) from None
         return DaskExecutor(Client(dask_scheduler), batch=chunksize, owns_client=True)
     if workers is None or workers == 0:
         workers = os.cpu_count() or 1

@@ -61,24 +61,61 @@ def _pin_blas_threads() -> None:
         os.environ.setdefault(var, "1")
 
 
+#: Exit status after Ctrl-C (128 + SIGINT, as shells report it).
+EXIT_INTERRUPTED = 130
+#: Exit status when the reader of stdout went away (128 + SIGPIPE, like ``yes | head``).
+EXIT_BROKEN_PIPE = 141
+
+
+def _stdout_gone() -> int:
+    """stdout's reader closed the pipe: stop quietly, like Unix tools do."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # the interpreter's final flush must not fail
+    except (OSError, ValueError):
+        pass
+    return EXIT_BROKEN_PIPE
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the process exit code (0 ok, 1 failure, 2 usage/input error)."""
+    """Run the CLI; returns the process exit code.
+
+    0 ok, 1 failure, 2 usage/input error, 130 interrupted (Ctrl-C: worker processes
+    are stopped at once, one line on stderr), 141 stdout closed by its reader
+    (``rotorlab ingest ... --json | head``: nothing on stderr).
+    """
     if "numpy" not in sys.modules:
         _pin_blas_threads()
+    from rotorlab.cli._common import join_negative_values
     from rotorlab.errors import RotorlabError
 
     parser = build_parser()
-    args = parser.parse_args(None if argv is None else list(argv))
+    raw = sys.argv[1:] if argv is None else list(argv)
+    try:
+        args = parser.parse_args(join_negative_values(raw))
+    except KeyboardInterrupt:
+        print("rotorlab: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    name = f"rotorlab {args.command}"
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()
+        return code
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        return _stdout_gone()
     except RotorlabError as exc:
-        print(f"rotorlab {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
     except (OSError, ValueError) as exc:
-        print(f"rotorlab {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
 
 

@@ -42,10 +42,14 @@ def run(args: argparse.Namespace) -> int:
         raise RotorlabError("--json prints to stdout; use it without --csv/--plot", key="--json")
     if args.plot:
         _analysis.check_png(args.plot)
-    system = _analysis.resolve(args, _analysis.load(args))
+    _analysis.check_outputs(args, "--csv")
     w = _analysis.speeds_rad_s(args)
-    with _analysis.executor(args, system, len(w)) as ex:
-        res = campbell(system, w, executor=ex, **_analysis.sweep_kwargs(args))
+    system = _analysis.resolve(args, _analysis.load(args))
+    with (
+        _analysis.feedback(args, len(w)) as fb,
+        _analysis.executor(args, system, len(w)) as ex,
+    ):
+        res = campbell(system, w, executor=ex, progress=fb.update, **_analysis.sweep_kwargs(args))
     if args.json:
         _analysis.print_json(res.to_dict())
         return 0

@@ -35,10 +35,12 @@ def run(args: argparse.Namespace) -> int:
     """Convert; returns 0 on success."""
     from pathlib import Path
 
+    from rotorlab.cli._common import check_output_path
     from rotorlab.errors import RecordingError
     from rotorlab.io import get_format, guess_format, read_recording, write_recording
 
     out = Path(args.output)
+    check_output_path(args.output, "OUT")
     if out.exists() and not args.force:
         raise RecordingError("output exists; pass --force to overwrite it", path=out)
     spec = get_format(args.format_out) if args.format_out else guess_format(out, for_writing=True)
@@ -58,8 +60,11 @@ def run(args: argparse.Namespace) -> int:
         write_recording(rec, out, format=spec.name, **options)
         n = sum(p.n_samples for p in rec.probes.values())
         print(
-            f"wrote {out} ({spec.name}): {len(rec.probes)} probes, {n} samples, "
-            f"{rec.duration_s:.3f} s, keyphasor {'yes' if rec.has_tacho else 'no'}, "
+            f"wrote {out} ({spec.name}): {len(rec.probes)} probes ({', '.join(rec.probes)}), "
+            f"{n} samples, {rec.duration_s:.3f} s, keyphasor {'yes' if rec.has_tacho else 'no'}, "
             f"speed channel {'yes' if rec.has_speed else 'no'}"
         )
+        for w in rec.backend.warnings():
+            if w.startswith("recovered:"):
+                print(f"salvage: {w[len('recovered:') :].strip()}")
     return 0

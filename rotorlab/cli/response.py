@@ -36,11 +36,16 @@ def run(args: argparse.Namespace) -> int:
             "floquet gives eigenvalues only; use --method hill (or auto/constant) for forced responses",
             key="--method",
         )
+    _analysis.check_outputs(args, "--csv")
+    w = _analysis.speeds_rad_s(args)
     system = _analysis.resolve(args, _analysis.load(args))
     kw = _analysis.sweep_kwargs(args)
-    w = _analysis.speeds_rad_s(args)
-    with _analysis.executor(args, system, len(w)) as ex:
-        res = response_sweep(system, w, load=args.load, executor=ex, **kw)
+    # responses on the grid, then the eigen-analyses that flag unstable speeds
+    with (
+        _analysis.feedback(args, 2 * len(w)) as fb,
+        _analysis.executor(args, system, len(w)) as ex,
+    ):
+        res = response_sweep(system, w, load=args.load, executor=ex, progress=fb.update, **kw)
     track = res.to_ordertrack()
     if args.csv:
         track.to_csv(args.csv)

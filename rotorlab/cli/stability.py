@@ -24,7 +24,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--tongues",
         action="store_true",
-        help="hill only: also search narrow parametric tongues between grid points (slow for FE models)",
+        help="hill only: also search narrow parametric tongues between grid points, from the "
+        "top speed down; costs up to --tongue-budget times the sweep (default 3) and warns "
+        "below which speed it stopped",
+    )
+    p.add_argument(
+        "--tongue-budget",
+        type=float,
+        default=3.0,
+        metavar="X",
+        help="cost limit of --tongues as a multiple of the sweep (default 3)",
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--csv", metavar="FILE", help="also write the grid growth rates (CSV)")
@@ -32,20 +41,29 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from rotorlab.cli._common import range_decimals
     from rotorlab.errors import RotorlabError
     from rotorlab.solve.ranges import stability
 
     if args.rpm_tol <= 0:
         raise RotorlabError("--rpm-tol must be > 0 (rpm)", key="--rpm-tol")
-    system = _analysis.resolve(args, _analysis.load(args))
+    if args.tongue_budget <= 0:
+        raise RotorlabError("--tongue-budget must be > 0", key="--tongue-budget")
+    _analysis.check_outputs(args, "--csv")
     w = _analysis.speeds_rad_s(args)
-    with _analysis.executor(args, system, len(w)) as ex:
+    system = _analysis.resolve(args, _analysis.load(args))
+    with (
+        _analysis.feedback(args, len(w)) as fb,
+        _analysis.executor(args, system, len(w)) as ex,
+    ):
         res = stability(
             system,
             w,
             rpm_tol=args.rpm_tol,
             tongues=args.tongues,
+            tongue_budget=args.tongue_budget,
             executor=ex,
+            progress=fb.update,
             **_analysis.sweep_kwargs(args),
         )
     if args.csv:
@@ -64,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"{'unstable from [rpm]':>20} {'to [rpm]':>12}")
         for (lo, hi), (olo, ohi) in zip(res.unstable_ranges_rpm, res.open_ends, strict=True):
-            print(f"{lo:>19.2f}{'<' if olo else ' '} {hi:>11.2f}{'>' if ohi else ' '}")
+            nd = range_decimals(lo, hi)  # enough digits to show the width of a narrow tongue
+            print(f"{lo:>19.{nd}f}{'<' if olo else ' '} {hi:>11.{nd}f}{'>' if ohi else ' '}")
         if any(a or b for a, b in res.open_ends):
             print("(< / >: range continues beyond the grid)")
     crit = ", ".join(f"{c:.2f}" for c in res.critical_speeds_rpm) or "none"

@@ -67,6 +67,11 @@ def register(subparsers) -> None:
     p.add_argument("--map", dest="mapping", metavar="FILE", help="TOML mapping of a foreign layout")
     p.add_argument("--format", dest="format", metavar="F", help="format name (default: by suffix)")
     p.add_argument(
+        "--recover",
+        action="store_true",
+        help="salvage a damaged (e.g. truncated) recording: track what the complete chunks hold",
+    )
+    p.add_argument(
         "--units",
         choices=("m", "um-pp"),
         default="m",
@@ -107,19 +112,27 @@ def run(args: argparse.Namespace) -> int:
         flags=FlagOptions(growth_threshold_1_per_s=args.growth_threshold),
     )
     probes = None if not args.probes else [s.strip() for s in args.probes.split(",")]
-    with read_recording(args.recording, format=args.format, mapping=args.mapping) as rec:
+    from rotorlab.cli._common import check_output_path
+
+    for name in ("csv", "json"):
+        path = getattr(args, name)
+        if path and path != "-":
+            check_output_path(path, f"--{name}")
+    with read_recording(
+        args.recording, format=args.format, mapping=args.mapping, recover=args.recover
+    ) as rec:
         result = track(
             rec, orders=args.orders, slow_roll_rpm=args.slow_roll, probes=probes, options=opt
         )
     um = args.units == "um-pp"
-    df = result.to_dataframe(um_pp=um)
+    df = _length_columns(result.to_dataframe(um_pp=um), um)
     summary = result.summary()
     if args.csv:
         with atomic_write(args.csv, "w", newline="") as f:
-            f.write(f"# {result.phase_convention}\n")
+            f.write(f"# {result.phase_convention}{_units_note(um)}\n")
             df.drop(columns=["phase_convention"]).to_csv(f, index=False)
         print(f"wrote {len(df)} rows to {args.csv}")
-        _print_summary(summary, sys.stdout)
+        _print_summary(summary, sys.stdout, um=um)
         return 0
     if args.json is not None:
         payload = _finite(dict(summary))
@@ -135,21 +148,50 @@ def run(args: argparse.Namespace) -> int:
             print(f"wrote {len(df)} rows to {args.json}")
         return 0
     show = df[df["segment"] != "ramp"] if (df["segment"] == "ramp").any() else df
+    # one unit system in the table: every length column in the --units chosen
     cols = ["speed_rpm", "probe", "order", "amplitude_um_pp" if um else "amplitude_m", "phase_deg"]
-    cols += ["flags", "n_revolutions", "amplitude_std_m", "phase_std_deg", "nonsync_rms_m"]
+    cols += ["flags", "n_revolutions", "amplitude_std_um_pp" if um else "amplitude_std_m"]
+    cols += ["phase_std_deg", "nonsync_rms_um" if um else "nonsync_rms_m"]
     cols += ["nonsync_freq_hz", "growth_rate_1_per_s"]
     import pandas as pd
 
     with pd.option_context(
         "display.width", 200, "display.max_columns", 20, "display.max_rows", 500
     ):
-        print(f"# {result.phase_convention}")
+        print(f"# {result.phase_convention}{_units_note(um)}")
         print(show[cols].to_string(index=False, float_format=lambda v: f"{v:.6g}"))
     n_ramp = int(np.sum(df["segment"] == "ramp"))
     if n_ramp:
         print(f"({n_ramp} ramp rows not shown; use --csv or --json)")
-    _print_summary(summary, sys.stdout)
+    _print_summary(summary, sys.stdout, um=um)
     return 0
+
+
+def _units_note(um: bool) -> str:
+    if not um:
+        return "; lengths in m (amplitudes 0-peak, order 0: mean)"
+    return (
+        "; *_um_pp columns in um peak-to-peak (order 0: um mean), nonsync_rms_um in um rms"
+        "; *_m columns in m 0-peak"
+    )
+
+
+def _length_columns(df, um: bool):
+    """With ``--units um-pp``: every length column also in um (pk-pk; rms for nonsync).
+
+    The SI ``*_m`` columns stay in CSV/JSON (the order-track schema); the text table
+    shows one unit system.
+    """
+    if not um:
+        return df
+    import numpy as np
+
+    pp = np.where(df["order"].to_numpy() == 0, 1e6, 2e6)  # order 0 is a mean, not an amplitude
+    at = df.columns.get_loc("amplitude_std_m") + 1
+    df.insert(at, "amplitude_std_um_pp", df["amplitude_std_m"].to_numpy(float) * pp)
+    at = df.columns.get_loc("nonsync_rms_m") + 1
+    df.insert(at, "nonsync_rms_um", df["nonsync_rms_m"].to_numpy(float) * 1e6)
+    return df
 
 
 def _finite(obj):
@@ -165,7 +207,9 @@ def _finite(obj):
     return obj
 
 
-def _print_summary(s: dict, out) -> None:
+def _print_summary(s: dict, out, *, um: bool = False) -> None:
+    from rotorlab.cli._common import range_decimals
+
     print(
         f"speed source: {s['speed_source']}; dwells {s['n_dwells']}, ramps {s['n_ramps']}", file=out
     )
@@ -180,7 +224,14 @@ def _print_summary(s: dict, out) -> None:
     rng = s["unstable_ranges_rpm"]
     print(
         "unstable ranges: "
-        + (", ".join(f"{a:.1f}-{b:.1f} rpm" for a, b in rng) if rng else "none"),
+        + (
+            ", ".join(
+                f"{a:.{max(1, range_decimals(a, b) - 1)}f}-{b:.{max(1, range_decimals(a, b) - 1)}f} rpm"
+                for a, b in rng
+            )
+            if rng
+            else "none"
+        ),
         file=out,
     )
     res = s["resonances"]
@@ -188,8 +239,13 @@ def _print_summary(s: dict, out) -> None:
         "resonance speeds (1X peaks): "
         + (
             ", ".join(
-                f"{r['speed_rpm']:.1f} rpm at {r['probe']} ({r['amplitude_m'] * 1e6:.3g} um 0-pk, "
-                f"phase change {r['phase_change_deg']:.0f} deg)"
+                f"{r['speed_rpm']:.1f} rpm at {r['probe']} ("
+                + (
+                    f"{r['amplitude_m'] * 2e6:.3g} um pk-pk, "
+                    if um
+                    else f"{r['amplitude_m']:.3g} m 0-pk, "
+                )
+                + f"phase change {r['phase_change_deg']:.0f} deg)"
                 for r in res
             )
             if res

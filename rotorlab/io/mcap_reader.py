@@ -110,9 +110,46 @@ class McapBackend(RecordingBackend):
             self._tables: dict[str, _Table] = {}
             self._build_tables()
             self._tacho = self._read_tacho()
+            if self.file.salvaged is not None:
+                self._drop_unsalvaged()
         except BaseException:
             self.file.close()
             raise
+
+    def _drop_unsalvaged(self) -> None:
+        """After a salvage: channels none of whose messages survived are not part of the recording.
+
+        Their messages were all in the cut-off part; keeping them would show a probe
+        without a sample rate and a channel start time of 0 ns. The salvage report
+        names them.
+        """
+        empty = [k for k, t in self._tables.items() if t.t0.size == 0]
+        if "tacho" in self._roles and (self._tacho is None or self._tacho.size == 0):
+            empty.append("tacho")
+        if not empty:
+            return
+        topics = [self.file.channels[self._roles[k][1]].topic for k in empty]
+        kept = [k for k, (kind, _, _) in self._roles.items() if kind == "probe" and k not in empty]
+        if not kept:
+            raise self._err(
+                "nothing to salvage: no complete probe message before the cut "
+                f"({self.file.salvaged['complete_chunks']} complete chunks in the first "
+                f"{self.file.salvaged['valid_bytes']} bytes; the channels "
+                f"{', '.join(topics)} have no message there); the file is too short to recover "
+                "a recording from",
+                offset=self.file.salvaged["valid_bytes"],
+            )
+        for k in empty:
+            self._roles.pop(k, None)
+            self._tables.pop(k, None)
+            self._probe_meta.pop(k, None)
+        if "tacho" in empty:
+            self._tacho = None
+        self.file.salvaged["empty_channels"] = topics
+        self._warnings.append(
+            f"recovered: no message of {', '.join(topics)} was complete before the cut, so "
+            f"the recording has {', '.join(kept)} only"
+        )
 
     # ------------------------------------------------------------------ roles
 
@@ -155,6 +192,13 @@ class McapBackend(RecordingBackend):
                 roles["tacho"] = ("tacho", cid, None)
             elif topic == "/speed":
                 roles["speed"] = ("speed", cid, None)
+        if not any(kind == "probe" for kind, _, _ in roles.values()) and self.file.salvaged:
+            raise self._err(
+                "nothing to salvage: no probe channel was declared before the cut at byte "
+                f"{self.file.salvaged['valid_bytes']} ({self.file.salvaged['complete_chunks']} "
+                "complete chunks); the file is too short to recover a recording from",
+                offset=self.file.salvaged["valid_bytes"],
+            )
         if not any(kind == "probe" for kind, _, _ in roles.values()):
             raise self._err(
                 "no rotorlab profile v1 probe channels (topics /probe/<name> with schema "

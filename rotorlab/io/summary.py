@@ -138,9 +138,10 @@ class RecordingSummary:
         else:
             lines.append("keyphasor: none")
         if self.speed_channel:
+            fs = self.speed_channel["sample_rate_hz"]
             lines.append(
                 f"speed channel: {self.speed_channel['name']} ({self.speed_channel['unit']}, "
-                f"{self.speed_channel['sample_rate_hz']:g} Hz)"
+                f"{'timestamped' if fs is None else f'{fs:g} Hz'})"
             )
         if self.speed_range_rpm:
             lines.append(

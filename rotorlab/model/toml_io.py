@@ -218,6 +218,17 @@ def _list_of_tables(data: Any, key: str, path: Path) -> list:
     return data
 
 
+def _recording_kind(path: Path) -> str | None:
+    """``"a recording (MCAP)"`` etc. when the file starts like a recording, else None."""
+    with open(path, "rb") as f:
+        head = f.read(128)
+    if head.startswith(b"\x89MCAP"):
+        return "a recording (MCAP)"
+    if head.startswith(b"MATLAB"):
+        return "a recording (MATLAB .mat)"
+    return None
+
+
 def load_model(path: str | Path) -> Rotor | LavalRotor:
     """Read a rotor model file.
 
@@ -233,11 +244,25 @@ def load_model(path: str | Path) -> Rotor | LavalRotor:
         The file is missing, not TOML, or any field is invalid (names file and key).
     """
     path = Path(path)
+    if path.is_dir():
+        raise ModelFileError(
+            "is a folder; expected a rotor model file (TOML, e.g. analysis/models/laval_rigid.toml)",
+            path=path,
+        )
     try:
         with open(path, "rb") as f:
             data = tomllib.load(f)
     except FileNotFoundError:
         raise ModelFileError("file not found", path=path) from None
+    except UnicodeDecodeError as exc:
+        kind = _recording_kind(path)
+        raise ModelFileError(
+            f"{kind or 'a binary file'} (byte 0x{exc.object[exc.start]:02x} is not text); "
+            "expected a rotor model file (TOML text, e.g. analysis/models/laval_rigid.toml)"
+            + ("; a recording is read by rotorlab ingest/track/convert" if kind else ""),
+            path=path,
+            offset=exc.start,
+        ) from None
     except tomllib.TOMLDecodeError as exc:
         m = re.search(r"at line (\d+)", str(exc))
         raise ModelFileError(

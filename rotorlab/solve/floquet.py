@@ -388,9 +388,12 @@ def monodromy(
         n2 = 2 * n
         if n2 > max_steps:
             warnings.warn(
-                f"Floquet monodromy at omega={omega:.6g} rad/s not converged to {tol:g} "
-                f"with {n} {scheme} steps (last change {err:.3g})",
-                ConvergenceWarning,
+                ConvergenceWarning(
+                    f"Floquet monodromy at omega={omega:.6g} rad/s ({omega * 30 / math.pi:.3f} rpm) not converged to {tol:g} "
+                    f"with {n} {scheme} steps (last change {err:.3g})",
+                    what=f"Floquet monodromy not converged to {tol:g} with {n} {scheme} steps",
+                    speed_rad_s=omega,
+                ),
                 stacklevel=3,
             )
             return (

@@ -316,9 +316,12 @@ def eigen_hill(
                 U = min(_next_u(U), u_max)
             if not converged:
                 warnings.warn(
-                    f"Hill truncation not converged at U={U} (relative change {err:.2e} > {tol:.1e}) "
-                    f"at {omega * 60 / (2 * np.pi):.3f} rpm",
-                    ConvergenceWarning,
+                    ConvergenceWarning(
+                        f"Hill truncation not converged at U={U} (relative change {err:.2e} > {tol:.1e}) "
+                        f"at {omega * 60 / (2 * np.pi):.3f} rpm",
+                        what=f"Hill truncation not converged (relative change > {tol:.1e} at U={U})",
+                        speed_rad_s=omega,
+                    ),
                     stacklevel=2,
                 )
     else:
@@ -515,8 +518,11 @@ def response_hill(
                     break
             if not converged:
                 warnings.warn(
-                    f"Hill forced response not converged at U={U} (relative change {err:.2e} > {tol:.1e})",
-                    ConvergenceWarning,
+                    ConvergenceWarning(
+                        f"Hill forced response not converged at U={U} (relative change {err:.2e} > {tol:.1e})",
+                        what=f"Hill forced response not converged (relative change > {tol:.1e} at U={U})",
+                        speed_rad_s=omega,
+                    ),
                     stacklevel=2,
                 )
     else:
@@ -607,6 +613,7 @@ def narrow_unstable_ranges(
     xtol: float = 1e-4,
     max_rotation: float = np.pi / 4,
     max_points: int = 4000,
+    budget: float | None = None,
     **eigen_options,
 ) -> list[tuple[float, float]]:
     """Unstable ranges narrower than the speed grid, found at minima of :func:`multiplier_gap`.
@@ -636,6 +643,12 @@ def narrow_unstable_ranges(
     max_points
         Cap on the refined grid size (the tongues accumulate towards Omega -> 0);
         a :class:`ConvergenceWarning` says when it was reached.
+    budget
+        Largest cost of the search as a multiple of the cost of the grid's own
+        eigen-analyses ``eigs`` (each counted as ``(2U + 1)**3``, the size of its Hill
+        matrix cubed); None: unlimited. The search runs from the top speed down, so
+        when the budget is spent the lowest speeds are left out, and a
+        :class:`ConvergenceWarning` names the speed below which it did not search.
     **eigen_options
         Passed to :func:`eigen_hill`.
 
@@ -651,21 +664,89 @@ def narrow_unstable_ranges(
         raise ValueError("speeds must be positive and increasing")
     if eigs is None:
         eigs = [eigen_hill(system, float(x), **eigen_options) for x in w]
-    # refine where the multipliers turn too fast
-    fine_w: list[float] = [float(w[0])]
-    fine_e: list[SpeedEigen] = [eigs[0]]
+    auto = eigen_options.get("harmonics", "auto") in ("auto", None)
+    limit = np.inf if budget is None else float(budget) * sum(_eigen_cost(e) for e in eigs)
+    spent = [0.0]
+
+    def at(x: float, *near: SpeedEigen) -> SpeedEigen:
+        """eigen_hill at x; auto U starts at the largest U that converged at the neighbours."""
+        opts = dict(eigen_options)
+        if auto:
+            us = [int(e.info["harmonics"]) for e in near if e.info.get("converged", False)]
+            opts["start_harmonics"] = max(us) if us else None
+        e = eigen_hill(system, float(x), **opts)
+        spent[0] += _eigen_cost(e)
+        return e
+
+    # Work from the top speed down (the tongues accumulate towards Omega -> 0, ever
+    # narrower and costlier to resolve): refine each grid interval where the multipliers
+    # turn too fast, examine the collisions found so far, and stop when the budget is spent.
+    fine_w: list[float] = [float(w[-1])]  # descending speeds
+    fine_e: list[SpeedEigen] = [eigs[-1]]
     capped = False
-    rates = [_rotation_rate(system, e, eigen_options) for e in eigs]
-    for i in range(w.size - 1):
+    stopped_at: float | None = None
+    rates: dict[int, float] = {}
+    out: list[tuple[float, float]] = []  # descending
+
+    def rate(i: int) -> float:
+        if i not in rates:
+            rates[i] = _rotation_rate(system, eigs[i], eigen_options)
+            spent[0] += _eigen_cost(eigs[i])
+        return rates[i]
+
+    def examine(k: int) -> None:
+        """The collision at fine point k (neighbours k - 1 above, k + 1 below), if any."""
+        w3 = np.array([fine_w[k + 1], fine_w[k], fine_w[k - 1]])
+        e3 = (fine_e[k + 1], fine_e[k], fine_e[k - 1])
+        if any(e.max_growth > growth_tol for e in e3):
+            return
+        gap3 = np.array([multiplier_gap(e) for e in e3])
+        if not (gap3[1] <= gap3[0] and gap3[1] <= gap3[2]) or not _may_collide(w3, gap3):
+            return
+        a, b = float(w3[0]), float(w3[2])
+        near = (e3[0], e3[2])
+
+        def grow(x: float) -> float:
+            return at(x, *near).max_growth - growth_tol
+
+        def gap_at(x: float) -> float:
+            return multiplier_gap(at(x, *near))
+
+        res = scipy.optimize.minimize_scalar(
+            gap_at, bounds=(a, b), method="bounded", options={"xatol": xtol}
+        )
+        if float(res.fun) > 10.0 * _v_slope(w3, gap3) * xtol:
+            return  # the multipliers stay apart: no collision, no tongue
+        x = _inside_tongue(grow, float(res.x), a, b, xtol)
+        if x is None:
+            return
+        lo = float(scipy.optimize.brentq(grow, a, x, xtol=xtol))
+        hi = float(scipy.optimize.brentq(grow, x, b, xtol=xtol))
+        if not out or hi < out[-1][0]:
+            out.append((lo, hi))
+
+    examined = 0  # fine points 1..examined have been examined
+    for i in range(w.size - 2, -1, -1):
+        if spent[0] > limit:
+            stopped_at = float(w[i + 1])
+            break
         a, b = float(w[i]), float(w[i + 1])
-        n_sub = int(np.ceil((b - a) * max(rates[i], rates[i + 1]) / max_rotation))
+        n_sub = int(np.ceil((b - a) * max(rate(i), rate(i + 1)) / max_rotation))
         if len(fine_w) + n_sub > max_points:
             n_sub, capped = 1, True
-        for x in np.linspace(a, b, n_sub + 1)[1:-1]:
+        for x in np.linspace(b, a, n_sub + 1)[1:-1]:
             fine_w.append(float(x))
-            fine_e.append(eigen_hill(system, float(x), **eigen_options))
-        fine_w.append(b)
-        fine_e.append(eigs[i + 1])
+            fine_e.append(at(x, fine_e[-1], eigs[i]))
+        fine_w.append(a)
+        fine_e.append(eigs[i])
+        while examined + 1 < len(fine_w) - 1:
+            if spent[0] > limit:
+                stopped_at = fine_w[examined]
+                break
+            examined += 1
+            examine(examined)
+        if stopped_at is not None:
+            break
     if capped:
         warnings.warn(
             f"narrow_unstable_ranges: grid refinement capped at {max_points} points; "
@@ -673,31 +754,37 @@ def narrow_unstable_ranges(
             ConvergenceWarning,
             stacklevel=2,
         )
-    w = np.array(fine_w)
-    gap = np.array([multiplier_gap(e) for e in fine_e])
-    g = np.array([e.max_growth for e in fine_e])
-
-    def grow(x: float) -> float:
-        return eigen_hill(system, float(x), **eigen_options).max_growth - growth_tol
-
-    def gap_at(x: float) -> float:
-        return multiplier_gap(eigen_hill(system, float(x), **eigen_options))
-
-    out: list[tuple[float, float]] = []
-    for i in range(1, w.size - 1):
-        if g[i] > growth_tol or g[i - 1] > growth_tol or g[i + 1] > growth_tol:
-            continue
-        if not (gap[i] <= gap[i - 1] and gap[i] <= gap[i + 1]):
-            continue
-        a, b = float(w[i - 1]), float(w[i + 1])
-        res = scipy.optimize.minimize_scalar(
-            gap_at, bounds=(a, b), method="bounded", options={"xatol": xtol}
+    if stopped_at is not None:
+        rpm = stopped_at * 30.0 / np.pi
+        warnings.warn(
+            ConvergenceWarning(
+                f"tongue search stopped at its cost limit ({budget:g} x the sweep): "
+                f"narrow tongues below {rpm:.1f} rpm were not searched",
+                what=f"tongue search stopped at its cost limit ({budget:g} x the sweep)",
+                speed_rad_s=stopped_at,
+            ),
+            stacklevel=2,
         )
-        x = _inside_tongue(grow, float(res.x), a, b, xtol)
-        if x is None:
-            continue
-        lo = float(scipy.optimize.brentq(grow, a, x, xtol=xtol))
-        hi = float(scipy.optimize.brentq(grow, x, b, xtol=xtol))
-        if not out or lo > out[-1][1]:
-            out.append((lo, hi))
-    return out
+    return out[::-1]
+
+
+def _eigen_cost(e: SpeedEigen) -> float:
+    """Relative cost of a Hill eigen-analysis: the cube of its Hill matrix size."""
+    return float(2 * int(e.info.get("harmonics", 1)) + 1) ** 3
+
+
+def _may_collide(w3: np.ndarray, gap3: np.ndarray, *, margin: float = 2.0) -> bool:
+    """Whether a local minimum of the multiplier gap can be a collision (a zero) between w3[0] and w3[2].
+
+    Near a collision two multipliers pass each other, so the gap is a V
+    ``s |Omega - Omega_0|`` of slope ``s``; the outer segment that does not contain
+    ``Omega_0`` has exactly that slope, so ``gap3[1] <= s * max(spacing)``. A smooth
+    minimum (or an avoided crossing) has a gap far above that. ``margin`` allows for
+    the curvature of the V's arms.
+    """
+    return bool(gap3[1] <= margin * _v_slope(w3, gap3) * float(np.max(np.diff(w3))))
+
+
+def _v_slope(w3: np.ndarray, gap3: np.ndarray) -> float:
+    """Slope of the V of the multiplier gap around a local minimum (the steeper outer segment)."""
+    return float(np.max(np.abs(np.diff(gap3)) / np.diff(w3)))

@@ -285,6 +285,8 @@ def stability(
     growth_tol: float | None = None,
     by_mode_ranges: bool = True,
     tongues: bool = False,
+    tongue_budget: float | None = 3.0,
+    progress: Callable[[int], None] | None = None,
     **opts: Any,
 ) -> StabilityResult:
     """Unstable speed ranges, with edges refined by root finding.
@@ -304,9 +306,15 @@ def stability(
         between grid points with :func:`rotorlab.solve.hill.narrow_unstable_ranges`
         (Floquet-multiplier collisions; it refines the grid, so it is slow for FE
         models with high natural frequencies). Off by default.
+    tongue_budget
+        Cost limit of the tongue search as a multiple of the grid sweep (``budget`` of
+        :func:`~rotorlab.solve.hill.narrow_unstable_ranges`; it searches from the top
+        speed down and warns below which speed it stopped); None: unlimited.
     by_mode_ranges
         Also give the unstable ranges of each tracked branch (ranges of
         different modes may overlap; the union is ``unstable_ranges_rad_s``).
+    progress
+        Called with the number of grid speeds done as they finish (e.g. ``tqdm.update``).
 
     Returns
     -------
@@ -328,7 +336,7 @@ def stability(
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
     name = choose_method(system, method)
     mopts = _method_opts(name, harmonics, opts)
-    eigs: list[SpeedEigen] = eigen_grid(name, system, mopts, w, executor)
+    eigs: list[SpeedEigen] = eigen_grid(name, system, mopts, w, executor, progress)
     fn = _Evaluator(name, system, mopts, w, eigs)
     g = np.array([e.max_growth for e in eigs])
     if growth_tol is None:
@@ -389,6 +397,7 @@ def stability(
             [e for e, p in zip(eigs, pos, strict=True) if p],
             growth_tol=thr,
             xtol=min(xtol, 1e-5),  # tongues can be far narrower than rpm_tol
+            budget=tongue_budget,
             **mopts,
         )
         for lo, hi in extra:

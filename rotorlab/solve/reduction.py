@@ -294,8 +294,11 @@ def eigen_reduced_hill(
                 break
         if not converged:
             warnings.warn(
-                f"reduced Hill not converged at U={U} (change {err:.2e} > {tol:.1e}) at omega={omega:.6g} rad/s",
-                ConvergenceWarning,
+                ConvergenceWarning(
+                    f"reduced Hill not converged at U={U} (change {err:.2e} > {tol:.1e}) at omega={omega:.6g} rad/s ({omega * 30 / np.pi:.3f} rpm)",
+                    what=f"reduced Hill not converged (change > {tol:.1e} at U={U})",
+                    speed_rad_s=omega,
+                ),
                 stacklevel=2,
             )
     else:

@@ -122,12 +122,16 @@ def next_start_harmonics(eig: SpeedEigen, tol: float) -> int | None:
 
 
 def _eigen_chunk(
-    method: str, system: PeriodicSystem, opts: dict[str, Any], omegas: Sequence[float]
+    method: str,
+    system: PeriodicSystem,
+    opts: dict[str, Any],
+    omegas: Sequence[float],
+    progress: Callable[[int], None] | None = None,
 ) -> list[SpeedEigen]:
     """Eigen results at consecutive speeds; Hill with auto U warm-starts from the last speed."""
     fn = _lookup(method, "eigen")
     if not _warm(method, opts):
-        return [fn(system, float(om), **opts) for om in omegas]
+        return _map(None, lambda om: fn(system, float(om), **opts), omegas, progress)
     from rotorlab.solve.hill import DEFAULT_TOL
 
     tol = float(opts.get("tol", DEFAULT_TOL))
@@ -137,44 +141,90 @@ def _eigen_chunk(
         e = fn(system, float(om), **{**opts, "start_harmonics": start})
         out.append(e)
         start = next_start_harmonics(e, tol)
+        if progress is not None:
+            progress(1)
     return out
 
 
 def eigen_grid(
-    method: str, system: PeriodicSystem, opts: dict[str, Any], speeds: np.ndarray, executor: Any
+    method: str,
+    system: PeriodicSystem,
+    opts: dict[str, Any],
+    speeds: np.ndarray,
+    executor: Any,
+    progress: Callable[[int], None] | None = None,
 ) -> list[SpeedEigen]:
     """Eigen results on a speed grid, in contiguous chunks (one per worker).
 
     Within a chunk the speeds run in order, so Hill with ``harmonics="auto"`` starts
     each speed's truncation ladder at the U that converged at the previous speed
     (:func:`next_start_harmonics`) instead of at U = 1; an executor gets three
-    chunks per worker (``executor.workers``, default 2).
+    chunks per worker (``executor.workers``, default 2). ``progress(n)`` is called as
+    ``n`` more speeds are done.
     """
     w = [float(x) for x in speeds]
     workers = 1 if executor is None else int(getattr(executor, "workers", 2) or 2)
     if not _warm(method, opts):
-        return _map(executor, functools.partial(_eigen_at, method, system, opts), w)
+        return _map(executor, functools.partial(_eigen_at, method, system, opts), w, progress)
     if workers <= 1:
-        return _eigen_chunk(method, system, opts, w)
+        return _eigen_chunk(method, system, opts, w, progress)
     # a few chunks per worker balance the uneven per-speed cost; each starts cold
     n_chunks = max(1, min(len(w), 3 * workers))
     chunks = [list(c) for c in np.array_split(np.asarray(w), n_chunks)]
-    parts = _map(executor, functools.partial(_eigen_chunk, method, system, opts), chunks)
+    parts = _map(
+        executor, functools.partial(_eigen_chunk, method, system, opts), chunks, progress, size=len
+    )
     return [e for part in parts for e in part]
 
 
-def _map(executor: Any, fn: Callable, items: Iterable) -> list:
+def _map(
+    executor: Any,
+    fn: Callable,
+    items: Iterable,
+    progress: Callable[[int], None] | None = None,
+    *,
+    size: Callable[[Any], int] | None = None,
+) -> list:
+    """``fn`` over ``items`` on ``executor``; ``progress(size(item))`` as items finish."""
     items = list(items)
+    weights = [1 if size is None else int(size(x)) for x in items]
     if executor is None:
-        return [fn(x) for x in items]
+        out = []
+        for x, n in zip(items, weights, strict=True):
+            out.append(fn(x))
+            if progress is not None:
+                progress(n)
+        return out
     if hasattr(executor, "map"):
-        return list(executor.map(fn, items))
+        if progress is None:
+            return list(executor.map(fn, items))
+        if not _takes_progress(executor.map):
+            out = list(executor.map(fn, items))
+            progress(sum(weights))
+            return out
+        done = [0]
+
+        def advance(k: int) -> None:
+            progress(sum(weights[done[0] : done[0] + k]))
+            done[0] += k
+
+        return list(executor.map(fn, items, progress=advance))
     if hasattr(executor, "submit"):
         futures = [executor.submit(fn, x) for x in items]
         return [f.result() for f in futures]
     raise SolverError(
         f"executor {type(executor).__name__} has neither .map nor .submit", key="executor"
     )
+
+
+def _takes_progress(fn: Callable) -> bool:
+    """Whether an executor's ``map`` accepts ``progress=`` (rotorlab.parallel's do)."""
+    import inspect
+
+    try:
+        return "progress" in inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
 
 
 def _method_opts(method: str, harmonics: Any, opts: dict[str, Any]) -> dict[str, Any]:
@@ -383,6 +433,7 @@ def campbell(
     stiffness: str | None = None,
     mac_weight: float = 1.0,
     sidebands: bool = True,
+    progress: Callable[[int], None] | None = None,
     **opts: Any,
 ) -> CampbellResult:
     """Campbell diagram: fixed-frame eigenvalues versus speed, tracked by continuity.
@@ -414,6 +465,8 @@ def campbell(
         below ``2 Omega`` (whirl ``"sideband"``; the thesis lists them as eigenvalues,
         e.g. Table 7.2's 54.5 and 78.4 rad/s of the F.1 rotor at 700 rpm). False:
         basic eigenvalues only.
+    progress
+        Called with the number of speeds done as they finish (e.g. ``tqdm.update``).
     **opts
         Further options of the eigen method.
 
@@ -424,7 +477,7 @@ def campbell(
     w = _speeds(speeds_rad_s)
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
     name = choose_method(system, method)
-    eigs = eigen_grid(name, system, _method_opts(name, harmonics, opts), w, executor)
+    eigs = eigen_grid(name, system, _method_opts(name, harmonics, opts), w, executor, progress)
     folded = [_fold(system, _with_sidebands(system, e, sidebands)) for e in eigs]
     idx = track_branches(
         w,
@@ -493,6 +546,7 @@ def response_sweep(
     flag_unstable: bool = True,
     rpm_tol: float = 0.01,
     peak_rel_min: float = 1e-3,
+    progress: Callable[[int], None] | None = None,
     **opts: Any,
 ) -> ResponseResult:
     """Steady-state response versus speed at every probe and order.
@@ -514,6 +568,9 @@ def response_sweep(
     flag_unstable
         Also run the eigen method (same ``method`` name when it has one, else
         ``"auto"``) and flag speeds whose free vibrations grow.
+    progress
+        Called with the number of speed evaluations done as they finish: ``len(speeds)``
+        responses, then (``flag_unstable``) ``len(speeds)`` eigen-analyses.
 
     Returns
     -------
@@ -524,7 +581,7 @@ def response_sweep(
     name = choose_method(system, method)
     mopts = _method_opts(name, harmonics, opts)
     responses: list[SpeedResponse] = _map(
-        executor, functools.partial(_response_at, name, system, load, mopts), w
+        executor, functools.partial(_response_at, name, system, load, mopts), w, progress
     )
     probe_orders: dict[str, dict[int, np.ndarray]] = {}
     for p in system.probes:
@@ -540,7 +597,7 @@ def response_sweep(
 
         ename = name if name in EIGEN_METHODS else choose_method(system, "auto")
         eopts = _method_opts(ename, harmonics, opts)
-        eigs = eigen_grid(ename, system, eopts, w, executor)
+        eigs = eigen_grid(ename, system, eopts, w, executor, progress)
         scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
         growth_tol = 1e-9 * max(scale, 1.0)
         unstable = np.array([e.max_growth > growth_tol for e in eigs])

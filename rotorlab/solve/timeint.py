@@ -182,9 +182,13 @@ def response_timeint(
             n2s = 2 * n
             if n2s > max_steps:
                 warnings.warn(
-                    f"time-integration response at omega={omega:.6g} rad/s not converged to "
-                    f"{rtol:g} with {n} steps (last change {change:.3g})",
-                    ConvergenceWarning,
+                    ConvergenceWarning(
+                        f"time-integration response at omega={omega:.6g} rad/s ({omega * 30 / np.pi:.3f} rpm) "
+                        f"not converged to "
+                        f"{rtol:g} with {n} steps (last change {change:.3g})",
+                        what=f"time-integration response not converged to {rtol:g} with {n} steps",
+                        speed_rad_s=omega,
+                    ),
                     stacklevel=2,
                 )
                 break
