@@ -72,6 +72,17 @@ class OrderTrack:
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     phase_convention: str = PHASE_CONVENTION
 
+    def __repr__(self) -> str:
+        from rotorlab import _repr
+
+        return (
+            f"OrderTrack(source={self.source!r}, label={self.label!r}, {len(self.speed_rpm)} rows, "
+            f"{_repr.span(self.speed_rpm, 'rpm', fmt='.6g')}, probes [{_repr.names(self.probe)}], "
+            f"orders {sorted(set(np.asarray(self.order).tolist()))}, "
+            f"amplitude {_repr.span(self.amplitude_m, 'm', fmt='.3g')}, "
+            f"extra columns [{_repr.names(self.extra, limit=20)}])"
+        )
+
     def __post_init__(self) -> None:
         if self.source not in ("measured", "model"):
             raise ValueError(

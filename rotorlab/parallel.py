@@ -73,7 +73,6 @@ class ProcessExecutor:
 
     def __init__(self, workers: int, *, chunksize: int | None = None) -> None:
         import multiprocessing
-
         import signal
         import threading
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rotorlab.cli._common import parse_grid
+from rotorlab.cli._common import check_output_path, parse_grid
 
 
 def register(subparsers) -> None:
@@ -93,6 +93,8 @@ def run(args: argparse.Namespace) -> int:
             raise RotorlabError(
                 f"--{opt} {val!r}: expected a file ending in {' or '.join(suffixes)}"
             )
+        if val:
+            check_output_path(val, f"--{opt}")
     progress = not args.quiet and sys.stderr.isatty()
     with get_executor(workers=args.workers, dask_scheduler=args.dask_scheduler) as ex:
         res = compute_chart(

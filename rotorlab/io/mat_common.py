@@ -118,9 +118,10 @@ def read_mat_header(path: str | Path) -> MatHeader:
         )
     try:
         major, _minor = matfile_version(str(path))
-    except Exception as exc:  # scipy raises MatReadError / ValueError on junk
+    except Exception as exc:  # scipy raises MatReadError / ValueError / IndexError on junk
         raise RecordingError(
-            f"not a MATLAB .mat file ({exc}); expected a v4, v5/v7 or v7.3 MAT-file header",
+            f"not a MATLAB .mat file: it starts with {head[:16]!r} ({size} bytes); expected a "
+            "v4 header, a v5/v7 128-byte header beginning 'MATLAB' or a v7.3 (HDF5) file",
             path=path,
             offset=0,
         ) from exc

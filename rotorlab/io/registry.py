@@ -148,12 +148,17 @@ def guess_format(path: str | Path, *, for_writing: bool = False) -> FormatSpec:
         cands = [c for c in cands if c.reader] or cands
     if len(cands) >= 1:
         return cands[0]
-    known = {
-        s.name: list(s.suffixes) + (["<folder>"] if s.directory else []) for s in _FORMATS.values()
-    }
+    known = ", ".join(
+        s.name
+        + (f" ({', '.join(s.suffixes)})" if s.suffixes else "")
+        + (" (a folder)" if s.directory else "")
+        for s in _FORMATS.values()
+    )
+    what = "a folder" if is_dir else (f"suffix {suffix!r}" if suffix else "no suffix")
     raise RecordingError(
-        f"cannot tell the recording format from the name; pass format= (known formats "
-        f"and suffixes: {known})",
+        f"cannot tell the recording format from the name ({what}); known formats: {known}. "
+        "Rename the file or name its format: rotorlab ingest/track --format F, rotorlab "
+        "convert --from F / --to F (Python: format='F')",
         path=p,
     )
 

@@ -104,6 +104,21 @@ class MeasuredTrack:
     phase_convention: str = PHASE_CONVENTION
     spectra: list[tuple[str, float, Any]] = field(default_factory=list)
 
+    def __repr__(self) -> str:
+        from rotorlab import _repr
+
+        r = self.rows
+        kinds = [s.kind for s in self.segments]
+        orders = sorted(set(np.asarray(r.get("order", [])).tolist()))
+        return (
+            f"MeasuredTrack(label={self.label!r}, speed source {self.speed_source!r}, "
+            f"{len(r.get('speed_rpm', []))} rows, "
+            f"{_repr.span(r.get('speed_rpm', []), 'rpm', fmt='.6g')}, probes "
+            f"[{_repr.names(r.get('probe', []))}], orders {orders}, "
+            f"{kinds.count('dwell')} dwells, {kinds.count('ramp')} ramps, unstable "
+            f"{_repr.ranges(self.unstable_ranges_rpm, 'rpm')}, {len(self.resonances)} resonances)"
+        )
+
     def waterfall(self, probe: str) -> Waterfall:
         """Cascade of the per-dwell spectra of ``probe`` (0-peak amplitude spectra), or of a
         probe pair ``"a+b"`` (full spectra: negative frequencies are backward whirl).

@@ -64,6 +64,18 @@ class CampbellResult:
     model: str = ""
     info: dict[str, Any] = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        from rotorlab import _repr
+
+        modes = "none" if self.modes is None else "x".join(map(str, self.modes.shape))
+        return (
+            f"CampbellResult(model={self.model!r}, method={self.method!r}, frame={self.frame!r}, "
+            f"{self.speeds_rad_s.size} speeds {_repr.span(self.speeds_rpm, 'rpm')}, "
+            f"{self.eigenvalues.shape[1]} branches, "
+            f"frequencies {_repr.span(np.abs(self.eigenvalues.imag), 'rad/s', fmt='.4g')}, "
+            f"modes {modes})"
+        )
+
     @property
     def speeds_rpm(self) -> np.ndarray:
         return _rpm(self.speeds_rad_s)
@@ -202,6 +214,17 @@ class StabilityResult:
     mode_ranges: list[dict[str, Any]] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        from rotorlab import _repr
+
+        return (
+            f"StabilityResult(model={self.model!r}, method={self.method!r}, "
+            f"frame={self.frame!r}, {np.size(self.speeds_rad_s)} speeds "
+            f"{_repr.span(_rpm(self.speeds_rad_s), 'rpm')}, unstable "
+            f"{_repr.ranges(self.unstable_ranges_rpm, 'rpm')}, "
+            f"{len(self.critical_speeds_rad_s)} critical speeds)"
+        )
+
     @property
     def mode_ranges_rpm(self) -> list[tuple[float, float]]:
         """``[(lo_rpm, hi_rpm), ...]``, one per unstable mode (ranges may overlap)."""
@@ -313,6 +336,18 @@ class ResponseResult:
     frame: str = ""
     model: str = ""
     info: dict[str, Any] = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        from rotorlab import _repr
+
+        orders = sorted({m for o in self.probe_orders.values() for m in o})
+        return (
+            f"ResponseResult(model={self.model!r}, load={self.load!r}, method={self.method!r}, "
+            f"frame={self.frame!r}, {np.size(self.speeds_rad_s)} speeds "
+            f"{_repr.span(self.speeds_rpm, 'rpm')}, probes [{_repr.names(self.probe_orders)}], "
+            f"orders {orders}, {len(self.peaks)} peaks, {int(np.sum(self.unstable))} unstable "
+            "speeds)"
+        )
 
     @property
     def speeds_rpm(self) -> np.ndarray:
