@@ -19,6 +19,8 @@ from rotorlab.units import rad_s_to_rpm
 #: Speeds listed one by one in a warning line; more are given as a range and a count.
 MAX_LISTED_SPEEDS = 6
 
+_HIDDEN = (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning)
+
 
 def progress_enabled(quiet: bool, stream: TextIO | None = None) -> bool:
     """A bar only for a person watching: stderr is a terminal and not ``--quiet``."""
@@ -109,6 +111,8 @@ def summarize_warnings(caught: list[warnings.WarningMessage]) -> list[str]:
     counts: dict[tuple[str, str], int] = {}
     first: dict[tuple[str, str], str] = {}
     for w in caught:
+        if issubclass(w.category, _HIDDEN):
+            continue  # hidden by Python's default filters too: not for the user
         msg = w.message
         what = getattr(msg, "what", None) or str(msg)
         key = (w.category.__name__, what)
@@ -125,13 +129,13 @@ def summarize_warnings(caught: list[warnings.WarningMessage]) -> list[str]:
             lines.append(first[key])
             continue
         if not speeds:
-            lines.append(what if n == 1 else f"{what} ({n} times)")
+            lines.append(f"{what} ({n} times)")
             continue
         if len(speeds) <= MAX_LISTED_SPEEDS:
             where = ", ".join(_fmt_rpm(v) for v in speeds)
         else:
-            first = ", ".join(_fmt_rpm(v) for v in speeds[:3])
-            where = f"{first}, ... between {_fmt_rpm(speeds[0])} and {_fmt_rpm(speeds[-1])}"
+            head = ", ".join(_fmt_rpm(v) for v in speeds[:3])
+            where = f"{head}, ... between {_fmt_rpm(speeds[0])} and {_fmt_rpm(speeds[-1])}"
         s = "" if len(speeds) == 1 else "s"
         lines.append(f"{what} at {len(speeds)} speed{s}: {where} rpm")
     return lines

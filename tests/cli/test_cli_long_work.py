@@ -216,3 +216,38 @@ def test_tongue_ranges_printed_with_digits_that_show_their_width(cli):
     row = next(ln for ln in p.stdout.splitlines() if ln.strip().startswith("391.8"))
     lo, hi = row.split()
     assert lo != hi and 0 < float(hi) - float(lo) < 0.01  # was "391.81  391.81"
+
+
+def test_warning_summary_groups_kinds_and_lists_speeds_in_rpm():
+    import io
+
+    from rotorlab.cli._feedback import Feedback
+    from rotorlab.errors import ConvergenceWarning
+
+    err = io.StringIO()
+    with Feedback("campbell", total=10, stream=err):
+        for rpm in range(100, 1100, 100):  # 10 speeds of one kind
+            warnings.warn(
+                ConvergenceWarning(
+                    f"Hill truncation not converged at U=10 at {rpm} rpm",
+                    what="Hill truncation not converged (U=10)",
+                    speed_rad_s=rpm * np.pi / 30,
+                ),
+                stacklevel=2,
+            )
+        for _ in range(2):  # another kind, twice
+            warnings.warn(
+                ConvergenceWarning("floquet x", what="Floquet not converged", speed_rad_s=1.0),
+                stacklevel=2,
+            )
+        warnings.warn(RuntimeWarning("overflow in exp"), stacklevel=2)  # once: as it is
+        warnings.warn(
+            DeprecationWarning("internal"), stacklevel=2
+        )  # hidden, as by Python's defaults
+    lines = err.getvalue().splitlines()
+    assert lines == [
+        "rotorlab campbell: warning: Hill truncation not converged (U=10) at 10 speeds: "
+        "100.0, 200.0, 300.0, ... between 100.0 and 1000.0 rpm",
+        "rotorlab campbell: warning: Floquet not converged at 1 speed: 9.5 rpm",
+        "rotorlab campbell: warning: overflow in exp",
+    ]
