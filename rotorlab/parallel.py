@@ -220,6 +220,79 @@ def _apply_chunk(fn: Callable[[Any], Any], chunk: list[Any]) -> list[Any]:
     return [fn(x) for x in chunk]
 
 
+def map_items(
+    executor: Any,
+    fn: Callable[[Any], Any],
+    items: Iterable[Any],
+    *,
+    progress: Callable[[int], None] | None = None,
+    size: Callable[[Any], int] | None = None,
+) -> list[Any]:
+    """``fn`` over ``items`` on any executor, results in input order, with progress.
+
+    Parameters
+    ----------
+    executor
+        None (serial, in this process), an executor of this module, anything with
+        ``.map(fn, iterable)`` or with ``.submit(fn, item)`` (``concurrent.futures``).
+    progress
+        Called with ``size(item)`` (default 1) as items finish (an executor whose
+        ``map`` takes no ``progress=`` reports once, at the end).
+    size
+        Weight of an item for ``progress`` (e.g. ``len`` of a chunk of speeds).
+
+    Raises
+    ------
+    RotorlabError
+        When ``executor`` has neither ``.map`` nor ``.submit``.
+    """
+    import inspect
+
+    items = list(items)
+    weights = [1 if size is None else int(size(x)) for x in items]
+
+    def report(n: int) -> None:
+        if progress is not None:
+            progress(n)
+
+    if executor is None:
+        out = []
+        for x, n in zip(items, weights, strict=True):
+            out.append(fn(x))
+            report(n)
+        return out
+    if hasattr(executor, "map"):
+        if progress is None:
+            return list(executor.map(fn, items))
+        try:
+            takes = "progress" in inspect.signature(executor.map).parameters
+        except (TypeError, ValueError):
+            takes = False
+        if not takes:
+            out = list(executor.map(fn, items))
+            report(sum(weights))
+            return out
+        done = [0]
+
+        def advance(k: int) -> None:
+            report(sum(weights[done[0] : done[0] + k]))
+            done[0] += k
+
+        return list(executor.map(fn, items, progress=advance))
+    if hasattr(executor, "submit"):
+        futures = [executor.submit(fn, x) for x in items]
+        out = []
+        for f, n in zip(futures, weights, strict=True):
+            out.append(f.result())
+            report(n)
+        return out
+    from rotorlab.errors import RotorlabError
+
+    raise RotorlabError(
+        f"executor {type(executor).__name__} has neither .map nor .submit", key="executor"
+    )
+
+
 def get_executor(
     *,
     workers: int | None = 1,

@@ -185,46 +185,10 @@ def _map(
     *,
     size: Callable[[Any], int] | None = None,
 ) -> list:
-    """``fn`` over ``items`` on ``executor``; ``progress(size(item))`` as items finish."""
-    items = list(items)
-    weights = [1 if size is None else int(size(x)) for x in items]
-    if executor is None:
-        out = []
-        for x, n in zip(items, weights, strict=True):
-            out.append(fn(x))
-            if progress is not None:
-                progress(n)
-        return out
-    if hasattr(executor, "map"):
-        if progress is None:
-            return list(executor.map(fn, items))
-        if not _takes_progress(executor.map):
-            out = list(executor.map(fn, items))
-            progress(sum(weights))
-            return out
-        done = [0]
+    """``fn`` over ``items`` on ``executor`` (:func:`rotorlab.parallel.map_items`)."""
+    from rotorlab.parallel import map_items
 
-        def advance(k: int) -> None:
-            progress(sum(weights[done[0] : done[0] + k]))
-            done[0] += k
-
-        return list(executor.map(fn, items, progress=advance))
-    if hasattr(executor, "submit"):
-        futures = [executor.submit(fn, x) for x in items]
-        return [f.result() for f in futures]
-    raise SolverError(
-        f"executor {type(executor).__name__} has neither .map nor .submit", key="executor"
-    )
-
-
-def _takes_progress(fn: Callable) -> bool:
-    """Whether an executor's ``map`` accepts ``progress=`` (rotorlab.parallel's do)."""
-    import inspect
-
-    try:
-        return "progress" in inspect.signature(fn).parameters
-    except (TypeError, ValueError):
-        return False
+    return map_items(executor, fn, items, progress=progress, size=size)
 
 
 def _method_opts(method: str, harmonics: Any, opts: dict[str, Any]) -> dict[str, Any]:
