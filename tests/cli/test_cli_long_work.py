@@ -96,8 +96,10 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def test_ctrl_c_stops_workers_at_once_and_exits_130():
-    # a ~6000-speed Hill sweep on 2 worker processes (tens of seconds); interrupt it
+@pytest.mark.parametrize("group", [False, True], ids=["kill-parent", "terminal-ctrl-c"])
+def test_ctrl_c_stops_workers_at_once_and_exits_130(group):
+    # a ~6000-speed Hill sweep on 2 worker processes (tens of seconds); interrupt it. A
+    # terminal's Ctrl-C signals the whole process group (the workers too): group=True
     p = subprocess.Popen(
         [sys.executable, "-m", "rotorlab", "stability", ANISO2, "--rpm", "1:1500:0.25"]
         + ["--jobs", "2", "--quiet"],
@@ -105,6 +107,7 @@ def test_ctrl_c_stops_workers_at_once_and_exits_130():
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        start_new_session=group,
     )
     deadline = time.monotonic() + 30
     workers: list[int] = []
@@ -119,7 +122,10 @@ def test_ctrl_c_stops_workers_at_once_and_exits_130():
     time.sleep(1.0)  # the workers are busy
     assert p.poll() is None
     t0 = time.monotonic()
-    p.send_signal(signal.SIGINT)
+    if group:
+        os.killpg(p.pid, signal.SIGINT)
+    else:
+        p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=20)
     elapsed = time.monotonic() - t0
     assert p.returncode == 130
