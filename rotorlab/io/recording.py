@@ -590,6 +590,42 @@ class Recording:
             self._segments[probe] = list(segs)
         return self._segments[probe]
 
+    def sample_spans(self, probes: Sequence[str] | None = None) -> np.ndarray:
+        """Time spans ``(S, 2)`` [s] where every one of ``probes`` (default: all) has samples.
+
+        A uniform segment covers ``[t_first, t_first + n / fs)``; segments that follow each
+        other within half a sample period (e.g. one file per dwell, end to end) are one
+        span. Timestamped probes cover their first to last sample. The result is the
+        intersection over the probes, sorted; the complement is the recording's pauses
+        (no probe sample), where nothing may be inferred from the samples.
+        """
+        names = list(self._probes) if probes is None else list(probes)
+        spans: np.ndarray | None = None
+        for name in names:
+            self._check_probe(name)
+            info = self._probes[name]
+            if info.n_samples == 0:
+                return np.empty((0, 2))
+            fs = info.sample_rate_hz
+            if not fs:
+                t = self.backend.read_times_ns(name, 0, info.n_samples)
+                own = np.array([[t[0], t[-1]]], dtype=float)
+                own = (own - self.start_ns) / NS_PER_S
+            else:
+                rows: list[list[float]] = []
+                for seg in self.segments(name):
+                    if seg.n_samples == 0:
+                        continue
+                    a = (seg.t0_ns - self.start_ns) / NS_PER_S
+                    b = a + seg.n_samples / fs
+                    if rows and a - rows[-1][1] < 0.5 / fs:
+                        rows[-1][1] = max(rows[-1][1], b)
+                    else:
+                        rows.append([a, b])
+                own = np.asarray(rows, dtype=float).reshape(-1, 2)
+            spans = own if spans is None else _intersect_spans(spans, own)
+        return np.empty((0, 2)) if spans is None else spans
+
     # -- reading ------------------------------------------------------------------
 
     def index_range(
@@ -849,6 +885,21 @@ def _index_uniform(dt_s: float, fs: float, n: int) -> int:
     """First index k with k/fs >= dt_s (within 1e-6 sample), clipped to [0, n]."""
     k = math.ceil(dt_s * fs - 1e-6)
     return int(min(max(k, 0), n))
+
+
+def _intersect_spans(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Intersection of two sorted lists of disjoint ``[start, stop)`` spans."""
+    out = []
+    i = j = 0
+    while i < len(a) and j < len(b):
+        lo, hi = max(a[i, 0], b[j, 0]), min(a[i, 1], b[j, 1])
+        if hi > lo:
+            out.append((lo, hi))
+        if a[i, 1] < b[j, 1]:
+            i += 1
+        else:
+            j += 1
+    return np.asarray(out, dtype=float).reshape(-1, 2)
 
 
 def _first_at_or_after(segs: list[Segment], fs: float, t_ns: int, n: int) -> int:

@@ -200,6 +200,22 @@ def find_dropouts(times_s: np.ndarray) -> list[tuple[float, float, float]]:
     return [(float(times_s[i]), float(dt[i]), float(local[i])) for i in bad]
 
 
+def pulse_intervals_in_pauses(times_s: np.ndarray, spans_s: np.ndarray) -> np.ndarray:
+    """Mask over the pulse intervals ``k -> k + 1`` that overlap a pause of the samples.
+
+    ``spans_s`` are the ``(S, 2)`` sample spans of :meth:`Recording.sample_spans`; a pause
+    is the time between two spans.
+    """
+    t = np.asarray(times_s, dtype=float)
+    out = np.zeros(max(t.size - 1, 0), dtype=bool)
+    for lo, hi in zip(spans_s[:-1, 1], spans_s[1:, 0], strict=True):
+        # intervals (t_k, t_k+1) with t_k < hi and t_k+1 > lo
+        a = max(int(np.searchsorted(t, lo, side="right")) - 1, 0)
+        b = int(np.searchsorted(t, hi, side="left"))
+        out[a : min(b, out.size)] = True
+    return out
+
+
 def find_dwells(t_s: np.ndarray, rpm: np.ndarray) -> list[tuple[float, float, float, int]]:
     """Constant-speed runs: ``(mean_rpm, t_start, t_stop, n)`` of length >= DWELL_MIN_S.
 
@@ -295,15 +311,23 @@ def summarize(rec: Recording, *, scan: bool = False) -> RecordingSummary:
                 f"keyphasor pulse times not increasing at pulse index {int(bad[0]) + 1} "
                 f"(t = {pulses[bad[0] + 1]:.6f} s)"
             )
-        for t, dt, exp in find_dropouts(pulses):
+        # A pulse interval across a pause of the probe samples (the logger stopped) is a
+        # gap in the pulse train explained by the samples' gap, not a dropout.
+        paused = pulse_intervals_in_pauses(pulses, rec.sample_spans()) if gaps else None
+        dropouts = [
+            d
+            for d in find_dropouts(pulses)
+            if paused is None or not paused[np.searchsorted(pulses, d[0])]
+        ]
+        for t, dt, exp in dropouts:
             warnings.append(
                 f"keyphasor dropout after t = {t:.6f} s: interval {dt:.6f} s, "
                 f"expected about {exp:.6f} s"
             )
         if pulses.size >= 2:
             tm, rpm = speed_from_pulses(pulses)
-            keep = np.ones(rpm.size, bool)
-            for t, _dt, _e in find_dropouts(pulses):
+            keep = np.ones(rpm.size, bool) if paused is None else ~paused
+            for t, _dt, _e in dropouts:
                 keep &= ~np.isclose(tm, t + 0.5 * _dt)
             tm, rpm = tm[keep], rpm[keep]
             if rpm.size:

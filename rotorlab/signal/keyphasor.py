@@ -14,7 +14,12 @@ than half of the intervals are bad):
   ``tol`` of an integer) means ``m - 1`` missed pulses, re-inserted evenly
   spaced (integer multiples of the local period);
 * an interval that is neither close to one nor to an integer number of
-  periods is an outlier and the pulse is dropped.
+  periods is an outlier and the pulse is dropped;
+* an interval across a pause of the probe samples (``sample_gaps_s``: the logger
+  stopped, e.g. between the dwells of a stepped run-up) that is not one local
+  period is a **gap** in the pulse train: no pulse is inserted or removed there
+  (the speed may have changed while nothing was logged) and the local period is
+  seeded again from the intervals after it.
 
 The local period follows ramps by extrapolating the trend of the last two
 intervals; the cleaner assumes the speed changes by clearly less than ``tol``
@@ -128,6 +133,7 @@ def clean_pulses(
     tol: float = 0.3,
     history: int = 8,
     key: str = "/tacho",
+    sample_gaps_s: np.ndarray | None = None,
 ) -> tuple[np.ndarray, PulseRepair]:
     """Repair a keyphasor pulse train (missed, doubled, jittered pulses).
 
@@ -142,6 +148,10 @@ def clean_pulses(
         Number of recent accepted intervals whose median is the local period.
     key
         Channel name used in error messages.
+    sample_gaps_s
+        ``(G, 2)`` pauses ``[t_stop, t_resume)`` [s] without probe samples (see
+        :meth:`rotorlab.io.Recording.sample_spans`). An interval that overlaps a pause
+        and is not within ``tol`` of one local period is a gap in the train.
 
     Returns
     -------
@@ -175,6 +185,10 @@ def clean_pulses(
     from scipy.ndimage import median_filter
 
     d_all = np.diff(t)
+    g = np.asarray(sample_gaps_s if sample_gaps_s is not None else np.empty((0, 2)), dtype=float)
+    g = g.reshape(-1, 2)
+    g = g[np.argsort(g[:, 0])]
+    g_lo, g_hi = g[:, 0].tolist(), g[:, 1].tolist()
     if d_all.size >= 9 and np.all(d_all > 0):
         ref = median_filter(d_all, size=9, mode="nearest")
         if np.all(np.abs(d_all / ref - 1.0) <= 0.5 * tol):
@@ -202,8 +216,23 @@ def clean_pulses(
     hi_tol = 1.0 + tol
     i = 1
     n = len(tl)
+    gp = 0  # first pause that ends after the last accepted pulse
     while i < n:
         last = out[-1]
+        while gp < len(g_hi) and g_hi[gp] <= last:
+            gp += 1
+        if gp < len(g_lo) and g_lo[gp] < tl[i] and abs((tl[i] - last) / period - 1.0) > tol:
+            # The interval spans a pause of the samples and is not one revolution: a gap in
+            # the pulse train (nothing is known about the shaft while nothing was logged).
+            gaps.append(len(out) - 1)
+            out.append(tl[i])
+            ahead = np.diff(tl[i : i + history + 1])
+            ahead = ahead[ahead > 0]
+            if ahead.size:
+                period = float(np.median(ahead))
+                recent = [period]
+            i += 1
+            continue
         # All pulses up to 1 + tol periods after `last` compete for the next revolution.
         j = i
         while j + 1 < n and (tl[j + 1] - last) / period < hi_tol:

@@ -34,6 +34,7 @@ EXTRA_COLUMNS = (
     "growth_rate_1_per_s",
     "clip_fraction",
     "slow_roll_rpm",
+    "reason",
 )
 
 
@@ -203,6 +204,15 @@ class _Rows:
     def add(self, **kw: Any) -> None:
         self.add_many(1, **kw)
 
+    def checkpoint(self) -> int:
+        """Number of appended blocks (for :meth:`rollback`)."""
+        return len(self.cols["speed_rpm"])
+
+    def rollback(self, mark: int) -> None:
+        """Drop the blocks appended after :meth:`checkpoint` returned ``mark``."""
+        for v in self.cols.values():
+            del v[mark:]
+
     def add_many(self, n: int, **kw: Any) -> None:
         """Append ``n`` rows; each value is a scalar (broadcast) or an array of length n.
 
@@ -210,7 +220,7 @@ class _Rows:
         per-column ``broadcast_to`` per call cost more than the tracking of a window).
         """
         for k, v in self.cols.items():
-            val = kw.get(k, np.nan if k not in ("probe", "flags", "segment") else "")
+            val = kw.get(k, np.nan if k not in _TEXT else "")
             if np.ndim(val) == 0:
                 v.append((n, val))
             else:
@@ -228,7 +238,7 @@ class _Rows:
         return out
 
 
-_TEXT = ("probe", "flags", "segment")
+_TEXT = ("probe", "flags", "segment", "reason")
 
 
 def _spectrum_axis(sp) -> np.ndarray:

@@ -105,6 +105,7 @@ def segment_speed(
     settle_tol_rpm: float | None = None,
     min_dwell_s: float = 1.0,
     max_gap_s: float = 1.0,
+    breaks_s: np.ndarray | None = None,
 ) -> list[Segment]:
     """Split a speed trace into dwell plateaus and ramps (criterion in the module docstring).
 
@@ -123,6 +124,9 @@ def segment_speed(
         Shortest dwell kept (after settling) [s].
     max_gap_s
         Gaps between speed samples longer than this split segments [s].
+    breaks_s
+        Times [s] where segments must be split whatever the gap length (e.g. the
+        gaps of a keyphasor pulse train, :attr:`PulseRepair.gap_after`).
 
     Returns
     -------
@@ -140,6 +144,9 @@ def segment_speed(
     slope = _rolling_slope(t, rpm, np.maximum(0.5 * window_s, 1.5 * local))
     steady = np.abs(slope) <= max_rate_rpm_per_s
     gap = np.diff(t) > max_gap_s
+    if breaks_s is not None and len(breaks_s):
+        k = np.searchsorted(t, np.asarray(breaks_s, dtype=float)) - 1  # t[k] < break <= t[k+1]
+        gap[k[(k >= 0) & (k < gap.size)]] = True
     # run boundaries: change of steadiness or a gap
     brk = np.flatnonzero((steady[1:] != steady[:-1]) | gap) + 1
     starts = np.concatenate([[0], brk])

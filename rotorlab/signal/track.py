@@ -19,8 +19,16 @@
 4. **Ramps**: computed order tracking in windows of ``ramp_window_s`` (padded
    for the filters), blocks of ``revs_per_block`` revolutions
    (:mod:`rotorlab.signal.angle`).
-5. ``no_data`` rows for set-points in the metadata without a dwell; slow-roll
-   vector subtraction; unstable speed ranges and resonance speeds.
+5. ``no_data`` rows for set-points in the metadata without a dwell, and for dwells
+   that cannot be fitted (too few whole revolutions between pauses of the samples,
+   too few samples): the reason is in the ``reason`` column and in the notes, and the
+   other dwells are tracked; slow-roll vector subtraction; unstable speed ranges and
+   resonance speeds.
+
+**Pauses of the logger** (no probe samples, e.g. between the dwells of a stepped
+run-up; :meth:`Recording.sample_spans`): the keyphasor cleaner inserts no pulses
+across them, the speed trace is split at the resulting gaps of the pulse train, and
+an analysis window never starts or ends in a pause nor spans a gap of the pulse train.
 
 Samples are read per window with ``Recording.read_many(t_start=, t_stop=)`` (the next
 window is read ahead in a worker thread): memory is bounded by two windows, not by
@@ -149,38 +157,57 @@ def track(
     if not names:
         raise RecordingError("recording has no probes to track", path=where)
     notes: list[str] = []
-    pulses, repair, speed, source, segments = _speed_reference(recording, names, opt, where, notes)
+    spans = recording.sample_spans(names)
+    pulses, repair, speed, source, segments = _speed_reference(
+        recording, names, opt, where, notes, spans
+    )
+    gap_t = (
+        np.empty(0)
+        if repair is None or not repair.n_gaps
+        else 0.5 * (pulses[repair.gap_after] + pulses[repair.gap_after + 1])
+    )
     tacholess = source != "keyphasor"
     rows = _Rows()
     orbits: list[OrderOrbit] = []
     spectra: list[tuple[str, float, Any]] = []
     pairs = _orthogonal_pairs(recording, names)
     rot_sign = -1 if (recording.metadata.rotation_sense or "positive_x") == "negative_x" else 1
-    jobs = []  # (kind, segment, window pulses, read start, read stop)
+    jobs = []  # (kind, segment, window pulses or reason, read start, read stop)
     for seg in segments:
         if seg.mean_rpm < opt.min_rpm:
             continue
         if seg.kind == "dwell":
-            pw = _dwell_pulses(seg, pulses, opt)
-            if pw is not None:
+            pw, why = _dwell_pulses(seg, pulses, opt, spans, gap_t)
+            if pw is None:  # reported in time order, nothing to read
+                jobs.append(("skip", seg, why, None, None))
+            else:
                 jobs.append(("dwell", seg, pw, float(pw[0]), float(pw[-1])))
         elif opt.ramps:
             jobs.extend(("ramp", seg, *w) for w in _ramp_windows(seg, pulses, opt))
     for (kind, seg, pw, _, _), sigs in _read_ahead(recording, names, jobs, opt.prefetch):
-        if kind == "dwell":
-            _track_dwell(
-                spectra=spectra,
-                rec=recording,
-                seg=seg,
-                pw=pw,
-                sigs=sigs,
-                opt=opt,
-                rows=rows,
-                orbits=orbits,
-                pairs=pairs,
-                rot_sign=rot_sign,
-                tacholess=tacholess,
-            )
+        if kind == "skip":
+            _skipped_dwell(rows, names, opt, seg, pw, notes)
+        elif kind == "dwell":
+            mark, n_orb, n_spec = rows.checkpoint(), len(orbits), len(spectra)
+            try:
+                _track_dwell(
+                    spectra=spectra,
+                    rec=recording,
+                    seg=seg,
+                    pw=pw,
+                    sigs=sigs,
+                    opt=opt,
+                    rows=rows,
+                    orbits=orbits,
+                    pairs=pairs,
+                    rot_sign=rot_sign,
+                    tacholess=tacholess,
+                    notes=notes,
+                )
+            except (ValueError, np.linalg.LinAlgError) as exc:  # this dwell only
+                rows.rollback(mark)
+                del orbits[n_orb:], spectra[n_spec:]
+                _skipped_dwell(rows, names, opt, seg, f"fit failed: {exc}", notes, pw=pw)
         else:
             _track_ramp(sigs=sigs, pw=pw, opt=opt, rows=rows, tacholess=tacholess)
     _no_data_rows(recording, names, segments, opt, rows)
@@ -207,15 +234,17 @@ def track(
 # ----------------------------------------------------------------- speed reference
 
 
-def _speed_reference(rec, names, opt, where, notes):
+def _speed_reference(rec, names, opt, where, notes, spans):
     seg_opts = dict(opt.segment)
     if rec.has_tacho:
         raw = rec.tacho_times()
-        pulses, repair = clean_pulses(raw, key="/tacho")
+        pauses = np.column_stack([spans[:-1, 1], spans[1:, 0]])
+        pulses, repair = clean_pulses(raw, key="/tacho", sample_gaps_s=pauses)
         speed = speed_from_pulses(pulses, gap_after=repair.gap_after)
         if repair.repaired:
             notes.append(repair.summary())
-        return pulses, repair, speed, "keyphasor", segment_speed(speed, **seg_opts)
+        breaks = 0.5 * (pulses[repair.gap_after] + pulses[repair.gap_after + 1])
+        return pulses, repair, speed, "keyphasor", segment_speed(speed, breaks_s=breaks, **seg_opts)
     if rec.has_speed:
         sig = rec.speed()
         t = sig.times()
@@ -305,6 +334,8 @@ def _read_ahead(rec, names, jobs, prefetch):
     GIL), so reading and computing overlap. Two windows are held at most."""
 
     def read(job):
+        if job[3] is None:
+            return {}
         return rec.read_many(names, t_start=job[3], t_stop=job[4])
 
     if not prefetch or len(jobs) < 2:
@@ -323,17 +354,65 @@ def _read_ahead(rec, names, jobs, prefetch):
             del sigs
 
 
-def _dwell_pulses(seg, pulses, opt):
-    """Pulses of the dwell's analysis window (whole revolutions, at most max_window_s)."""
+def _dwell_pulses(seg, pulses, opt, spans, gap_t):
+    """Pulses of the dwell's analysis window, or ``(None, reason)``.
+
+    Whole revolutions between two pulses that lie where the probes have samples
+    (``spans``), without a gap of the pulse train (``gap_t``) inside; of several such
+    runs the one with the most revolutions (the last of equals); at most the last
+    ``max_window_s`` seconds of it (the most settled).
+    """
     pw = _window_pulses(pulses, seg.t_start_s, seg.t_stop_s)
-    if pw.size < 3:
-        return None
+    if spans.shape[0]:
+        k = np.searchsorted(spans[:, 0], pw, side="right") - 1
+        inside = (k >= 0) & (pw <= spans[np.maximum(k, 0), 1] + 1e-9)
+    else:
+        inside = np.zeros(pw.size, dtype=bool)
+    run = np.concatenate([[0], np.cumsum(np.diff(np.searchsorted(gap_t, pw)) > 0)])
+    best = None
+    for r in np.unique(run):
+        idx = np.flatnonzero((run == r) & inside)
+        if idx.size and (best is None or idx[-1] - idx[0] >= best[1] - best[0]):
+            best = (int(idx[0]), int(idx[-1]))
+    n_rev = 0 if best is None else best[1] - best[0]
+    if n_rev < 2:
+        where = f"{seg.mean_rpm:.1f} rpm at t = {seg.t_start_s:.3f}-{seg.t_stop_s:.3f} s"
+        return None, (
+            f"dwell {where}: {n_rev} whole revolution(s) with probe samples and no gap of the "
+            "keyphasor pulse train (need at least 2)"
+        )
+    pw = pw[best[0] : best[1] + 1]
     if pw[-1] - pw[0] > opt.max_window_s:  # keep the last max_window_s (most settled)
         pw = pw[pw >= pw[-1] - opt.max_window_s]
-    return pw
+    return pw, ""
 
 
-def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tacholess, spectra):
+def _skipped_dwell(rows, names, opt, seg, reason, notes, *, pw=None):
+    """``no_data`` rows (and a note) for a dwell that cannot be fitted."""
+    t_a, t_b = (seg.t_start_s, seg.t_stop_s) if pw is None else (float(pw[0]), float(pw[-1]))
+    notes.append(f"no_data: {reason}")
+    for p in names:
+        for n in opt.orders:
+            rows.add(
+                speed_rpm=float(seg.mean_rpm),
+                probe=p,
+                order=n,
+                amplitude_m=np.nan,
+                phase_deg=np.nan,
+                flags="no_data",
+                _complex=np.nan,
+                segment="dwell",
+                t_start_s=t_a,
+                t_stop_s=t_b,
+                speed_std_rpm=seg.std_rpm,
+                n_revolutions=0 if pw is None else pw.size - 1,
+                reason=reason,
+            )
+
+
+def _track_dwell(
+    *, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tacholess, spectra, notes
+):
     t_a, t_b = float(pw[0]), float(pw[-1])
     nrev = pw.size - 1
     rpm = 60.0 * nrev / (t_b - t_a)
@@ -350,6 +429,17 @@ def _track_dwell(*, rec, seg, pw, sigs, opt, rows, orbits, pairs, rot_sign, tach
     for members in groups.values():
         s0 = sigs[members[0]]
         if s0.samples.size < 4 * (1 + 2 * len(fit_orders_)):
+            need = 4 * (1 + 2 * len(fit_orders_))
+            _skipped_dwell(
+                rows,
+                members,
+                opt,
+                seg,
+                f"dwell {rpm:.1f} rpm at t = {t_a:.3f}-{t_b:.3f} s: {s0.samples.size} samples "
+                f"of {', '.join(members)} in the window, need {need} for orders {fit_orders_}",
+                notes,
+                pw=pw,
+            )
             continue
         Xr = [sigs[p].samples for p in members]  # P arrays, not stacked (no copy)
         win = _DwellFit(Xr, s0, pw, fit_orders_, nrev)
