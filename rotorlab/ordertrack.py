@@ -216,7 +216,15 @@ class OrderTrack:
         sources = set(df["source"])
         if len(sources) > 1:
             raise ValueError(f"order-track table mixes sources {sorted(sources)}")
-        extra = {c: df[c].to_numpy() for c in df.columns if c not in COLUMNS}
+        conv = PHASE_CONVENTION
+        if "phase_convention" in df.columns and len(df):
+            vals = set(df["phase_convention"].dropna())
+            if len(vals) > 1:
+                raise ValueError(f"order-track table mixes phase conventions {sorted(vals)}")
+            conv = str(vals.pop()) if vals else conv
+        extra = {
+            c: df[c].to_numpy() for c in df.columns if c not in COLUMNS and c != "phase_convention"
+        }
         return cls(
             source=str(df["source"].iloc[0]) if len(df) else "model",
             label=str(df["label"].iloc[0]) if len(df) else "",
@@ -227,12 +235,39 @@ class OrderTrack:
             phase_deg=df["phase_deg"].to_numpy(float),
             flags=df["flags"].fillna("").to_numpy(object),
             extra=extra,
+            phase_convention=conv,
         )
 
     def to_csv(self, path) -> None:
-        """Write the track as CSV atomically (unit suffixes are in the column names)."""
+        """Write the track as CSV atomically.
+
+        The first line is the header (unit suffixes in the column names); the phase
+        convention is the last column, ``phase_convention`` (the same text on every row),
+        so ``pandas.read_csv(path)`` and spreadsheet imports read the file as is and
+        :meth:`read_csv` restores the track.
+        """
         from rotorlab.fileutil import atomic_write
 
+        df = self.to_dataframe()
+        df["phase_convention"] = self.phase_convention
         with atomic_write(path, "w", newline="") as f:
-            f.write(f"# {self.phase_convention}\n")
-            self.to_dataframe().to_csv(f, index=False)
+            df.to_csv(f, index=False)
+
+    @classmethod
+    def read_csv(cls, path) -> OrderTrack:
+        """Read a track written by :meth:`to_csv` (or by ``rotorlab track/response --csv``).
+
+        Files of earlier versions, whose first line was ``# <phase convention>``, are
+        read too (the comment line gives the convention).
+        """
+        import pandas as pd
+
+        with open(path, encoding="utf-8") as f:
+            first = f.readline()
+        if first.startswith("#"):
+            df = pd.read_csv(path, skiprows=1)
+            if "phase_convention" not in df.columns:
+                df["phase_convention"] = first[1:].strip()
+        else:
+            df = pd.read_csv(path)
+        return cls.from_dataframe(df)

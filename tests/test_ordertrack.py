@@ -52,3 +52,36 @@ def test_bad_columns_rejected():
         OrderTrack("sim", "", [1.0], ["p"], [1], [1.0], [0.0], [""])
     with pytest.raises(ValueError, match="phase_deg"):
         OrderTrack("model", "", [1.0], ["p"], [1], [1.0], [0.0, 1.0], [""])
+
+
+def test_csv_first_line_is_header_and_round_trips(tmp_path):
+    import pandas as pd
+
+    from rotorlab.ordertrack import COLUMNS, PHASE_CONVENTION
+
+    x = np.array([1e-6 * np.exp(-1j * 0.3), 2e-6 * np.exp(-1j * 2.0), 3e-6])
+    tr = OrderTrack.from_complex(
+        source="model",
+        label="m",
+        speed_rpm=[100.0, 100.0, 100.0],
+        probe=["a", "a", "a"],
+        order=[1, 2, 0],
+        amplitude=x,
+        flags=["", "unstable", ""],
+        extra={"n_revolutions": np.array([3, 3, 3])},
+    )
+    p = tmp_path / "t.csv"
+    tr.to_csv(p)
+    # plain pandas (and a spreadsheet import) read the header from line 1
+    df = pd.read_csv(p)
+    assert list(df.columns[: len(COLUMNS)]) == list(COLUMNS)
+    assert list(df.columns[len(COLUMNS) :]) == ["n_revolutions", "phase_convention"]
+    assert (df["phase_convention"] == PHASE_CONVENTION).all()
+    back = OrderTrack.read_csv(p)
+    np.testing.assert_allclose(back.complex_amplitude(), tr.complex_amplitude(), rtol=1e-12)
+    assert list(back.flags) == ["", "unstable", ""] and back.phase_convention == PHASE_CONVENTION
+    assert set(back.extra) == {"n_revolutions"}
+    # a file of an earlier version (convention as a '#' first line) is still read
+    old = tmp_path / "old.csv"
+    old.write_text(f"# {PHASE_CONVENTION}\n" + tr.to_dataframe().to_csv(index=False))
+    assert OrderTrack.read_csv(old).phase_convention == PHASE_CONVENTION

@@ -115,9 +115,8 @@ def run(args: argparse.Namespace) -> int:
     df = result.to_dataframe(um_pp=um)
     summary = result.summary()
     if args.csv:
-        with atomic_write(args.csv, "w", newline="") as f:
-            f.write(f"# {result.phase_convention}\n")
-            df.drop(columns=["phase_convention"]).to_csv(f, index=False)
+        with atomic_write(args.csv, "w", newline="") as f:  # header first; convention column
+            df.to_csv(f, index=False)
         print(f"wrote {len(df)} rows to {args.csv}")
         _print_summary(summary, sys.stdout)
         return 0

@@ -81,7 +81,12 @@ class ChartResult:
         )
 
     def save(self, path: str | Path) -> Path:
-        """Write ``.npz`` (arrays + info) or ``.csv`` (long table), atomically."""
+        """Write ``.npz`` (arrays + info) or ``.csv`` (long table), atomically.
+
+        The CSV's first line is its header; each :attr:`info` item is a constant column
+        (``stiffness``, ``criterion``, ``harmonics``, ``growth_tol``, ``frame``), so
+        ``pandas.read_csv(path)`` and spreadsheets read it as is.
+        """
         path = Path(path)
         if path.suffix == ".npz":
             with atomic_path(path) as tmp:
@@ -94,9 +99,9 @@ class ChartResult:
                 )
         elif path.suffix == ".csv":
             df = self.to_dataframe()
+            for k, v in sorted(self.info.items()):  # first line is the header: info as columns
+                df[k if k not in df.columns else f"info_{k}"] = v
             with atomic_write(path, "w", newline="") as f:
-                for k, v in sorted(self.info.items()):
-                    f.write(f"# {k}: {v}\n")
                 df.to_csv(f, index=False)
         else:
             raise RotorlabError("chart output must end in .csv or .npz", path=path)

@@ -32,7 +32,7 @@ def test_chart_csv_and_plot(tmp_path, capsys):
         ]
     )
     assert rc == 0
-    df = pd.read_csv(out, comment="#")
+    df = pd.read_csv(out)  # the first line is the header
     assert {"speed_ratio", "mu_s", "mu_b", "growth_over_omega_av", "unstable"} <= set(df.columns)
     # isotropic bearings: unstable exactly between the series natural frequencies (eq. 3.23),
     # sqrt(10*0.8/10.8) = 0.8607 .. sqrt(10*1.2/11.2) = 1.0351; grid points 2e-3 from an edge are skipped

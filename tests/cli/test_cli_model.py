@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from rotorlab.cli import main
-from rotorlab.ordertrack import COLUMNS
+from rotorlab.ordertrack import COLUMNS, PHASE_CONVENTION, OrderTrack
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
 RIGID2 = str(MODELS / "laval2dof_rigid.toml")
@@ -94,8 +94,11 @@ def test_response_csv_is_an_order_track(capsys, tmp_path):
     )
     assert code == 0, err
     text = csv.read_text()
-    assert text.startswith("# phase lag")
-    df = pd.read_csv(io.StringIO(text), comment="#")
+    assert text.startswith("source,label,speed_rpm,")  # the first line is the header
+    df = pd.read_csv(io.StringIO(text))
+    assert (df["phase_convention"] == PHASE_CONVENTION).all()
+    back = OrderTrack.read_csv(csv)
+    assert back.phase_convention == PHASE_CONVENTION and len(back) == len(df)
     assert list(df.columns[: len(COLUMNS)]) == list(COLUMNS)
     assert set(df["order"]) == {0, 1, 2} and set(df["source"]) == {"model"}
     assert "unstable" in set(df["flags"].fillna(""))

@@ -5,6 +5,7 @@ import pytest
 
 from rotorlab.cli import main
 from rotorlab.io import Recording, write_recording
+from rotorlab.ordertrack import PHASE_CONVENTION
 
 
 @pytest.fixture
@@ -46,12 +47,14 @@ def test_cli_track_json_csv_units(mcap_file, tmp_path, capsys):
     assert main(["track", str(mcap_file), "--csv", str(out), "--units", "um-pp"]) == 0
     assert "wrote" in capsys.readouterr().out
     text = out.read_text()
-    assert text.startswith("# phase lag")
-    header = text.splitlines()[1].split(",")
+    # the first line is the header; the phase convention is a column (pandas reads it as is)
+    header = text.splitlines()[0].split(",")
     assert {"speed_rpm", "amplitude_m", "amplitude_um_pp", "phase_deg", "flags"} <= set(header)
+    assert header[-1] == "phase_convention"
     import pandas as pd
 
-    df = pd.read_csv(out, comment="#")
+    df = pd.read_csv(out)
+    assert (df["phase_convention"] == PHASE_CONVENTION).all()
     r = df[(df.segment == "dwell") & (df.order == 1) & (df.probe == "disk_y")]
     assert np.allclose(r.amplitude_um_pp, 100.0, rtol=1e-9)  # 2 x 50 um 0-peak
     # text output names the convention, unstable ranges and resonances

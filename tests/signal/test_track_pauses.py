@@ -160,7 +160,7 @@ def test_cli_track_paused_mcap(tmp_path, capsys):
     assert "no_data: dwell 800.0 rpm" in text
     import pandas as pd
 
-    df = pd.read_csv(out, comment="#")
+    df = pd.read_csv(out)
     _check_dwells(df, RPMS, skip=(2,))
     assert (df.loc[df["flags"] == "no_data", "reason"].str.contains("800.0 rpm")).all()
 

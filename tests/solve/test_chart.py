@@ -108,7 +108,13 @@ def test_save_load_and_dataframe(tmp_path):
     assert len(df) == res.growth.size
     csv = res.save(tmp_path / "chart.csv")
     text = csv.read_text()
-    assert text.startswith("# criterion: basic") and "growth_over_omega_av" in text
+    # the first line is the header; the info items are constant columns
+    assert text.startswith("k0b_over_k0s,") and "growth_over_omega_av" in text.splitlines()[0]
+    import pandas as pd
+
+    back_df = pd.read_csv(csv)
+    assert len(back_df) == res.growth.size and (back_df["criterion"] == "basic").all()
+    assert (back_df["stiffness"] == "linearized").all()
     with pytest.raises(RotorlabError, match=r"\.csv or \.npz"):
         res.save(tmp_path / "chart.txt")
 
