@@ -20,8 +20,31 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--csv", metavar="FILE", help="write the order track (rotorlab.ordertrack columns)"
     )
     p.add_argument("--json", action="store_true", help="print the resonance peaks as JSON")
-    p.add_argument("--plot", metavar="FILE.png", help="write amplitude/phase plots (PNG)")
+    p.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="write a Bode plot per probe (amplitude over phase lag; 0X static offset panel "
+        "under gravity) as PNG",
+    )
+    p.add_argument(
+        "--orders",
+        type=_orders,
+        metavar="LIST",
+        help="orders to plot, e.g. 1,2,3 (default: 1,2 and 0 when --load includes gravity)",
+    )
     p.set_defaults(func=run)
+
+
+def _orders(text: str) -> tuple[int, ...]:
+    try:
+        vals = tuple(int(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        vals = ()
+    if not vals or min(vals) < 0 or len(set(vals)) != len(vals):
+        raise argparse.ArgumentTypeError(
+            f"--orders {text!r}: expected distinct integers >= 0, e.g. 1,2"
+        )
+    return vals
 
 
 def run(args: argparse.Namespace) -> int:
@@ -47,7 +70,13 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from rotorlab.viz.plots import save_response
 
-        save_response(res, args.plot)
+        have = sorted(set().union(*(set(o) for o in res.probe_orders.values())))
+        bad = [m for m in args.orders or () if m not in have]
+        if bad:
+            raise RotorlabError(
+                f"orders {bad} not in the response (orders {have[0]}-{have[-1]})", key="--orders"
+            )
+        save_response(res, args.plot, orders=args.orders)
     if args.json:
         _analysis.print_json(res.to_dict())
         return 0

@@ -238,6 +238,28 @@ def plot_mode_shape(
     return fig
 
 
+#: Dynamic range of a response amplitude panel below its typical level (60 dB).
+RESPONSE_FLOOR = 1e-3
+#: Dynamic range above the typical level before peaks are drawn off scale (80 dB).
+RESPONSE_CEILING = 1e4
+
+
+def default_response_orders(result: ResponseResult) -> tuple[int, ...]:
+    """Orders :func:`plot_response` draws by default: 1X and 2X (those computed), and 0X
+    when the load includes gravity (the static sag, in its own panel)."""
+    have = set().union(*(set(o) for o in result.probe_orders.values()))
+    out = [m for m in (1, 2) if m in have]
+    if result.load in ("gravity", "both") and 0 in have:
+        out.insert(0, 0)
+    return tuple(out)
+
+
+def _phase_line(rpm: np.ndarray, phase: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Phase [deg in 0-360) with NaN inserted where it wraps, so no vertical strokes."""
+    wrap = np.flatnonzero(np.abs(np.diff(phase)) > 180.0) + 1
+    return np.insert(rpm, wrap, np.nan), np.insert(phase, wrap, np.nan)
+
+
 def plot_response(
     result: ResponseResult,
     *,
@@ -246,63 +268,157 @@ def plot_response(
     amplitude: str = "um_pkpk",
     axes: Any = None,
 ) -> Figure:
-    """Amplitude and phase lag of probe orders vs speed.
+    """Bode plot of probe orders vs speed: per probe, amplitude over phase lag.
+
+    One column per probe: amplitude (log scale) above phase lag; with order 0 (the
+    static offset under gravity) a third panel below, signed, linear scale. The
+    amplitude axis spans :data:`RESPONSE_FLOOR` to :data:`RESPONSE_CEILING` times the
+    panel's typical level (median over speed of the largest plotted order), so
+    rounding-level orders do not stretch it; peaks above it (undamped resonances) are
+    drawn off scale and said so in the panel. Phase is drawn only where the amplitude
+    is above the floor (elsewhere it is noise). Unstable speeds are shaded red.
 
     Parameters
     ----------
+    probes
+        Probes to draw (default: all).
+    orders
+        Orders to draw (default :func:`default_response_orders`: 1X, 2X, and 0X with
+        gravity).
     amplitude
         ``"um_pkpk"`` (µm peak-to-peak, 2|X| * 1e6) or ``"m_0pk"`` (metres 0-to-peak).
-        Order 0 (static offset) is drawn signed, same unit, without phase.
+        Order 0 (static offset) is drawn signed, in µm or m.
+    axes
+        Optional ``(amplitude_ax, phase_ax)`` to draw every selected probe into.
+
+    Raises
+    ------
+    ValueError
+        Unknown ``amplitude`` unit, probe or order.
     """
     if amplitude not in ("um_pkpk", "m_0pk"):
         raise ValueError("amplitude must be 'um_pkpk' or 'm_0pk'")
-    if axes is None:
-        fig, ax2 = _figure(2, 1, size=(7.0, 7.0))
-        axes = (ax2[0, 0], ax2[1, 0])
-    fig = axes[0].figure
+    from rotorlab.ordertrack import phase_lag_deg
+
+    names = list(result.probe_orders) if probes is None else list(probes)
+    for p in names:
+        if p not in result.probe_orders:
+            raise ValueError(f"no probe {p!r}; the result has {sorted(result.probe_orders)}")
+    have = sorted(set().union(*(set(result.probe_orders[p]) for p in names)) if names else [])
+    ords = default_response_orders(result) if orders is None else tuple(int(m) for m in orders)
+    missing = [m for m in ords if m not in have]
+    if missing:
+        raise ValueError(f"orders {missing} not computed; the result has orders {have}")
+    dyn = [m for m in ords if m > 0]
+    static = 0 in ords and axes is None
     factor, label = (
         (2e6, "amplitude [µm pk-pk]") if amplitude == "um_pkpk" else (1.0, "amplitude [m 0-pk]")
     )
-    from rotorlab.ordertrack import phase_lag_deg
-
+    unit0 = "µm" if amplitude == "um_pkpk" else "m"
     rpm = result.speeds_rpm
-    for p, ords in result.probe_orders.items():
-        if probes is not None and p not in probes:
-            continue
-        for m, x in ords.items():
-            if orders is not None and m not in orders:
+    if axes is None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        rows = 2 + int(static)
+        fig = Figure(
+            figsize=(4.2 * max(len(names), 1) + 0.6, 2.6 * rows + 0.9), layout="constrained"
+        )
+        FigureCanvasAgg(fig)
+        gs = fig.add_gridspec(rows, max(len(names), 1), height_ratios=[1.6, 1.0, 1.0][:rows])
+        panels = []
+        for c in range(len(names)):  # creation order: amplitude, phase, offset per probe
+            a = fig.add_subplot(gs[0, c])
+            ph = fig.add_subplot(gs[1, c], sharex=a)
+            first = panels[0][2] if panels else None
+            off = fig.add_subplot(gs[2, c], sharex=a, sharey=first) if static else None
+            panels.append((a, ph, off))
+    else:
+        fig = axes[0].figure
+        panels = [(axes[0], axes[1], None)] * len(names)
+    colors = {m: f"C{k}" for k, m in enumerate(dyn)}
+    for p, (a_ax, p_ax, o_ax) in zip(names, panels, strict=True):
+        amps = {m: np.abs(result.probe_orders[p][m]) * factor for m in dyn}
+        stack = np.vstack(list(amps.values())) if amps else np.zeros((1, rpm.size))
+        with np.errstate(invalid="ignore"):
+            level = float(np.nanmedian(np.nanmax(stack, axis=0))) if stack.size else 0.0
+        floor = level * RESPONSE_FLOOR if level > 0 else None
+        for m in dyn:
+            amp = amps[m]
+            a_ax.plot(rpm, amp, color=colors[m], lw=1.3, label=f"{p} {m}X")
+            ph = np.asarray(phase_lag_deg(result.probe_orders[p][m]), dtype=float)
+            if floor is not None:
+                ph = np.where(amp >= floor, ph, np.nan)
+            p_ax.plot(*_phase_line(rpm, ph), color=colors[m], lw=1.1, label=f"{p} {m}X")
+        if dyn:
+            a_ax.set_yscale("log")
+            if floor is not None:
+                top_data = float(np.nanmax(stack))
+                top = min(top_data * 2.0, level * RESPONSE_CEILING)
+                a_ax.set_ylim(floor, max(top, floor * 10.0))
+                if top_data > level * RESPONSE_CEILING:
+                    a_ax.text(
+                        0.99,
+                        0.98,
+                        f"peaks up to {top_data:.3g} off scale (undamped)",
+                        transform=a_ax.transAxes,
+                        ha="right",
+                        va="top",
+                        fontsize=6.5,
+                        color="0.3",
+                    )
+        if o_ax is not None:
+            x0 = result.probe_orders[p][0].real * (1e6 if amplitude == "um_pkpk" else 1.0)
+            o_ax.plot(rpm, x0, color="0.25", lw=1.3, label=f"{p} 0X static offset")
+            o_ax.set_ylabel(f"0X static offset [{unit0}]")
+            o_ax.axhline(0.0, color="k", lw=0.6)
+        a_ax.set_ylabel(label)
+        p_ax.set_ylabel("phase lag [deg]\n(keyphasor to positive peak)")
+        p_ax.set_ylim(0, 360)
+        p_ax.set_yticks([0, 90, 180, 270, 360])
+        if axes is None:
+            a_ax.set_title(p, fontsize=9)
+        for ax in (a_ax, p_ax, o_ax):
+            if ax is None:
                 continue
-            if m == 0:
-                off = np.abs(x.real) * (1e6 if amplitude == "um_pkpk" else 1.0)
-                unit = "µm" if amplitude == "um_pkpk" else "m"
-                axes[0].plot(rpm, off, ":", label=f"{p} 0X |static offset| [{unit}]")
-                continue
-            (line,) = axes[0].plot(rpm, np.abs(x) * factor, label=f"{p} {m}X")
-            axes[1].plot(
-                rpm, phase_lag_deg(x), ".", ms=2, color=line.get_color(), label=f"{p} {m}X"
-            )
-    if np.any(result.unstable):
-        for ax in axes:
-            ax.fill_between(
-                rpm,
-                0,
-                1,
-                where=result.unstable,
-                color="red",
-                alpha=0.1,
-                transform=ax.get_xaxis_transform(),
-                label="unstable",
-            )
-    axes[0].set_yscale("log")
-    axes[0].set_ylabel(label)
-    axes[0].set_title(f"{result.load} response: {result.model} ({result.method})", fontsize=9)
-    axes[1].set_ylabel("phase lag [deg] (keyphasor to positive peak)")
-    axes[1].set_ylim(0, 360)
-    for ax in axes:
-        ax.set_xlabel("shaft speed [rpm]")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7, ncols=2)
+            ax.grid(True, alpha=0.3)
+            if np.any(result.unstable):
+                ax.fill_between(
+                    rpm,
+                    0,
+                    1,
+                    where=result.unstable,
+                    color="red",
+                    alpha=0.12,
+                    lw=0,
+                    transform=ax.get_xaxis_transform(),
+                    label="unstable",
+                )
+        (o_ax or p_ax).set_xlabel("shaft speed [rpm]")
+        a_ax.legend(fontsize=7, loc="upper left", framealpha=0.85)
+    if static and names:  # one offset scale for every probe (a probe across gravity reads 0)
+        scale0 = 1e6 if amplitude == "um_pkpk" else 1.0
+        _set_linear_limits(
+            panels[0][2], np.concatenate([result.probe_orders[p][0].real * scale0 for p in names])
+        )
+    fig.suptitle(
+        f"{result.load} response: {result.model} ({result.method}); "
+        f"amplitude {'µm pk-pk' if amplitude == 'um_pkpk' else 'm 0-pk'}",
+        fontsize=9,
+    )
     return fig
+
+
+def _set_linear_limits(ax: Any, y: np.ndarray) -> None:
+    """Limits of a linear panel from the 1st-99th percentile (a few unbounded points at
+    undamped resonances must not flatten the rest), with 10 % margin."""
+    fin = y[np.isfinite(y)]
+    if not fin.size:
+        return
+    lo, hi = np.percentile(fin, [1.0, 99.0])
+    lo, hi = min(lo, 0.0), max(hi, 0.0)
+    pad = 0.1 * (hi - lo) if hi > lo else max(abs(hi), 1e-12)
+    ax.set_ylim(lo - pad, hi + pad)
 
 
 def save_response(result: ResponseResult, path: str | Path, **kwargs: Any) -> Path:

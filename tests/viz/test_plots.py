@@ -58,15 +58,68 @@ def test_response_labels(system, speeds, tmp_path):
     assert "µm pk-pk" in fig.axes[0].get_ylabel()
     assert "phase lag" in fig.axes[1].get_ylabel()
     # the plotted 1X amplitude is 2|X| in µm (pk-pk of the 0-pk complex amplitude)
-    line = next(ln for ln in fig.axes[0].lines if ln.get_label() == "disk_z 1X")
+    line = next(ln for ax in fig.axes for ln in ax.lines if ln.get_label() == "disk_z 1X")
     assert line.get_ydata() == pytest.approx(2e6 * np.abs(res.probe_orders["disk_z"][1]))
     fig = plot_response(res, amplitude="m_0pk", orders=[1])
     assert "m 0-pk" in fig.axes[0].get_ylabel()
-    line = next(ln for ln in fig.axes[0].lines if ln.get_label() == "disk_z 1X")
+    line = next(ln for ax in fig.axes for ln in ax.lines if ln.get_label() == "disk_z 1X")
     assert line.get_ydata() == pytest.approx(np.abs(res.probe_orders["disk_z"][1]))
     assert save_response(res, tmp_path / "r.png").read_bytes()[:8] == PNG
     with pytest.raises(ValueError):
         plot_response(res, amplitude="inch")
+
+
+def test_response_bode_defaults(system, speeds, tmp_path):
+    from rotorlab.viz.plots import RESPONSE_FLOOR, plot_response
+
+    # F.1 Laval rotor (non-circular shaft), unbalance + gravity: 1X and 2X per probe (Bode:
+    # amplitude over phase) and the 0X static offset in its own panel. The axis floor is
+    # RESPONSE_FLOOR x the typical level; phase is drawn exactly where the amplitude is above
+    # it. Before, all 0X..15X of both probes shared one log axis reaching 1e-12 µm.
+    res = response_sweep(system, speeds[1:], load="both")
+    fig = plot_response(res)
+    assert len(fig.axes) == 6  # 2 probes x (amplitude, phase, offset)
+    amp_ax = [ax for ax in fig.axes if "amplitude" in ax.get_ylabel()]
+    ph_ax = [ax for ax in fig.axes if "phase lag" in ax.get_ylabel()]
+    off_ax = [ax for ax in fig.axes if "static offset" in ax.get_ylabel()]
+    assert len(amp_ax) == len(ph_ax) == len(off_ax) == 2
+    for ax, pax, p in zip(amp_ax, ph_ax, ("disk_y", "disk_z"), strict=True):
+        assert [ln.get_label() for ln in ax.lines] == [f"{p} 1X", f"{p} 2X"]
+        a = [2e6 * np.abs(res.probe_orders[p][m]) for m in (1, 2)]
+        floor = RESPONSE_FLOOR * np.median(np.maximum(*a))
+        assert ax.get_ylim()[0] == pytest.approx(floor)
+        for amp, line in zip(a, pax.lines, strict=True):
+            y = line.get_ydata()
+            x = line.get_xdata()
+            keep = np.isfinite(x)  # NaN separators at the 360/0 wraps
+            np.testing.assert_array_equal(np.isfinite(y[keep]), amp >= floor)
+            assert np.nanmax(np.abs(np.diff(y))) < 180.0  # no vertical strokes at the wraps
+    # the static offset panel: the signed offset in µm, as computed
+    z0 = next(ln for ln in off_ax[1].lines if ln.get_label() == "disk_z 0X static offset")
+    assert z0.get_ydata() == pytest.approx(1e6 * res.probe_orders["disk_z"][0].real)
+    # unbalance only: no offset panel; explicit orders
+    res_u = response_sweep(system, speeds[1:], load="unbalance")
+    assert len(plot_response(res_u).axes) == 4
+    fig = plot_response(res_u, orders=[1], probes=["disk_z"])
+    assert [ln.get_label() for ln in fig.axes[0].lines] == ["disk_z 1X"]
+    with pytest.raises(ValueError, match="orders"):
+        plot_response(res_u, orders=[40])
+
+
+def test_cli_response_orders(tmp_path, capsys):
+    from rotorlab.cli import main
+
+    out = tmp_path / "r.png"
+    argv = ["response", str(MODELS / "laval2dof_aniso.toml"), "--rpm", "100:1400:100"]
+    assert main([*argv, "--load", "both", "--orders", "1,3", "--plot", str(out)]) == 0
+    assert out.read_bytes()[:8] == PNG
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as e:
+        main([*argv, "--orders", "1,x", "--plot", str(out)])
+    assert e.value.code == 2 and "--orders '1,x'" in capsys.readouterr().err
+    assert main([*argv, "--orders", "1,99", "--plot", str(tmp_path / "s.png")]) == 2
+    assert "orders [99] not in the response" in capsys.readouterr().err
+    assert not (tmp_path / "s.png").exists()
 
 
 def test_mode_shape(system, tmp_path):
