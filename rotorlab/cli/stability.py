@@ -24,7 +24,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--tongues",
         action="store_true",
-        help="hill only: also search narrow parametric tongues between grid points (slow for FE models)",
+        help="hill/floquet: also search narrow parametric tongues between grid points "
+        "(multiplier collisions; guarantees ranges down to ~2e-4 rpm; about doubles the "
+        "eigen solves of a reduced model, slow for full FE models)",
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--csv", metavar="FILE", help="also write the grid growth rates (CSV)")
@@ -67,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"{lo:>19.2f}{'<' if olo else ' '} {hi:>11.2f}{'>' if ohi else ' '}")
         if any(a or b for a, b in res.open_ends):
             print("(< / >: range continues beyond the grid)")
+    print(f"narrower ranges than {res.min_width_rpm:.3g} rpm may be missed ({res.min_width_basis})")
     crit = ", ".join(f"{c:.2f}" for c in res.critical_speeds_rpm) or "none"
     print(f"critical speeds [rpm]: {crit}  ({res.critical_speed_basis})")
     return 0

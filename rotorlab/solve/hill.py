@@ -559,6 +559,10 @@ def multiplier_gap(eig: SpeedEigen) -> float:
     return float(d.min())
 
 
+def _eigen_hill_at(system: PeriodicSystem, options: dict, omega: float) -> SpeedEigen:
+    return eigen_hill(system, float(omega), **options)
+
+
 def _inside_tongue(grow, x: float, a: float, b: float, xtol: float) -> float | None:
     """A speed near ``x`` with ``grow > 0``, or None.
 
@@ -577,7 +581,7 @@ def _inside_tongue(grow, x: float, a: float, b: float, xtol: float) -> float | N
     return None
 
 
-def _rotation_rate(system: PeriodicSystem, e: SpeedEigen, eigen_options: dict) -> float:
+def _rotation_rate(system: PeriodicSystem, e: SpeedEigen, eigen_options: dict, eigen=None) -> float:
     """Largest ``|d arg(rho) / d Omega|`` [rad per rad/s] of the Floquet multipliers at ``e.omega``.
 
     Finite difference with the same truncation U; the copies are matched modulo
@@ -587,7 +591,7 @@ def _rotation_rate(system: PeriodicSystem, e: SpeedEigen, eigen_options: dict) -
     h = 1e-6 * max(w, 1e-3)
     opts = dict(eigen_options)
     opts["harmonics"] = e.info.get("harmonics", opts.get("harmonics", "auto"))
-    e2 = eigen_hill(system, w + h, **opts)
+    e2 = eigen_hill(system, w + h, **opts) if eigen is None else eigen(w + h)
     th1 = np.pi * e.eigenvalues.imag / w
     lam2 = e2.eigenvalues
     rate = 0.0
@@ -607,6 +611,9 @@ def narrow_unstable_ranges(
     xtol: float = 1e-4,
     max_rotation: float = np.pi / 4,
     max_points: int = 4000,
+    eigen=None,
+    report: dict | None = None,
+    collision_gap: float = 0.05,
     **eigen_options,
 ) -> list[tuple[float, float]]:
     """Unstable ranges narrower than the speed grid, found at minima of :func:`multiplier_gap`.
@@ -636,6 +643,18 @@ def narrow_unstable_ranges(
     max_points
         Cap on the refined grid size (the tongues accumulate towards Omega -> 0);
         a :class:`ConvergenceWarning` says when it was reached.
+    eigen
+        ``eigen(omega) -> SpeedEigen`` to use instead of :func:`eigen_hill` (any method
+        whose eigenvalues are characteristic exponents of the ``pi / Omega``-periodic
+        system, e.g. :func:`rotorlab.solve.floquet.eigen_floquet`; ``eigen_options`` are
+        then ignored).
+    collision_gap
+        A bracketed minimum of the gap whose minimised value stays above this (and where
+        the growth rate is not positive) is two multipliers passing each other, not a
+        collision, and is not searched further.
+    report
+        If given, filled with ``refined_points`` (size of the refined grid) and
+        ``capped`` (``max_points`` was reached: the guarantee below does not hold).
     **eigen_options
         Passed to :func:`eigen_hill`.
 
@@ -649,13 +668,17 @@ def narrow_unstable_ranges(
     w = np.asarray(speeds_rad_s, dtype=float)
     if np.any(w <= 0) or np.any(np.diff(w) <= 0):
         raise ValueError("speeds must be positive and increasing")
+    w0 = w
+    rate_eigen = eigen  # None: the rate's finite difference keeps each point's Hill U
+    if eigen is None:
+        eigen = functools.partial(_eigen_hill_at, system, eigen_options)
     if eigs is None:
-        eigs = [eigen_hill(system, float(x), **eigen_options) for x in w]
+        eigs = [eigen(float(x)) for x in w]
     # refine where the multipliers turn too fast
     fine_w: list[float] = [float(w[0])]
     fine_e: list[SpeedEigen] = [eigs[0]]
     capped = False
-    rates = [_rotation_rate(system, e, eigen_options) for e in eigs]
+    rates = [_rotation_rate(system, e, eigen_options, rate_eigen) for e in eigs]
     for i in range(w.size - 1):
         a, b = float(w[i]), float(w[i + 1])
         n_sub = int(np.ceil((b - a) * max(rates[i], rates[i + 1]) / max_rotation))
@@ -663,9 +686,11 @@ def narrow_unstable_ranges(
             n_sub, capped = 1, True
         for x in np.linspace(a, b, n_sub + 1)[1:-1]:
             fine_w.append(float(x))
-            fine_e.append(eigen_hill(system, float(x), **eigen_options))
+            fine_e.append(eigen(float(x)))
         fine_w.append(b)
         fine_e.append(eigs[i + 1])
+    if report is not None:
+        report.update(refined_points=len(fine_w), capped=capped)
     if capped:
         warnings.warn(
             f"narrow_unstable_ranges: grid refinement capped at {max_points} points; "
@@ -678,12 +703,27 @@ def narrow_unstable_ranges(
     g = np.array([e.max_growth for e in fine_e])
 
     def grow(x: float) -> float:
-        return eigen_hill(system, float(x), **eigen_options).max_growth - growth_tol
+        return eigen(float(x)).max_growth - growth_tol
 
     def gap_at(x: float) -> float:
-        return multiplier_gap(eigen_hill(system, float(x), **eigen_options))
+        return multiplier_gap(eigen(float(x)))
 
     out: list[tuple[float, float]] = []
+    # ranges that hold refined speeds but none of the given grid speeds
+    unst = g > growth_tol
+    i = 0
+    while i < w.size:
+        if not unst[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < w.size and unst[j + 1]:
+            j += 1
+        if not np.any((w0 >= w[i]) & (w0 <= w[j])) and 0 < i and j < w.size - 1:
+            lo = float(scipy.optimize.brentq(grow, float(w[i - 1]), float(w[i]), xtol=xtol))
+            hi = float(scipy.optimize.brentq(grow, float(w[j]), float(w[j + 1]), xtol=xtol))
+            out.append((lo, hi))
+        i = j + 1
     for i in range(1, w.size - 1):
         if g[i] > growth_tol or g[i - 1] > growth_tol or g[i + 1] > growth_tol:
             continue
@@ -693,11 +733,19 @@ def narrow_unstable_ranges(
         res = scipy.optimize.minimize_scalar(
             gap_at, bounds=(a, b), method="bounded", options={"xatol": xtol}
         )
+        # No collision: the multipliers pass each other at a distance (near a collision the
+        # gap falls like the square root of the speed offset: ~0.01 at 1e-5 rad/s).
+        if res.fun > collision_gap and grow(float(res.x)) <= 0:
+            continue
         x = _inside_tongue(grow, float(res.x), a, b, xtol)
         if x is None:
             continue
         lo = float(scipy.optimize.brentq(grow, a, x, xtol=xtol))
         hi = float(scipy.optimize.brentq(grow, x, b, xtol=xtol))
-        if not out or lo > out[-1][1]:
-            out.append((lo, hi))
-    return out
+        out.append((lo, hi))
+    out.sort()
+    merged: list[tuple[float, float]] = []
+    for lo, hi in out:
+        if not merged or lo > merged[-1][1]:
+            merged.append((lo, hi))
+    return merged

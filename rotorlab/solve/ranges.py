@@ -32,7 +32,7 @@ from rotorlab.solve.sweep import (
     resolve_system,
 )
 from rotorlab.solve.types import SpeedEigen
-from rotorlab.units import RPM_TO_RAD_S
+from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
 
 
 def critical_speeds(system: PeriodicSystem, speeds_rad_s: np.ndarray) -> tuple[list[float], str]:
@@ -272,6 +272,48 @@ def _mode_ranges(
     return out
 
 
+def _growth_maxima_intervals(w: np.ndarray, g: np.ndarray, thr: float) -> list[tuple[float, float]]:
+    """Speed intervals between stable grid points that may hold a local maximum of ``g``.
+
+    ``g`` is smooth where no eigenvalues collide, so a local maximum between grid
+    points shows as (a) a strict grid maximum ``g[i] > g[i -+ 1]`` (searched on
+    ``[w[i-1], w[i+1]]``), (b) a bracket: ``g`` rises into ``[w[i], w[i+1]]`` and falls
+    out of it, or (c) the curvature: the parabola through three neighbours is concave
+    with its vertex in the interval and a positive value there. Differences below ``thr``
+    (round-off of undamped systems) do not count.
+    """
+    out: list[tuple[float, float]] = []
+    n = w.size
+    stable = g <= thr
+    for i in range(1, n - 1):  # (a)
+        if stable[i] and g[i] > g[i - 1] + thr and g[i] > g[i + 1] + thr:
+            out.append((float(w[i - 1]), float(w[i + 1])))
+    for i in range(n - 1):
+        if not (stable[i] and stable[i + 1]):
+            continue
+        a, b = float(w[i]), float(w[i + 1])
+        if any(lo <= a and b <= hi for lo, hi in out):
+            continue
+        rising = i >= 1 and g[i] > g[i - 1] + thr
+        falling = i + 2 < n and g[i + 1] > g[i + 2] + thr
+        hit = rising and falling  # (b)
+        for k in (i - 1, i):  # (c): parabolas through k, k+1, k+2
+            if hit or k < 0 or k + 2 >= n:
+                continue
+            x0, x1, x2 = w[k : k + 3]
+            y0, y1, y2 = g[k : k + 3]
+            d1, d2 = (y1 - y0) / (x1 - x0), (y2 - y1) / (x2 - x1)
+            c = (d2 - d1) / (x2 - x0)  # half the second derivative
+            if c * (x2 - x0) ** 2 >= -thr:  # not clearly concave
+                continue
+            xv = 0.5 * (x0 + x1) - d1 / (2.0 * c)
+            yv = y1 + d1 * (xv - x1) + c * (xv - x0) * (xv - x1)
+            hit = a < xv < b and yv > thr
+        if hit:
+            out.append((a, b))
+    return out
+
+
 def stability(
     system_or_model: Any,
     speeds_rad_s: Sequence[float] | np.ndarray,
@@ -300,10 +342,13 @@ def stability(
         ``1e-9 * max |Lambda|`` over the grid (eigenvalue round-off of undamped
         systems stays far below it).
     tongues
-        Method ``"hill"`` only: also search narrow parametric-resonance tongues
-        between grid points with :func:`rotorlab.solve.hill.narrow_unstable_ranges`
-        (Floquet-multiplier collisions; it refines the grid, so it is slow for FE
-        models with high natural frequencies). Off by default.
+        Methods ``"hill"`` and ``"floquet"``: also search narrow parametric-resonance
+        tongues between grid points with :func:`rotorlab.solve.hill.narrow_unstable_ranges`
+        (Floquet-multiplier collisions; it refines the grid so that no multiplier turns
+        by more than pi/4 between speeds: about as many extra eigen solves again as the
+        grid for a reduced model, more for FE models with high natural frequencies; use
+        ``method="floquet", reduce_modes=...`` there). Off by default. With it the
+        result's ``min_width_rpm`` is ~2e-4 rpm instead of the grid step.
     by_mode_ranges
         Also give the unstable ranges of each tracked branch (ranges of
         different modes may overlap; the union is ``unstable_ranges_rad_s``).
@@ -320,9 +365,13 @@ def stability(
     below ``growth_tol`` (a range too narrow for the grid, typical of damped
     systems), ``g`` is maximised between the neighbouring grid points with
     bounded :func:`scipy.optimize.minimize_scalar`; if the maximum exceeds the
-    tolerance, both edges are refined with ``brentq``. Narrow ranges of
-    *undamped* systems (where ``g`` is identically zero around them) are not
-    detectable this way: use a finer grid, or ``tongues=True`` with Hill.
+    tolerance, both edges are refined with ``brentq``. The same is done in every grid
+    interval into which ``g`` rises and out of which it falls, and where the parabola
+    through three neighbouring grid values is concave with a positive vertex inside the
+    interval (see ``_growth_maxima_intervals``). Narrow ranges of *undamped* systems
+    (where ``g`` is identically zero around them) are not detectable this way: use a
+    finer grid, or ``tongues=True``. ``min_width_rpm`` / ``min_width_basis`` of the
+    result say which width the search guarantees to find.
     """
     w = _speeds(speeds_rad_s)
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
@@ -359,27 +408,30 @@ def stability(
         roots = _map(executor, functools.partial(_edge_root, name, system, mopts, thr, xtol), items)
     edge_at = dict(zip(changes, roots, strict=True))
     ranges, open_ends = _ranges_from_mask(w, unstable, lambda i: edge_at[i])
-    # narrow ranges between grid points
+    # narrow ranges between grid points: where the growth curve has (or, by its curvature,
+    # may have) a local maximum between two stable grid points, maximise it there
     narrow = 0
-    for i in range(1, w.size - 1):
-        if unstable[i] or not (g[i] > g[i - 1] + thr and g[i] > g[i + 1] + thr):
+    for a, b in _growth_maxima_intervals(w, g, thr):
+        if any(r0 <= a and b <= r1 for r0, r1 in ranges):
             continue
-        a, b = float(w[i - 1]), float(w[i + 1])
         res = scipy.optimize.minimize_scalar(
             lambda om: -growth(om), bounds=(a, b), method="bounded", options={"xatol": xtol}
         )
         x = float(res.x)
-        if -res.fun > 0:
+        if -res.fun > 0 and not any(r0 <= x <= r1 for r0, r1 in ranges):
             lo = scipy.optimize.brentq(growth, a, x, xtol=xtol) if growth(a) < 0 else a
             hi = scipy.optimize.brentq(growth, x, b, xtol=xtol) if growth(b) < 0 else b
-            if not any(r0 <= x <= r1 for r0, r1 in ranges):
-                ranges.append((float(lo), float(hi)))
-                open_ends.append((False, False))
-                narrow += 1
+            ranges.append((float(lo), float(hi)))
+            open_ends.append((False, False))
+            narrow += 1
     n_tongues = 0
+    tongue_report: dict[str, Any] = {}
+    xtol_t = min(xtol, 1e-5)  # tongues can be far narrower than rpm_tol
     if tongues:
-        if name != "hill":
-            raise SolverError("tongues=True needs method 'hill'", key="tongues")
+        if name not in ("hill", "floquet"):
+            raise SolverError(
+                f"tongues=True needs method 'hill' or 'floquet', not {name!r}", key="tongues"
+            )
         from rotorlab.solve.hill import narrow_unstable_ranges
 
         pos = w > 0
@@ -388,14 +440,33 @@ def stability(
             w[pos],
             [e for e, p in zip(eigs, pos, strict=True) if p],
             growth_tol=thr,
-            xtol=min(xtol, 1e-5),  # tongues can be far narrower than rpm_tol
-            **mopts,
+            xtol=xtol_t,
+            eigen=fn,
+            report=tongue_report,
         )
         for lo, hi in extra:
             if not any(r0 <= 0.5 * (lo + hi) <= r1 for r0, r1 in ranges):
                 ranges.append((float(lo), float(hi)))
                 open_ends.append((False, False))
                 n_tongues += 1
+    step_rpm = float(np.max(np.diff(w))) * RAD_S_TO_RPM if w.size > 1 else float("inf")
+    if tongues and not tongue_report.get("capped", False):
+        min_width = 2.0 * xtol_t * RAD_S_TO_RPM
+        width_basis = (
+            f"multiplier-collision search on {tongue_report.get('refined_points', w.size)} "
+            "speeds (no multiplier turns by more than pi/4 between them, so every collision "
+            "is a bracketed minimum of the multiplier gap); a range at least "
+            f"{min_width:.2g} rpm wide next to a collision is found"
+        )
+    else:
+        min_width = step_rpm
+        width_basis = (
+            f"grid step: every range at least {step_rpm:.4g} rpm wide contains a grid speed; "
+            "narrower ones are found where the growth rate brackets a local maximum between "
+            "grid speeds (damped systems). Undamped tongues (growth flat at zero around them) "
+            "need tongues=True (--tongues)"
+            + ("; the collision search was capped" if tongue_report.get("capped") else "")
+        )
     order = np.argsort([r[0] for r in ranges])
     ranges = [ranges[k] for k in order]
     open_ends = [open_ends[k] for k in order]
@@ -414,6 +485,8 @@ def stability(
         critical_speed_basis=basis,
         open_ends=open_ends,
         mode_ranges=by_mode,
+        min_width_rpm=min_width,
+        min_width_basis=width_basis,
         info={
             "refine_evaluations": fn.evaluations,
             "narrow_ranges_found": narrow,

@@ -186,6 +186,10 @@ class StabilityResult:
     mode_ranges
         One per unstable mode (chained by mode shape; may overlap):
         ``{"range_rad_s": (lo, hi), "open_ends", "max_growth_1_per_s"}``.
+    min_width_rpm
+        Smallest width [rpm] of an unstable range that the search is guaranteed to find
+        (the grid step, unless the multiplier-collision search ran); ``min_width_basis``
+        says why.
     """
 
     speeds_rad_s: np.ndarray
@@ -200,6 +204,8 @@ class StabilityResult:
     critical_speed_basis: str = ""
     open_ends: list[tuple[bool, bool]] = field(default_factory=list)
     mode_ranges: list[dict[str, Any]] = field(default_factory=list)
+    min_width_rpm: float = float("nan")
+    min_width_basis: str = ""
     info: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -250,6 +256,8 @@ class StabilityResult:
                 for (lo, hi), d in zip(self.mode_ranges_rpm, self.mode_ranges, strict=True)
             ],
             "rpm_tol": self.rpm_tol,
+            "min_width_rpm": _num(self.min_width_rpm),
+            "min_width_basis": self.min_width_basis,
             "growth_tol_1_per_s": self.growth_tol,
             "method": self.method,
             "frame": self.frame,

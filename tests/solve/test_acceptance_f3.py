@@ -72,3 +72,41 @@ def test_six_unstable_ranges_floquet_hill_and_thesis(system):
     # the thesis (see docs/thesis-discrepancies.md, F.3)
     for (lo, hi), (tlo, thi) in zip(COMPUTED, THESIS, strict=True):
         assert lo == pytest.approx(tlo, rel=0.035) and hi == pytest.approx(thi, rel=0.035)
+
+
+# The same ranges on a 1 rpm grid with Hill (the CLI's method, full 52-DOF model; see
+# docs/thesis-discrepancies.md): the reference for the 10 rpm narrow-range search below.
+HILL_1RPM = [(333.18, 336.55), (366.70, 371.12), (400.14, 405.98), (1110.10, 1118.06)]
+
+
+@pytest.mark.slow
+def test_narrow_ranges_found_on_a_10_rpm_grid(system):
+    # On a 10 rpm grid the 1st, 3rd and 4th ranges (3.4-7.9 rpm wide) hold no grid speed and
+    # the undamped growth rate is round-off around them: the plain scan misses them. The
+    # multiplier-collision search (tongues=True, here with Floquet on 6 averaged modes: the
+    # full model costs ~1 s per speed) finds every one. Edges within 0.1 rpm of the 1 rpm
+    # Hill scan (measured <= 0.04 rpm: the 6-mode reduction's error plus the edge tolerance).
+    # Cost (measured, loaded 2-core machine): 320-420 rpm, 11 grid speeds -> ~390 eigen
+    # solves, ~45 s; without tongues 11 solves.
+    from rotorlab.solve.ranges import stability
+
+    found = []
+    for lo, hi in ((320.0, 420.0), (1100.0, 1130.0)):
+        w = np.arange(lo, hi + 0.1, 10.0) * RPM
+        plain = stability(system, w, method="floquet", harmonics=None, reduce_modes=6)
+        st = stability(
+            system,
+            w,
+            method="floquet",
+            harmonics=None,
+            reduce_modes=6,
+            tongues=True,
+            by_mode_ranges=False,
+        )
+        assert len(st.unstable_ranges_rpm) > len(plain.unstable_ranges_rpm)
+        assert plain.min_width_rpm == pytest.approx(10.0)
+        assert st.min_width_rpm < 1e-3 and "collision" in st.min_width_basis
+        found += st.unstable_ranges_rpm
+    assert len(found) == len(HILL_1RPM)
+    for (lo, hi), (rlo, rhi) in zip(found, HILL_1RPM, strict=True):
+        assert lo == pytest.approx(rlo, abs=0.1) and hi == pytest.approx(rhi, abs=0.1)

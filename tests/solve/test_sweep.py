@@ -177,3 +177,24 @@ def test_hill_tongue_between_grid_points():
     assert 391.81 < lo < hi < 391.82 and hi - lo < 0.01
     with pytest.raises(SolverError, match="hill"):
         stability(laval_system(LavalParameters.from_beam(**F1)), w, tongues=True)
+
+
+def test_guaranteed_min_width_is_reported():
+    # plain scan: a range is guaranteed only if at least one grid step wide (it then holds a
+    # grid speed); with the collision search (Hill tongue of laval2dof_aniso, ~0.001 rpm
+    # wide, see test_hill_tongue_between_grid_points) it is 2 x its 1e-5 rad/s step
+    from pathlib import Path
+
+    from rotorlab.model import load_model
+
+    st = stability(laval_system(LavalParameters.from_beam(**F1)), grid(0, 1500, 50))
+    assert st.min_width_rpm == pytest.approx(50.0) and "grid step" in st.min_width_basis
+    d = st.to_dict()
+    assert d["min_width_rpm"] == pytest.approx(50.0) and d["min_width_basis"]
+    model = load_model(
+        Path(__file__).resolve().parents[2] / "analysis" / "models" / "laval2dof_aniso.toml"
+    )
+    st = stability(model, grid(380, 400, 10), tongues=True)
+    assert st.min_width_rpm == pytest.approx(2e-5 * RAD_S_TO_RPM)
+    ((lo, hi),) = st.unstable_ranges_rpm
+    assert hi - lo > st.min_width_rpm  # the 0.001 rpm tongue is above the guarantee
