@@ -65,8 +65,35 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {args.plot}")
     if args.csv or args.plot:
         return 0
-    wide = df.pivot_table(index="speed_rpm", columns="mode", values="frequency_rad_s")
-    wide.columns = [f"mode{m}_rad_s" for m in wide.columns]
-    print(f"# {res.model}: method {res.method}, {res.frame} frame; fixed-frame frequencies [rad/s]")
-    print(wide.to_string(float_format=lambda v: f"{v:10.3f}"))
+    _print_table(res, args.max_frequency)
     return 0
+
+
+def _print_table(res, max_frequency: float | None) -> None:
+    """Compact table: one column per drawn line below the plot's frequency limit."""
+    import numpy as np
+
+    w = res.speeds_rad_s
+    top = max_frequency if max_frequency is not None else 4.0 * float(w[-1]) or np.inf
+    view = res.below(top)
+    lam = view.shown()
+    cols = [b for b in np.argsort(view.mode_numbers) if view.mode_numbers[b] > 0]
+    cols = [b for b in cols if np.any(np.isfinite(lam[:, b]))]
+    tag = {"forward": "F", "backward": "B", "planar": "P", "sideband": "S", "": ""}
+    names = []
+    for b in cols:
+        kinds = [str(x) for x in view.whirl[:, b] if str(x)]
+        kind = max(set(kinds), key=kinds.count) if kinds else ""
+        names.append(f"{view.mode_numbers[b]}{tag.get(kind, '')}")
+    print(
+        f"# {res.model}: method {res.method}, {res.frame} frame; fixed-frame frequencies "
+        f"[rad/s] below {top:.4g} rad/s; F/B forward/backward whirl, P planar, S 2*Omega "
+        "sideband; '-': not one line there (docs/plots.md); --csv/--json keep every value"
+    )
+    print(f"{'speed_rpm':>9} " + " ".join(f"{n:>7}" for n in names))
+    for s, rpm in enumerate(view.speeds_rpm):
+        vals = [lam[s, b].imag for b in cols]
+        print(
+            f"{rpm:>9.1f} "
+            + " ".join(f"{v:>7.2f}" if np.isfinite(v) else f"{'-':>7}" for v in vals)
+        )

@@ -334,6 +334,19 @@ def eigen_hill(
     order = _sort_key(basic)
     basic = basic[order]
     modes = res["modes"][:, order]
+    extra: dict = {}
+    if system.frame == "fixed":
+        # harmonic content of each basic eigenvector: displacement energy per block
+        # (u = -U..U: frequency Im(lambda) + 2 u Omega) and the dominant block's shape
+        bl = res["blocks"][:, :, order]
+        en = np.sum(np.abs(bl) ** 2, axis=1)
+        tot = en.sum(axis=0)
+        en = en / np.where(tot > 0, tot, 1.0)
+        dom = np.argmax(en, axis=0)
+        extra = {
+            "harmonic_energy": en,
+            "dominant_modes": bl[dom, :, np.arange(dom.size)].T,
+        }
     red = res["redundant"] + shift
     red = red[_sort_key(red)]
     max_real_all = float(np.max(res["all"].real))
@@ -356,6 +369,7 @@ def eigen_hill(
             "max_real_all": max_real_all,
             "max_real_basic": g_basic,
             "frame": system.frame,
+            **extra,
         },
     )
 

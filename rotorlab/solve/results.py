@@ -48,6 +48,11 @@ class CampbellResult:
         ``Im >= 0``; negative numbers only for results built from unfolded sets).
     modes
         Optional (S, ndof, B) system-frame mode shapes.
+    defined
+        Optional (S, B) bool: where the point is one frequency line a probe would see
+        (Hill: its harmonic holds at least half of the mode's displacement energy, a
+        sideband at least 1 %; see :func:`rotorlab.solve.sweep.campbell`). Plots and the
+        text table show only these; the data keep every point. ``None``: all.
     method, frame, model
         Eigen method, system frame and model name.
     info
@@ -59,6 +64,7 @@ class CampbellResult:
     whirl: np.ndarray
     mode_numbers: np.ndarray
     modes: np.ndarray | None = None
+    defined: np.ndarray | None = None
     method: str = ""
     frame: str = ""
     model: str = ""
@@ -129,8 +135,11 @@ class CampbellResult:
         """
         from dataclasses import replace
 
+        # complex NaN: a real NaN would keep Im = 0 and draw strokes down to 0 rad/s
         lam = np.where(
-            np.abs(self.eigenvalues.imag) <= max_frequency_rad_s, self.eigenvalues, np.nan
+            np.abs(self.eigenvalues.imag) <= max_frequency_rad_s,
+            self.eigenvalues,
+            complex(np.nan, np.nan),
         )
         cols = np.flatnonzero(np.any(np.isfinite(lam), axis=0))
         return replace(
@@ -139,7 +148,14 @@ class CampbellResult:
             whirl=self.whirl[:, cols],
             mode_numbers=self.mode_numbers[cols],
             modes=None if self.modes is None else self.modes[:, :, cols],
+            defined=None if self.defined is None else (self.defined & np.isfinite(lam))[:, cols],
         )
+
+    def shown(self) -> np.ndarray:
+        """(S, B) eigenvalues with the points that are not :attr:`defined` set to NaN."""
+        if self.defined is None:
+            return self.eigenvalues
+        return np.where(self.defined, self.eigenvalues, complex(np.nan, np.nan))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict: speeds in rpm and one entry per positive branch."""

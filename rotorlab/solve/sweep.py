@@ -425,6 +425,8 @@ def campbell(
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
     name = choose_method(system, method)
     eigs = eigen_grid(name, system, _method_opts(name, harmonics, opts), w, executor)
+    if name == "hill" and all("harmonic_energy" in e.info for e in eigs):
+        return _campbell_lines(system, w, eigs, sidebands, harmonics)
     folded = [_fold(system, _with_sidebands(system, e, sidebands)) for e in eigs]
     idx = track_branches(
         w,
@@ -456,6 +458,76 @@ def campbell(
         frame=system.frame,
         model=system.name,
         info={"per_speed": [e.info for e in eigs], "harmonics": harmonics},
+    )
+
+
+def _campbell_lines(
+    system: PeriodicSystem, w: np.ndarray, eigs: list[SpeedEigen], sidebands: bool, harmonics
+) -> CampbellResult:
+    """Campbell result of fixed-frame Hill exponents tracked with their harmonic copies
+    (rule: :mod:`rotorlab.solve.lines`)."""
+    from rotorlab.solve.lines import (
+        LINE_SHARE_MIN,
+        SIDEBAND_SHARE_MIN,
+        fold_with_energy,
+        track_lines,
+    )
+
+    folded = [
+        fold_with_energy(
+            np.asarray(e.eigenvalues),
+            np.asarray(e.info["harmonic_energy"]),
+            e.modes,
+            _whirl_of(system, e),
+        )
+        for e in eigs
+    ]
+    idx, lam, share, side_share = track_lines(w, [f[0] for f in folded], [f[1] for f in folded])
+    S, B = idx.shape
+    whirl = np.full((S, B), "", dtype=object)
+    ndof = eigs[0].modes.shape[0] if all(e.modes is not None for e in eigs) else 0
+    modes = np.full((S, ndof, B), complex(np.nan, np.nan)) if ndof else None
+    for s, (_, _, vecs, wl) in enumerate(folded):
+        for b in np.flatnonzero(idx[s] >= 0):
+            whirl[s, b] = wl[idx[s, b]]
+            if modes is not None:
+                modes[s, :, b] = vecs[:, idx[s, b]]
+    defined = np.isfinite(lam) & (share >= LINE_SHARE_MIN)
+    if sidebands:
+        two = 2.0 * w[:, None]
+        below = np.isfinite(lam) & (lam.imag > 0) & (lam.imag < two) & (w[:, None] > 0)
+        side = np.where(below, lam.real + 1j * (two - lam.imag), complex(np.nan, np.nan))
+        keep = np.flatnonzero(np.any(below, axis=0))
+        lam = np.concatenate([lam, side[:, keep]], axis=1)
+        whirl = np.concatenate(
+            [whirl, np.where(below[:, keep], "sideband", "").astype(object)], axis=1
+        )
+        defined = np.concatenate(
+            [defined, below[:, keep] & (side_share[:, keep] >= SIDEBAND_SHARE_MIN)], axis=1
+        )
+        if modes is not None:
+            modes = np.concatenate(
+                [modes, np.full((S, ndof, keep.size), complex(np.nan, np.nan))], axis=2
+            )
+    return CampbellResult(
+        speeds_rad_s=w,
+        eigenvalues=lam,
+        whirl=whirl,
+        mode_numbers=_number_branches(lam),
+        modes=modes,
+        defined=defined,
+        method="hill",
+        frame=system.frame,
+        model=system.name,
+        info={
+            "per_speed": [
+                {k: v for k, v in e.info.items() if k not in ("harmonic_energy", "dominant_modes")}
+                for e in eigs
+            ],
+            "harmonics": harmonics,
+            "line_rule": "rotorlab.solve.lines (harmonic copies tracked; share >= "
+            f"{LINE_SHARE_MIN} drawn, sidebands >= {SIDEBAND_SHARE_MIN})",
+        },
     )
 
 

@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from rotorlab.solve.results import CampbellResult, ResponseResult, StabilityResult
     from rotorlab.solve.types import SpeedEigen
 
-_WHIRL_STYLE = {"forward": "-", "backward": "--", "planar": ":", "": "-"}
+_WHIRL_STYLE = {"forward": "-", "backward": "--", "planar": ":", "sideband": ":", "": "-"}
 
 
 def _figure(nrows: int = 1, ncols: int = 1, *, size: tuple[float, float] = (7.0, 4.5)):
@@ -135,15 +135,19 @@ def plot_campbell(
     fig = ax.figure
     scale = 1.0 if frequency_unit == "rad/s" else 1.0 / (2.0 * np.pi)
     rpm = result.speeds_rpm
+    shown = result.shown()  # points that are one frequency line (CampbellResult.defined)
     for b in np.flatnonzero(result.mode_numbers > 0):
-        f = result.eigenvalues[:, b].imag * scale
+        f = shown[:, b].imag * scale
+        if not np.any(np.isfinite(f)):
+            continue
+        last = int(np.flatnonzero(np.isfinite(f))[-1])
         color = None
         for s, v, w in _branch_segments(rpm, f, result.whirl[:, b]):
             (line,) = ax.plot(s, v, _WHIRL_STYLE.get(w, "-"), color=color, lw=1.4)
             color = line.get_color()
         ax.annotate(
             f"{result.mode_numbers[b]}",
-            (rpm[-1], f[-1]),
+            (rpm[last], f[last]),
             fontsize=7,
             xytext=(2, 0),
             textcoords="offset points",
@@ -157,7 +161,7 @@ def plot_campbell(
     ax.set_ylabel(f"natural frequency, fixed frame [{'Hz' if scale != 1.0 else 'rad/s'}]")
     ax.set_title(
         f"Campbell diagram: {result.model} ({result.method}, {result.frame} frame)\n"
-        "solid: forward whirl, dashed: backward",
+        "solid: forward, dashed: backward whirl, dotted: 2Ω sideband (docs/plots.md)",
         fontsize=9,
     )
     ax.set_ylim(bottom=0)
@@ -175,7 +179,9 @@ def plot_damping(result: CampbellResult, *, ax: Any = None, unstable: Any = None
         fig, axes = _figure()
         ax = axes[0, 0]
     fig = ax.figure
-    zeta = result.damping_ratios
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lam = result.shown()
+        zeta = -lam.real / np.abs(lam)
     for b in np.flatnonzero(result.mode_numbers > 0):
         ax.plot(result.speeds_rpm, zeta[:, b], lw=1.2, label=f"mode {result.mode_numbers[b]}")
     ax.axhline(0.0, color="k", lw=0.8)
