@@ -171,3 +171,54 @@ def track_lines(
 
 def _side_share(en: np.ndarray, block: int) -> float:
     return float(en[block]) if 0 <= block < en.size else 0.0
+
+
+def campbell_lines(
+    speeds: np.ndarray, eigs: list, whirls: list[np.ndarray], *, sidebands: bool = True
+) -> dict:
+    """Tracked lines of fixed-frame Hill results (``SpeedEigen`` with
+    ``info["harmonic_energy"]``), with their sidebands: the arrays of a
+    :class:`~rotorlab.solve.results.CampbellResult` (``eigenvalues``, ``whirl``, ``modes``,
+    ``defined``) and the ``rule`` text."""
+    w = np.asarray(speeds, dtype=float)
+    folded = [
+        fold_with_energy(
+            np.asarray(e.eigenvalues), np.asarray(e.info["harmonic_energy"]), e.modes, wl
+        )
+        for e, wl in zip(eigs, whirls, strict=True)
+    ]
+    idx, lam, share, side_share = track_lines(w, [f[0] for f in folded], [f[1] for f in folded])
+    S, B = idx.shape
+    whirl = np.full((S, B), "", dtype=object)
+    ndof = eigs[0].modes.shape[0] if all(e.modes is not None for e in eigs) else 0
+    modes = np.full((S, ndof, B), complex(np.nan, np.nan)) if ndof else None
+    for s, (_, _, vecs, wl) in enumerate(folded):
+        for b in np.flatnonzero(idx[s] >= 0):
+            whirl[s, b] = wl[idx[s, b]]
+            if modes is not None:
+                modes[s, :, b] = vecs[:, idx[s, b]]
+    defined = np.isfinite(lam) & (share >= LINE_SHARE_MIN)
+    if sidebands:
+        two = 2.0 * w[:, None]
+        below = np.isfinite(lam) & (lam.imag > 0) & (lam.imag < two) & (w[:, None] > 0)
+        side = np.where(below, lam.real + 1j * (two - lam.imag), complex(np.nan, np.nan))
+        keep = np.flatnonzero(np.any(below, axis=0))
+        lam = np.concatenate([lam, side[:, keep]], axis=1)
+        whirl = np.concatenate(
+            [whirl, np.where(below[:, keep], "sideband", "").astype(object)], axis=1
+        )
+        defined = np.concatenate(
+            [defined, below[:, keep] & (side_share[:, keep] >= SIDEBAND_SHARE_MIN)], axis=1
+        )
+        if modes is not None:
+            modes = np.concatenate(
+                [modes, np.full((S, ndof, keep.size), complex(np.nan, np.nan))], axis=2
+            )
+    return {
+        "eigenvalues": lam,
+        "whirl": whirl,
+        "modes": modes,
+        "defined": defined,
+        "rule": "rotorlab.solve.lines (harmonic copies tracked; share >= "
+        f"{LINE_SHARE_MIN} drawn, sidebands >= {SIDEBAND_SHARE_MIN})",
+    }

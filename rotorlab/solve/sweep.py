@@ -466,56 +466,12 @@ def _campbell_lines(
 ) -> CampbellResult:
     """Campbell result of fixed-frame Hill exponents tracked with their harmonic copies
     (rule: :mod:`rotorlab.solve.lines`)."""
-    from rotorlab.solve.lines import (
-        LINE_SHARE_MIN,
-        SIDEBAND_SHARE_MIN,
-        fold_with_energy,
-        track_lines,
-    )
+    from rotorlab.solve.lines import campbell_lines
 
-    folded = [
-        fold_with_energy(
-            np.asarray(e.eigenvalues),
-            np.asarray(e.info["harmonic_energy"]),
-            e.modes,
-            _whirl_of(system, e),
-        )
-        for e in eigs
-    ]
-    idx, lam, share, side_share = track_lines(w, [f[0] for f in folded], [f[1] for f in folded])
-    S, B = idx.shape
-    whirl = np.full((S, B), "", dtype=object)
-    ndof = eigs[0].modes.shape[0] if all(e.modes is not None for e in eigs) else 0
-    modes = np.full((S, ndof, B), complex(np.nan, np.nan)) if ndof else None
-    for s, (_, _, vecs, wl) in enumerate(folded):
-        for b in np.flatnonzero(idx[s] >= 0):
-            whirl[s, b] = wl[idx[s, b]]
-            if modes is not None:
-                modes[s, :, b] = vecs[:, idx[s, b]]
-    defined = np.isfinite(lam) & (share >= LINE_SHARE_MIN)
-    if sidebands:
-        two = 2.0 * w[:, None]
-        below = np.isfinite(lam) & (lam.imag > 0) & (lam.imag < two) & (w[:, None] > 0)
-        side = np.where(below, lam.real + 1j * (two - lam.imag), complex(np.nan, np.nan))
-        keep = np.flatnonzero(np.any(below, axis=0))
-        lam = np.concatenate([lam, side[:, keep]], axis=1)
-        whirl = np.concatenate(
-            [whirl, np.where(below[:, keep], "sideband", "").astype(object)], axis=1
-        )
-        defined = np.concatenate(
-            [defined, below[:, keep] & (side_share[:, keep] >= SIDEBAND_SHARE_MIN)], axis=1
-        )
-        if modes is not None:
-            modes = np.concatenate(
-                [modes, np.full((S, ndof, keep.size), complex(np.nan, np.nan))], axis=2
-            )
+    lines = campbell_lines(w, eigs, [_whirl_of(system, e) for e in eigs], sidebands=sidebands)
     return CampbellResult(
         speeds_rad_s=w,
-        eigenvalues=lam,
-        whirl=whirl,
-        mode_numbers=_number_branches(lam),
-        modes=modes,
-        defined=defined,
+        mode_numbers=_number_branches(lines["eigenvalues"]),
         method="hill",
         frame=system.frame,
         model=system.name,
@@ -525,9 +481,9 @@ def _campbell_lines(
                 for e in eigs
             ],
             "harmonics": harmonics,
-            "line_rule": "rotorlab.solve.lines (harmonic copies tracked; share >= "
-            f"{LINE_SHARE_MIN} drawn, sidebands >= {SIDEBAND_SHARE_MIN})",
+            "line_rule": lines.pop("rule"),
         },
+        **lines,
     )
 
 
