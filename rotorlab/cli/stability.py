@@ -24,9 +24,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--tongues",
         action="store_true",
-        help="hill only: also search narrow parametric tongues between grid points, from the "
-        "top speed down; costs up to --tongue-budget times the sweep (default 3) and warns "
-        "below which speed it stopped",
+        help="hill/floquet: also search narrow parametric tongues between grid points "
+        "(multiplier collisions; guarantees ranges down to ~2e-4 rpm), from the top speed "
+        "down; costs up to --tongue-budget times the sweep (default 3) and warns below which "
+        "speed it stopped",
     )
     p.add_argument(
         "--tongue-budget",
@@ -86,6 +87,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"{lo:>19.{nd}f}{'<' if olo else ' '} {hi:>11.{nd}f}{'>' if ohi else ' '}")
         if any(a or b for a, b in res.open_ends):
             print("(< / >: range continues beyond the grid)")
+    print(f"narrower ranges than {res.min_width_rpm:.3g} rpm may be missed ({res.min_width_basis})")
     crit = ", ".join(f"{c:.2f}" for c in res.critical_speeds_rpm) or "none"
     print(f"critical speeds [rpm]: {crit}  ({res.critical_speed_basis})")
     return 0

@@ -128,9 +128,8 @@ def run(args: argparse.Namespace) -> int:
     df = _length_columns(result.to_dataframe(um_pp=um), um)
     summary = result.summary()
     if args.csv:
-        with atomic_write(args.csv, "w", newline="") as f:
-            f.write(f"# {result.phase_convention}{_units_note(um)}\n")
-            df.drop(columns=["phase_convention"]).to_csv(f, index=False)
+        with atomic_write(args.csv, "w", newline="") as f:  # header first; convention column
+            df.to_csv(f, index=False)
         print(f"wrote {len(df)} rows to {args.csv}")
         _print_summary(summary, sys.stdout, um=um)
         return 0

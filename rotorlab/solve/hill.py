@@ -338,6 +338,19 @@ def eigen_hill(
     order = _sort_key(basic)
     basic = basic[order]
     modes = res["modes"][:, order]
+    extra: dict = {}
+    if system.frame == "fixed":
+        # harmonic content of each basic eigenvector: displacement energy per block
+        # (u = -U..U: frequency Im(lambda) + 2 u Omega) and the dominant block's shape
+        bl = res["blocks"][:, :, order]
+        en = np.sum(np.abs(bl) ** 2, axis=1)
+        tot = en.sum(axis=0)
+        en = en / np.where(tot > 0, tot, 1.0)
+        dom = np.argmax(en, axis=0)
+        extra = {
+            "harmonic_energy": en,
+            "dominant_modes": bl[dom, :, np.arange(dom.size)].T,
+        }
     red = res["redundant"] + shift
     red = red[_sort_key(red)]
     max_real_all = float(np.max(res["all"].real))
@@ -360,6 +373,7 @@ def eigen_hill(
             "max_real_all": max_real_all,
             "max_real_basic": g_basic,
             "frame": system.frame,
+            **extra,
         },
     )
 
@@ -569,7 +583,7 @@ def _inside_tongue(grow, x: float, a: float, b: float, xtol: float) -> float | N
     return None
 
 
-def _rotation_rate(system: PeriodicSystem, e: SpeedEigen, eigen_options: dict) -> float:
+def _rotation_rate(system: PeriodicSystem, e: SpeedEigen, eigen_options: dict, eigen=None) -> float:
     """Largest ``|d arg(rho) / d Omega|`` [rad per rad/s] of the Floquet multipliers at ``e.omega``.
 
     Finite difference with the same truncation U; the copies are matched modulo
@@ -579,7 +593,7 @@ def _rotation_rate(system: PeriodicSystem, e: SpeedEigen, eigen_options: dict) -
     h = 1e-6 * max(w, 1e-3)
     opts = dict(eigen_options)
     opts["harmonics"] = e.info.get("harmonics", opts.get("harmonics", "auto"))
-    e2 = eigen_hill(system, w + h, **opts)
+    e2 = eigen_hill(system, w + h, **opts) if eigen is None else eigen(w + h)
     th1 = np.pi * e.eigenvalues.imag / w
     lam2 = e2.eigenvalues
     rate = 0.0
@@ -600,6 +614,9 @@ def narrow_unstable_ranges(
     max_rotation: float = np.pi / 4,
     max_points: int = 4000,
     budget: float | None = None,
+    eigen=None,
+    report: dict | None = None,
+    collision_gap: float = 0.05,
     **eigen_options,
 ) -> list[tuple[float, float]]:
     """Unstable ranges narrower than the speed grid, found at minima of :func:`multiplier_gap`.
@@ -635,6 +652,18 @@ def narrow_unstable_ranges(
         matrix cubed); None: unlimited. The search runs from the top speed down, so
         when the budget is spent the lowest speeds are left out, and a
         :class:`ConvergenceWarning` names the speed below which it did not search.
+    eigen
+        ``eigen(omega) -> SpeedEigen`` to use instead of :func:`eigen_hill` (any method
+        whose eigenvalues are characteristic exponents of the ``pi / Omega``-periodic
+        system, e.g. :func:`rotorlab.solve.floquet.eigen_floquet`; ``eigen_options`` are
+        then ignored).
+    collision_gap
+        A bracketed minimum of the gap whose minimised value stays above this (and where
+        the growth rate is not positive) is two multipliers passing each other, not a
+        collision, and is not searched further.
+    report
+        If given, filled with ``refined_points`` (size of the refined grid) and
+        ``capped`` (``max_points`` was reached: the guarantee below does not hold).
     **eigen_options
         Passed to :func:`eigen_hill`.
 
@@ -642,25 +671,31 @@ def narrow_unstable_ranges(
     -------
     list of (lo, hi)
         Ranges [rad/s] between grid points that the grid scan misses (ranges that
-        contain a grid point of the refined grid are skipped: the ordinary scan
-        finds them).
+        contain a point of the given grid are skipped: the ordinary scan finds them).
     """
     w = np.asarray(speeds_rad_s, dtype=float)
     if np.any(w <= 0) or np.any(np.diff(w) <= 0):
         raise ValueError("speeds must be positive and increasing")
+    rate_eigen = eigen  # None: the rate's finite difference keeps each point's Hill U
+    auto = eigen is None and eigen_options.get("harmonics", "auto") in ("auto", None)
     if eigs is None:
-        eigs = [eigen_hill(system, float(x), **eigen_options) for x in w]
-    auto = eigen_options.get("harmonics", "auto") in ("auto", None)
+        eigs = [
+            eigen_hill(system, float(x), **eigen_options) if eigen is None else eigen(float(x))
+            for x in w
+        ]
     limit = np.inf if budget is None else float(budget) * sum(_eigen_cost(e) for e in eigs)
     spent = [0.0]
 
     def at(x: float, *near: SpeedEigen) -> SpeedEigen:
-        """eigen_hill at x; auto U starts at the largest U that converged at the neighbours."""
-        opts = dict(eigen_options)
-        if auto:
-            us = [int(e.info["harmonics"]) for e in near if e.info.get("converged", False)]
-            opts["start_harmonics"] = max(us) if us else None
-        e = eigen_hill(system, float(x), **opts)
+        """The eigen-analysis at x (Hill: auto U starts at the largest U converged nearby)."""
+        if eigen is not None:
+            e = eigen(float(x))
+        else:
+            opts = dict(eigen_options)
+            if auto:
+                us = [int(e.info["harmonics"]) for e in near if e.info.get("converged", False)]
+                opts["start_harmonics"] = max(us) if us else None
+            e = eigen_hill(system, float(x), **opts)
         spent[0] += _eigen_cost(e)
         return e
 
@@ -672,11 +707,11 @@ def narrow_unstable_ranges(
     capped = False
     stopped_at: float | None = None
     rates: dict[int, float] = {}
-    out: list[tuple[float, float]] = []  # descending
+    out: list[tuple[float, float]] = []
 
     def rate(i: int) -> float:
         if i not in rates:
-            rates[i] = _rotation_rate(system, eigs[i], eigen_options)
+            rates[i] = _rotation_rate(system, eigs[i], eigen_options, rate_eigen)
             spent[0] += _eigen_cost(eigs[i])
         return rates[i]
 
@@ -685,10 +720,12 @@ def narrow_unstable_ranges(
         w3 = np.array([fine_w[k + 1], fine_w[k], fine_w[k - 1]])
         e3 = (fine_e[k + 1], fine_e[k], fine_e[k - 1])
         if any(e.max_growth > growth_tol for e in e3):
-            return
+            return  # unstable refined points: their range is taken below
         gap3 = np.array([multiplier_gap(e) for e in e3])
-        if not (gap3[1] <= gap3[0] and gap3[1] <= gap3[2]) or not _may_collide(w3, gap3):
+        if not (gap3[1] <= gap3[0] and gap3[1] <= gap3[2]):
             return
+        if eigen is None and not _may_collide(w3, gap3):
+            return  # Hill: a smooth minimum far above the V of a collision (cheap filter)
         a, b = float(w3[0]), float(w3[2])
         near = (e3[0], e3[2])
 
@@ -701,15 +738,19 @@ def narrow_unstable_ranges(
         res = scipy.optimize.minimize_scalar(
             gap_at, bounds=(a, b), method="bounded", options={"xatol": xtol}
         )
-        if float(res.fun) > 10.0 * _v_slope(w3, gap3) * xtol:
-            return  # the multipliers stay apart: no collision, no tongue
+        # No collision: the multipliers pass each other at a distance (near a collision the
+        # gap is a V of the local slope, ~0.01 at 1e-5 rad/s from it).
+        if (
+            float(res.fun) > max(collision_gap, 10.0 * _v_slope(w3, gap3) * xtol)
+            and grow(float(res.x)) <= 0
+        ):
+            return
         x = _inside_tongue(grow, float(res.x), a, b, xtol)
         if x is None:
             return
         lo = float(scipy.optimize.brentq(grow, a, x, xtol=xtol))
         hi = float(scipy.optimize.brentq(grow, x, b, xtol=xtol))
-        if not out or hi < out[-1][0]:
-            out.append((lo, hi))
+        out.append((lo, hi))
 
     examined = 0  # fine points 1..examined have been examined
     for i in range(w.size - 2, -1, -1):
@@ -733,6 +774,29 @@ def narrow_unstable_ranges(
             examine(examined)
         if stopped_at is not None:
             break
+    if report is not None:
+        report.update(refined_points=len(fine_w), capped=capped)
+    # ranges that hold refined speeds but none of the given grid speeds
+    fw = np.array(fine_w[::-1])
+    fe = fine_e[::-1]
+    unst = np.array([e.max_growth > growth_tol for e in fe])
+
+    def grow_fine(x: float) -> float:
+        return at(x).max_growth - growth_tol
+
+    i = 0
+    while i < fw.size:
+        if not unst[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < fw.size and unst[j + 1]:
+            j += 1
+        if not np.any((w >= fw[i]) & (w <= fw[j])) and 0 < i and j < fw.size - 1:
+            lo = float(scipy.optimize.brentq(grow_fine, float(fw[i - 1]), float(fw[i]), xtol=xtol))
+            hi = float(scipy.optimize.brentq(grow_fine, float(fw[j]), float(fw[j + 1]), xtol=xtol))
+            out.append((lo, hi))
+        i = j + 1
     if capped:
         warnings.warn(
             f"narrow_unstable_ranges: grid refinement capped at {max_points} points; "
@@ -751,7 +815,14 @@ def narrow_unstable_ranges(
             ),
             stacklevel=2,
         )
-    return out[::-1]
+    out.sort()
+    merged: list[tuple[float, float]] = []
+    for lo, hi in out:
+        if not merged or lo > merged[-1][1]:
+            merged.append((lo, hi))
+        else:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], hi))
+    return merged
 
 
 def _eigen_cost(e: SpeedEigen) -> float:

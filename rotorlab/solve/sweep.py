@@ -442,6 +442,8 @@ def campbell(
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
     name = choose_method(system, method)
     eigs = eigen_grid(name, system, _method_opts(name, harmonics, opts), w, executor, progress)
+    if name == "hill" and all("harmonic_energy" in e.info for e in eigs):
+        return _campbell_lines(system, w, eigs, sidebands, harmonics)
     folded = [_fold(system, _with_sidebands(system, e, sidebands)) for e in eigs]
     idx = track_branches(
         w,
@@ -473,6 +475,32 @@ def campbell(
         frame=system.frame,
         model=system.name,
         info={"per_speed": [e.info for e in eigs], "harmonics": harmonics},
+    )
+
+
+def _campbell_lines(
+    system: PeriodicSystem, w: np.ndarray, eigs: list[SpeedEigen], sidebands: bool, harmonics
+) -> CampbellResult:
+    """Campbell result of fixed-frame Hill exponents tracked with their harmonic copies
+    (rule: :mod:`rotorlab.solve.lines`)."""
+    from rotorlab.solve.lines import campbell_lines
+
+    lines = campbell_lines(w, eigs, [_whirl_of(system, e) for e in eigs], sidebands=sidebands)
+    return CampbellResult(
+        speeds_rad_s=w,
+        mode_numbers=_number_branches(lines["eigenvalues"]),
+        method="hill",
+        frame=system.frame,
+        model=system.name,
+        info={
+            "per_speed": [
+                {k: v for k, v in e.info.items() if k not in ("harmonic_energy", "dominant_modes")}
+                for e in eigs
+            ],
+            "harmonics": harmonics,
+            "line_rule": lines.pop("rule"),
+        },
+        **lines,
     )
 
 

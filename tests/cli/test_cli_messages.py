@@ -204,8 +204,9 @@ def test_track_csv_um_pp_converts_every_length_column(cli, tmp_path):
     p = cli("track", "recordings/sample_runup.mcap", "--csv", out, "--units", "um-pp")
     assert p.returncode == 0
     first = out.read_text().splitlines()[0]
-    assert first.startswith("# phase lag") and "um peak-to-peak" in first
-    df = pd.read_csv(out, comment="#")
+    # the first line is the header (no comment line); the units are in the column names
+    assert "amplitude_um_pp" in first.split(",") and "phase_convention" in first.split(",")
+    df = pd.read_csv(out)
     k = np.where(df["order"] == 0, 1e6, 2e6)
     np.testing.assert_allclose(df["amplitude_std_um_pp"], df["amplitude_std_m"] * k, rtol=1e-12)
     np.testing.assert_allclose(df["nonsync_rms_um"], df["nonsync_rms_m"] * 1e6, rtol=1e-12)
