@@ -259,20 +259,28 @@ def curve_resonances(
     direction_deg: float = _NAN,
     min_ratio: float = 1.5,
     floor_m: float = 0.0,
+    refine: bool = True,
+    phase_span: str = "half_power",
 ) -> list[Resonance]:
     """The resonances of one clean curve (sorted, finite, unflagged), with half-power band,
-    amplification factor and phase change (between the half-power points when both lie on
-    the grid, else between the peak's neighbours)."""
+    amplification factor and phase change.
+
+    ``refine=False`` reports the grid point of the peak instead of the parabola vertex;
+    ``phase_span="half_power"`` takes the phase change between the grid points just outside
+    the half-power band (the neighbours of the peak when there is no band),
+    ``"neighbours"`` always between the peak's neighbours."""
+    if phase_span not in ("half_power", "neighbours"):
+        raise ValueError(f"phase_span must be 'half_power' or 'neighbours', got {phase_span!r}")
     s = np.asarray(speed_rpm, dtype=float)
     a = np.asarray(amplitude_m, dtype=float)
     ph = None if phase_deg is None else np.asarray(phase_deg, dtype=float)
     out = []
     for i in curve_peaks(s, a, min_ratio=min_ratio, floor_m=floor_m):
-        sp, amp = refine_peak(s, a, int(i))
+        sp, amp = refine_peak(s, a, int(i)) if refine else (float(s[i]), float(a[i]))
         band = half_power_band(s, a, int(i), peak_m=max(amp, a[i]))
         dphi = _NAN
         if ph is not None:
-            if band is not None:
+            if band is not None and phase_span == "half_power":
                 lo = int(np.clip(np.searchsorted(s, band[0]) - 1, 0, s.size - 1))
                 hi = int(np.clip(np.searchsorted(s, band[1]), 0, s.size - 1))
             else:

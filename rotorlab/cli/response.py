@@ -59,10 +59,22 @@ def run(args: argparse.Namespace) -> int:
     n_unst = int(res.unstable.sum())
     if n_unst:
         print(f"{n_unst} of {res.unstable.size} speeds are unstable (flagged 'unstable')")
+        runs, start = [], None
+        for k, u in enumerate(res.unstable):
+            if u and start is None:
+                start = k
+            if start is not None and (not u or k == res.unstable.size - 1):
+                stop = k if u else k - 1
+                runs.append(f"{res.speeds_rpm[start]:g}-{res.speeds_rpm[stop]:g}")
+                start = None
+        print(f"  unstable grid speeds [rpm]: {', '.join(runs)}")
     print("resonance peaks:")
     print(f"{'probe':>12} {'order':>5} {'speed [rpm]':>12} {'amplitude [m 0-pk]':>19}")
     for pk in res.peaks:
-        print(f"{pk.probe:>12} {pk.order:>5d} {pk.speed_rpm:>12.2f} {pk.amplitude_m:>19.4g}")
+        amp = "unbounded" if pk.unbounded else f"{pk.amplitude_m:.4g}"
+        print(f"{pk.probe:>12} {pk.order:>5d} {pk.speed_rpm:>12.2f} {amp:>19}")
+    if any(pk.unbounded for pk in res.peaks):
+        print("  (undamped model: the steady-state amplitude at these speeds grows without bound)")
     if not res.peaks:
         print("  none in the grid")
     return 0

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from rotorlab.features import Resonance, curve_resonances
 from rotorlab.ordertrack import PHASE_CONVENTION, OrderTrack, phase_lag_deg
 from rotorlab.signal.keyphasor import PulseRepair, SpeedTrace
 from rotorlab.signal.orbit import FullSpectrum, OrderOrbit, Waterfall
@@ -38,25 +39,6 @@ EXTRA_COLUMNS = (
 
 
 @dataclass
-class Resonance:
-    """A 1X amplitude peak vs speed (peak-amplitude method).
-
-    Attributes
-    ----------
-    speed_rpm, probe, amplitude_m
-        Where, at which probe, how large (0-peak).
-    phase_change_deg
-        Phase-lag change between the neighbouring points below and above the peak
-        (a resonance turns the phase by up to 180 deg).
-    """
-
-    speed_rpm: float
-    probe: str
-    amplitude_m: float
-    phase_change_deg: float
-
-
-@dataclass
 class MeasuredTrack:
     """Result of :func:`track`.
 
@@ -79,8 +61,11 @@ class MeasuredTrack:
         ``(low, high)`` speed ranges of consecutive unstable (or skipped, ``no_data``) dwells
         containing at least one unstable dwell.
     resonances
-        1X amplitude peaks (stable, unclipped dwell points; ramp points if fewer
-        than 3 dwells).
+        1X amplitude peaks (:class:`rotorlab.features.Resonance`, ``source="measured"``;
+        the rule of :mod:`rotorlab.features` on the stable, unclipped dwell points, ramp
+        points if fewer than 3 dwells), reported at the grid point of the peak with the
+        phase change between its neighbours (:func:`rotorlab.features.find_resonances`
+        refines between grid points).
     slow_roll
         ``None`` or a dict with the dwell speed used (``speed_rpm``) and the
         subtracted complex amplitudes per (probe, order).
@@ -316,10 +301,10 @@ def _unstable_ranges(arr) -> list[tuple[float, float]]:
     return ranges
 
 
-def _resonances(arr) -> list[Resonance]:
-    from scipy.signal import find_peaks
-
+def _resonances(arr, directions_deg: dict[str, float] | None = None) -> list[Resonance]:
+    """1X resonances by the shared rule (:func:`rotorlab.features.curve_resonances`)."""
     out = []
+    dirs = directions_deg or {}
     base = (arr["order"] == 1) & np.isfinite(arr["amplitude_m"])
     bad = _has(arr["flags"], "unstable") | _has(arr["flags"], "clipped")
     for p in sorted(set(arr["probe"][base])):
@@ -329,15 +314,20 @@ def _resonances(arr) -> list[Resonance]:
         if use.sum() < 3:
             continue
         idx = np.flatnonzero(use)
-        order = idx[np.argsort(arr["speed_rpm"][idx])]
-        a = arr["amplitude_m"][order]
-        peaks, _ = find_peaks(a, prominence=0.25 * a.max())  # interior maxima only
-        for k in peaks:
-            lo, hi = max(k - 1, 0), min(k + 1, a.size - 1)
-            dphi = (
-                arr["phase_deg"][order[hi]] - arr["phase_deg"][order[lo]] + 180.0
-            ) % 360.0 - 180.0
-            out.append(
-                Resonance(float(arr["speed_rpm"][order[k]]), str(p), float(a[k]), float(dphi))
-            )
+        idx = idx[np.argsort(arr["speed_rpm"][idx], kind="stable")]
+        s, first = np.unique(arr["speed_rpm"][idx], return_index=True)
+        idx = idx[first]  # one row per speed
+        a = arr["amplitude_m"][idx]
+        out += curve_resonances(
+            s,
+            a,
+            arr["phase_deg"][idx],
+            source="measured",
+            probe=str(p),
+            order=1,
+            direction_deg=float(dirs.get(str(p), np.nan)),
+            floor_m=0.05 * float(np.max(a)),
+            refine=False,  # the dwell of the peak (correlation refines: find_resonances)
+            phase_span="neighbours",
+        )
     return out

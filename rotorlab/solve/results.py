@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from rotorlab.features import Resonance
 from rotorlab.units import RAD_S_TO_RPM
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -263,26 +264,9 @@ class StabilityResult:
         }
 
 
-@dataclass
-class ResonancePeak:
-    """A local maximum of one probe order's amplitude, refined between grid points."""
-
-    probe: str
-    order: int
-    speed_rad_s: float
-    amplitude_m: float
-
-    @property
-    def speed_rpm(self) -> float:
-        return self.speed_rad_s * RAD_S_TO_RPM
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "probe": self.probe,
-            "order": self.order,
-            "speed_rpm": self.speed_rpm,
-            "amplitude_m": _num(self.amplitude_m),
-        }
+#: Resonance peaks of a response sweep are :class:`rotorlab.features.Resonance`
+#: (``source="model"``; ``unbounded`` with ``amplitude_m = inf`` for undamped models).
+ResonancePeak = Resonance
 
 
 @dataclass
@@ -301,14 +285,16 @@ class ResponseResult:
         (S,) True where the free vibrations grow (the steady state is then not
         what a rig would show: flagged ``unstable`` in the order track).
     peaks
-        Resonance peaks (refined with :func:`scipy.optimize.minimize_scalar`).
+        Resonance peaks (:class:`rotorlab.features.Resonance`, found by the rule of
+        :mod:`rotorlab.features` on the stable speeds, refined with
+        :func:`scipy.optimize.minimize_scalar`; ``unbounded`` when the model is undamped).
     """
 
     speeds_rad_s: np.ndarray
     load: str
     probe_orders: dict[str, dict[int, np.ndarray]]
     unstable: np.ndarray
-    peaks: list[ResonancePeak] = field(default_factory=list)
+    peaks: list[Resonance] = field(default_factory=list)
     method: str = ""
     frame: str = ""
     model: str = ""
@@ -367,4 +353,6 @@ class ResponseResult:
             "method": self.method,
             "frame": self.frame,
             "peaks": [p.to_dict() for p in self.peaks],
+            "unstable_speeds_rpm": [float(v) for v in self.speeds_rpm[self.unstable]],
+            "n_speeds": int(self.speeds_rad_s.size),
         }

@@ -24,10 +24,11 @@ import numpy as np
 import scipy.optimize
 
 from rotorlab.errors import SolverError
+from rotorlab.features import Resonance, curve_peaks, half_power_band
 from rotorlab.model.system import PeriodicSystem
-from rotorlab.solve.results import CampbellResult, ResonancePeak, ResponseResult
+from rotorlab.solve.results import CampbellResult, ResponseResult
 from rotorlab.solve.types import SpeedEigen, SpeedResponse
-from rotorlab.units import RPM_TO_RAD_S
+from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
 
 # --------------------------------------------------------------------------- helpers
 
@@ -544,31 +545,9 @@ def response_sweep(
         scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
         growth_tol = 1e-9 * max(scale, 1.0)
         unstable = np.array([e.max_growth > growth_tol for e in eigs])
-    peaks: list[ResonancePeak] = []
-    xtol = float(rpm_tol) * RPM_TO_RAD_S
-    for p, orders in probe_orders.items():
-        top = max((float(np.max(np.abs(x))) for x in orders.values()), default=0.0)
-        for m, x in orders.items():
-            amp = np.abs(x)
-            if not np.any(amp > 0) or w.size < 3 or np.max(amp) < peak_rel_min * top:
-                continue
-            for i in range(1, w.size - 1):
-                if not (amp[i] > amp[i - 1] and amp[i] >= amp[i + 1]):
-                    continue
-                if not refine_peaks:
-                    if amp[i] >= peak_rel_min * top:
-                        peaks.append(ResonancePeak(p, m, float(w[i]), float(amp[i])))
-                    continue
-                f = functools.partial(_amplitude_at, name, system, load, mopts, p, m)
-                res = scipy.optimize.minimize_scalar(
-                    lambda om, f=f: -f(om),
-                    bounds=(float(w[i - 1]), float(w[i + 1])),
-                    method="bounded",
-                    options={"xatol": xtol},
-                )
-                if -res.fun >= peak_rel_min * top:
-                    peaks.append(ResonancePeak(p, m, float(res.x), float(-res.fun)))
-    peaks.sort(key=lambda pk: (pk.speed_rad_s, pk.probe, pk.order))
+    peaks = _response_peaks(
+        name, system, load, mopts, w, probe_orders, unstable, refine_peaks, rpm_tol, peak_rel_min
+    )
     return ResponseResult(
         speeds_rad_s=w,
         load=load,
@@ -580,6 +559,81 @@ def response_sweep(
         model=system.name,
         info={"growth_tol": growth_tol, "harmonics": harmonics},
     )
+
+
+def is_undamped(system: PeriodicSystem, *, rtol: float = 1e-12) -> bool:
+    """True when the system dissipates no energy: every term of its velocity matrix is
+    skew-symmetric (gyroscopic/Coriolis only), so resonance peaks are unbounded."""
+    terms = system.C.terms
+    scale = max((float(np.max(np.abs(a))) for a in terms.values()), default=0.0)
+    scale = max(scale, max(float(np.max(np.abs(a))) for a in system.K.terms.values()) * 1e-12)
+    return all(float(np.max(np.abs(a + a.T))) <= rtol * max(scale, 1e-300) for a in terms.values())
+
+
+def _response_peaks(
+    name: str,
+    system: PeriodicSystem,
+    load: str,
+    mopts: dict[str, Any],
+    w: np.ndarray,
+    probe_orders: dict[str, dict[int, np.ndarray]],
+    unstable: np.ndarray,
+    refine: bool,
+    rpm_tol: float,
+    peak_rel_min: float,
+) -> list[Resonance]:
+    """Resonances of every probe order by the rule of :mod:`rotorlab.features`, refined with bounded Brent; unbounded (amplitude inf) when undamped."""
+    undamped = is_undamped(system)
+    dirs = {p.name: float(p.direction_deg) for p in system.probes}
+    rpm = w * RAD_S_TO_RPM
+    keep = np.ones(w.size, dtype=bool)  # every grid point (the Hill steady state exists
+    # also where free vibrations grow; callers drop peaks inside unstable ranges)
+    xtol = float(rpm_tol) * RPM_TO_RAD_S
+    out: list[Resonance] = []
+    for p, orders in probe_orders.items():
+        top = max(
+            (float(np.max(np.abs(x[keep]))) for x in orders.values() if keep.any()), default=0.0
+        )
+        for m, x in orders.items():
+            amp = np.abs(x)[keep]
+            ws, rs = w[keep], rpm[keep]
+            if not np.any(amp > 0) or np.max(amp) < peak_rel_min * top:
+                continue
+            for i in curve_peaks(rs, amp):
+                speed, a_pk = float(ws[i]), float(amp[i])
+                if refine:
+                    f = functools.partial(_amplitude_at, name, system, load, mopts, p, m)
+                    res = scipy.optimize.minimize_scalar(
+                        lambda om, f=f: -f(om),
+                        bounds=(float(ws[i - 1]), float(ws[i + 1])),
+                        method="bounded",
+                        options={"xatol": xtol},
+                    )
+                    speed, a_pk = float(res.x), float(-res.fun)
+                if a_pk < peak_rel_min * top:  # refined: an undamped peak grows without bound
+                    continue
+                band = None if undamped else half_power_band(rs, amp, int(i), peak_m=a_pk)
+                s_rpm = speed * RAD_S_TO_RPM
+                out.append(
+                    Resonance(
+                        source="model",
+                        probe=p,
+                        direction_deg=dirs.get(p, float("nan")),
+                        order=int(m),
+                        speed_rpm=s_rpm,
+                        amplitude_m=float("inf") if undamped else a_pk,
+                        band_rpm=band,
+                        uncertainty_rpm=float(rpm_tol)
+                        if refine
+                        else 0.25 * float(rs[i + 1] - rs[i - 1]),
+                        amplification_factor=float("inf")
+                        if undamped
+                        else (float("nan") if band is None else s_rpm / (band[1] - band[0])),
+                        unbounded=undamped,
+                    )
+                )
+    out.sort(key=lambda pk: (pk.speed_rpm, pk.probe, pk.order))
+    return out
 
 
 # stability lives in its own module (rotorlab.solve.ranges); re-exported lazily here
