@@ -115,6 +115,8 @@ def _curve(track: OrderTrack | None, probe: str, order: int, *, segment: str | N
     if track is None or len(track) == 0:
         return None
     mask = (track.probe == probe) & (track.order == order)
+    if segment == "ramp" and "segment" not in track.extra:
+        return None  # no ramp rows in a track without segments
     if segment is not None and "segment" in track.extra:
         seg = track.extra["segment"].astype(str)
         mask &= (seg == segment) if segment != "dwell" else (seg != "ramp")
@@ -292,6 +294,13 @@ def plot_bode(
                 fontsize=7,
                 color=PREDICTED_COLOR,
             )
+    xs = [c[0] for c in (pc, mc, mc_ramp) if c is not None]
+    xlo, xhi = (
+        (float(min(np.min(x) for x in xs)), float(max(np.max(x) for x in xs)))
+        if xs
+        else (-np.inf, np.inf)
+    )
+    outside = []
     for res, color, ls, dy in (
         (measured_resonances, MEASURED_COLOR, "--", -10),
         (predicted_resonances, PREDICTED_COLOR, "-.", -20),
@@ -299,17 +308,31 @@ def plot_bode(
         for r in res or ():
             if int(getattr(r, "order", order)) != order or getattr(r, "probe", probe) != probe:
                 continue
+            n = float(r.speed_rpm)
+            if not xlo <= n <= xhi:
+                who = measured_label if color == MEASURED_COLOR else "predicted"
+                outside.append(f"{who} resonance at {n:.0f} rpm outside the plotted speeds")
+                continue
             for ax in (ax_a, ax_p):
-                ax.axvline(float(r.speed_rpm), color=color, ls=ls, lw=0.9, alpha=0.8)
+                ax.axvline(n, color=color, ls=ls, lw=0.9, alpha=0.8)
             ax_a.annotate(
-                f"{float(r.speed_rpm):.0f}",
-                (float(r.speed_rpm), 1.0),
+                f"{n:.0f}",
+                (n, 1.0),
                 xycoords=("data", "axes fraction"),
                 xytext=(2, dy),
                 textcoords="offset points",
                 fontsize=7,
                 color=color,
             )
+    if outside:
+        ax_a.annotate(
+            "; ".join(outside),
+            (0.99, 0.03),
+            xycoords="axes fraction",
+            ha="right",
+            fontsize=7,
+            color="0.3",
+        )
     for ax in (ax_a, ax_p):
         shade_ranges(ax, measured_ranges, predicted_ranges, label_side=measured_label)
         ax.grid(True, which="both", alpha=0.3)
@@ -755,7 +778,7 @@ def correlation_figures(result: Any, *, orders: Sequence[int] = (1, 2)) -> list[
             title="Unstable ranges",
             caption=(
                 f"Unstable speed ranges, {mlabel} (blue) vs predicted (red), one row per pair, "
-                "with edge errors (predicted - measured) and overlap (Jaccard index)."
+                f"with edge errors ({mlabel} − predicted) and overlap (Jaccard index)."
             ),
             figure=plot_range_bars(result.range_pairs, measured_label=mlabel),
         )
