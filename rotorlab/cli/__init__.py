@@ -25,6 +25,7 @@ SUBCOMMANDS: tuple[str, ...] = (
     "ingest",
     "convert",
     "track",
+    "correlate",
 )
 
 
