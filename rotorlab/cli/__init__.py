@@ -26,6 +26,7 @@ SUBCOMMANDS: tuple[str, ...] = (
     "convert",
     "track",
     "correlate",
+    "view",
 )
 
 

@@ -1,0 +1,342 @@
+"""Content of the Rerun view on the ``time`` timeline.
+
+Raw probe traces (every sample, bulk-logged with ``send_columns``), the speed and the
+keyphasor marks, the 1X/2X waveforms reconstructed from the order track, and per
+dwell/ramp window the raw and filtered orbit, the spectrum and the order vectors.
+Displacements are logged in micrometres (entity and series names say so); the
+entity paths are documented in docs/rerun-view.md. ``rr`` (the rerun module) is
+passed in by :mod:`rotorlab.viz.rerun_view`, which is the only importer of rerun.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+#: Metres -> micrometres (every displacement in the view is in um).
+UM_PER_M = 1e6
+#: Points per revolution at which the 1X/2X waveforms are evaluated (exact formula, not data).
+WAVE_POINTS_PER_REV = 64
+#: Whole revolutions of raw samples drawn as the raw orbit of a dwell (its last ones).
+RAW_ORBIT_REVS = 4
+#: Spectra are drawn up to this many times the 1X frequency.
+SPECTRUM_MAX_ORDER = 10.0
+#: Raw samples are sent in blocks of this length (seconds of recording).
+RAW_BLOCK_S = 10.0
+
+ORDER_COLORS = {1: (70, 150, 240), 2: (60, 200, 90)}
+PROBE_COLORS = ((120, 120, 120), (150, 150, 150))
+
+
+def log_raw(
+    rr: Any,
+    rec: Any,
+    probes: Sequence[str],
+    *,
+    stream: Any,
+    tick: Callable[[float], None] | None = None,
+) -> dict[str, int]:
+    """Send every sample of each probe on ``time`` as ``/signals/<probe>`` [um].
+
+    The raw trace is the parent entity of the filtered ones (``/signals/<probe>/1X``), so
+    the viewer draws it first and the filtered waveforms on top.
+    """
+    counts = {}
+    for k, p in enumerate(probes):
+        stream.log(
+            f"signals/{p}",
+            rr.SeriesLines(
+                names=f"{p} raw [um]",
+                colors=PROBE_COLORS[k % 2],
+                widths=1.0,
+                aggregation_policy="minmax",
+            ),
+            static=True,
+        )
+        n = 0
+        for blk in rec.iter_blocks([p], block_s=RAW_BLOCK_S):
+            x = blk.samples[p]
+            stream.send_columns(
+                f"signals/{p}",
+                indexes=[rr.TimeColumn("time", duration=blk.times())],
+                columns=rr.Scalars.columns(scalars=x * UM_PER_M),
+            )
+            n += x.size
+            if tick is not None:
+                tick(x.size / 1e6)
+        counts[p] = n
+    return counts
+
+
+def log_speed(rr: Any, speed: Any, pulses: np.ndarray | None, *, stream: Any) -> None:
+    """``/speed/rpm`` (speed trace) and ``/speed/keyphasor`` (one point per mark) on ``time``."""
+    stream.log(
+        "speed/rpm",
+        rr.SeriesLines(names=f"speed [rpm] ({speed.source})", colors=(200, 200, 200)),
+        static=True,
+    )
+    stream.send_columns(
+        "speed/rpm",
+        indexes=[rr.TimeColumn("time", duration=np.asarray(speed.t_s, float))],
+        columns=rr.Scalars.columns(scalars=np.asarray(speed.rpm, float)),
+    )
+    if pulses is None or pulses.size < 2:
+        return
+    rpm_at = np.interp(pulses, speed.t_s, speed.rpm)
+    stream.log(
+        "speed/keyphasor",
+        rr.SeriesPoints(
+            names="keyphasor mark (at speed [rpm])",
+            colors=(255, 170, 0),
+            markers="diamond",
+            marker_sizes=1.5,
+        ),
+        static=True,
+    )
+    stream.send_columns(
+        "speed/keyphasor",
+        indexes=[rr.TimeColumn("time", duration=pulses)],
+        columns=rr.Scalars.columns(scalars=rpm_at),
+    )
+
+
+def order_waveforms(
+    track: Any,
+    pulses: np.ndarray,
+    probe: str,
+    order: int,
+    segments: Sequence[Any] = (),
+) -> tuple[np.ndarray, np.ndarray]:
+    """Times [s] and values [m] of ``A_n cos(n theta(t) - phi_n)`` over the tracked windows.
+
+    ``theta`` rises by 2 pi between consecutive keyphasor marks (linearly in time within a
+    revolution); each revolution inside a window takes that window's ``A_n, phi_n``.
+    Ramp rows carry their window centre only (``t_start_s == t_stop_s``); they cover the
+    ramp segment (of ``segments``) around that centre, and a revolution goes to the window
+    whose centre is nearest. A NaN separates windows that do not touch (a gap in the line).
+    """
+    r = track
+    sel = (
+        (r.probe == probe)
+        & (r.order == order)
+        & np.isfinite(r.amplitude_m)
+        & np.isfinite(r.phase_deg)
+    )
+    t0 = r.extra["t_start_s"][sel].astype(float)
+    t1 = r.extra["t_stop_s"][sel].astype(float)
+    amp, ph = r.amplitude_m[sel], np.radians(r.phase_deg[sel])
+    if not t0.size or pulses.size < 2:
+        return np.empty(0), np.empty(0)
+    c = np.where(t0 == t1, t0, 0.5 * (t0 + t1))  # window centres
+    for seg in segments:
+        inside = (t0 == t1) & (t0 >= seg.t_start_s) & (t0 <= seg.t_stop_s)
+        t0 = np.where(inside, seg.t_start_s, t0)
+        t1 = np.where(inside, seg.t_stop_s, t1)
+    o = np.argsort(c)
+    t0, t1, amp, ph, c = t0[o], t1[o], amp[o], ph[o], c[o]
+    rev_a, rev_b = pulses[:-1], pulses[1:]
+    mid = 0.5 * (rev_a + rev_b)
+    # window with the nearest centre, then keep the revolution only if that window covers it
+    j = np.clip(np.searchsorted(0.5 * (c[1:] + c[:-1]), mid), 0, c.size - 1)
+    eps = 1e-6 * (rev_b - rev_a)
+    keep = (rev_a >= t0[j] - eps) & (rev_b <= t1[j] + eps)
+    rev_a, rev_b, j, eps = rev_a[keep], rev_b[keep], j[keep], eps[keep]
+    if not j.size:
+        return np.empty(0), np.empty(0)
+    m = WAVE_POINTS_PER_REV
+    frac = np.arange(m + 1) / m  # both ends of each revolution
+    t = rev_a[:, None] + (rev_b - rev_a)[:, None] * frac[None, :]
+    x = amp[j, None] * np.cos(order * 2 * np.pi * frac[None, :] - ph[j, None])
+    # drop the duplicate first point of a revolution that continues the previous one
+    cont = np.r_[False, (np.abs(rev_a[1:] - rev_b[:-1]) < eps[1:]) & (j[1:] == j[:-1])]
+    t_parts, x_parts = [], []
+    start = 0
+    for k in range(1, j.size + 1):
+        if k == j.size or not cont[k]:
+            tt = np.concatenate([t[start, :1], t[start:k, 1:].ravel()])
+            xx = np.concatenate([x[start, :1], x[start:k, 1:].ravel()])
+            if t_parts:
+                t_parts.append(np.array([0.5 * (t_parts[-1][-1] + tt[0])]))
+                x_parts.append(np.array([np.nan]))
+            t_parts.append(tt)
+            x_parts.append(xx)
+            start = k
+    return np.concatenate(t_parts), np.concatenate(x_parts)
+
+
+def log_waveforms(
+    rr: Any,
+    track: Any,
+    pulses: np.ndarray,
+    probes: Sequence[str],
+    *,
+    stream: Any,
+    segments: Sequence[Any] = (),
+) -> dict[str, int]:
+    """``/signals/<probe>/1X`` and ``/2X`` [um] on ``time``; returns points per series."""
+    counts = {}
+    for p in probes:
+        for n in (1, 2):
+            t, x = order_waveforms(track, pulses, p, n, segments)
+            if not t.size:
+                continue
+            path = f"signals/{p}/{n}X"
+            stream.log(
+                path,
+                rr.SeriesLines(names=f"{p} {n}X filtered [um]", colors=ORDER_COLORS[n], widths=1.5),
+                static=True,
+            )
+            stream.send_columns(
+                path,
+                indexes=[rr.TimeColumn("time", duration=t)],
+                columns=rr.Scalars.columns(scalars=x * UM_PER_M),
+            )
+            counts[path] = int(np.isfinite(x).sum())
+    return counts
+
+
+def _dwell_rows(track: Any) -> list[dict[str, Any]]:
+    """One entry per dwell window: time span, speed, and (probe, order) -> (A, phase, flags)."""
+    r = track
+    seg = r.extra.get("segment", np.full(len(r), "dwell", dtype=object))
+    out: dict[tuple[float, float], dict[str, Any]] = {}
+    for i in np.flatnonzero(seg == "dwell"):
+        key = (float(r.extra["t_start_s"][i]), float(r.extra["t_stop_s"][i]))
+        d = out.setdefault(key, {"t": key, "rpm": float(r.speed_rpm[i]), "orders": {}})
+        d["orders"][(str(r.probe[i]), int(r.order[i]))] = (
+            float(r.amplitude_m[i]),
+            float(r.phase_deg[i]),
+            str(r.flags[i]),
+        )
+    return [out[k] for k in sorted(out)]
+
+
+def log_dwells(
+    rr: Any,
+    *,
+    rec: Any,
+    measured: Any,
+    track: Any,
+    pair: tuple[str, str] | None,
+    pulses: np.ndarray | None,
+    stream: Any,
+) -> int:
+    """Per dwell on ``time`` (at the dwell start): orbits, spectrum, vectors, a summary text.
+
+    Returns the number of dwells logged.
+    """
+    from rotorlab.signal.orbit import to_yz
+
+    dwells = _dwell_rows(track)
+    orbits: dict[float, dict[int, Any]] = {}
+    for ob in getattr(measured, "orbits", []) or []:
+        orbits.setdefault(float(ob.speed_rpm), {})[ob.order] = ob
+    spectra: dict[float, dict[str, Any]] = {}
+    for name, rpm, sp in getattr(measured, "spectra", []) or []:
+        spectra.setdefault(float(rpm), {})[name] = sp
+    probes = sorted({p for d in dwells for p, _ in d["orders"]})
+    for d in dwells:
+        t0, t1 = d["t"]
+        stream.set_time("time", duration=t0)
+        rpm = d["rpm"]
+        ob = _nearest(orbits, rpm)
+        for n in (1, 2):
+            if n in ob:
+                _, y, z = ob[n].path(180)
+                stream.log(
+                    f"dwell/orbit/{n}X",
+                    rr.LineStrips2D(
+                        [np.c_[np.r_[y, y[:1]], -np.r_[z, z[:1]]] * UM_PER_M],
+                        colors=ORDER_COLORS[n],
+                        radii=rr.Radius.ui_points(2.0 if n == 1 else 1.5),
+                        draw_order=10.0 + n,
+                    ),
+                )
+        if pair is not None and pulses is not None:
+            pw = pulses[(pulses >= t0) & (pulses <= t1)]
+            if pw.size > RAW_ORBIT_REVS:
+                a, b = float(pw[-RAW_ORBIT_REVS - 1]), float(pw[-1])
+                s1 = rec.read(pair[0], t_start=a, t_stop=b)
+                s2 = rec.read(pair[1], t_start=a, t_stop=b)
+                if s1.samples.size == s2.samples.size and s1.samples.size:
+                    y, z = to_yz(
+                        s1.samples,
+                        s2.samples,
+                        direction1_deg=rec.probes[pair[0]].direction_deg,
+                        direction2_deg=rec.probes[pair[1]].direction_deg,
+                    )
+                    # the raw orbit about its mean (the 0X offset is the static position)
+                    y, z = y - y.mean(), z - z.mean()
+                    stream.log(
+                        "dwell/orbit/raw",
+                        rr.LineStrips2D(
+                            [np.c_[y, -z] * UM_PER_M],
+                            colors=(150, 150, 150),
+                            radii=rr.Radius.ui_points(0.8),
+                            draw_order=5.0,
+                        ),
+                    )
+        sp = _nearest(spectra, rpm)
+        full = [v for name, v in sp.items() if "+" in name]
+        f1 = rpm / 60.0
+        if full:
+            fs = full[0]
+            f = np.concatenate([-fs.freq_hz[:0:-1], fs.freq_hz])
+            a = np.concatenate([fs.backward_m[:0:-1], fs.forward_m])
+            lim = np.abs(f) <= SPECTRUM_MAX_ORDER * f1
+            stream.log(
+                "dwell/spectrum",
+                rr.BarChart(a[lim] * UM_PER_M, abscissa=f[lim], color=(180, 120, 220)),
+            )
+        elif sp:
+            name = sorted(sp)[0]
+            f, a = sp[name]
+            lim = f <= SPECTRUM_MAX_ORDER * f1
+            stream.log(
+                "dwell/spectrum",
+                rr.BarChart(a[lim] * UM_PER_M, abscissa=f[lim], color=(180, 120, 220)),
+            )
+        vec, cols, labels, amps = [], [], [], []
+        for p in probes:
+            for n in (1, 2):
+                v = d["orders"].get((p, n))
+                if v is None or not np.isfinite(v[0]) or not np.isfinite(v[1]):
+                    continue
+                x = v[0] * np.exp(-1j * np.radians(v[1])) * UM_PER_M
+                vec.append((x.real, -x.imag))
+                cols.append(ORDER_COLORS[n])
+                labels.append(f"{p} {n}X {v[0] * UM_PER_M:.3g} um / {v[1]:.0f} deg")
+                amps.append(v[0])
+        if vec:
+            # labels only on vectors long enough to be told apart (values: /dwell/info)
+            big = np.array(amps) >= 0.1 * max(amps)
+            labels = [lab if b else "" for lab, b in zip(labels, big, strict=True)]
+            stream.log(
+                "dwell/vectors",
+                rr.Arrows2D(
+                    vectors=np.array(vec),
+                    colors=cols,
+                    labels=labels,
+                    radii=rr.Radius.ui_points(2.0),
+                ),
+            )
+        lines = [f"### dwell {rpm:.1f} rpm, t = {t0:.2f} .. {t1:.2f} s", ""]
+        lines += [
+            "| probe | order | amplitude [um 0-pk] | phase lag [deg] | flags |",
+            "|---|---|---|---|---|",
+        ]
+        for (p, n), (a_m, ph, fl) in sorted(d["orders"].items()):
+            lines.append(f"| {p} | {n}X | {a_m * UM_PER_M:.4g} | {ph:.1f} | {fl} |")
+        stream.log("dwell/info", rr.TextDocument("\n".join(lines), media_type="text/markdown"))
+    return len(dwells)
+
+
+def _nearest(table: dict[float, Any], rpm: float, tol_rpm: float = 0.5) -> Any:
+    """The entry of ``table`` whose speed key is within ``tol_rpm`` of ``rpm`` (else ``{}``)."""
+    if not table:
+        return {}
+    keys = np.array(list(table))
+    k = int(np.argmin(np.abs(keys - rpm)))
+    return table[float(keys[k])] if abs(keys[k] - rpm) <= tol_rpm else {}
