@@ -200,9 +200,14 @@ def plot_bode(
     measured_resonances: Any = (),
     predicted_resonances: Any = (),
     measured_label: str = "measured",
+    probe_direction_deg: float = float("nan"),
     axes: Any = None,
 ) -> Figure:
     """Bode overlay of one probe and order: amplitude [µm pk-pk] over phase lag [deg].
+
+    Resonances are drawn on the panel of their probe; a test-log resonance named by a
+    direction label instead is drawn where its direction matches ``probe_direction_deg``
+    (or on every panel when its direction is unknown), its observed band shaded.
 
     Measured dwell points are markers (shape = flag, see :data:`FLAG_MARKERS`), measured
     ramp points a thin line, predicted values a line (points the prediction flags
@@ -306,9 +311,19 @@ def plot_bode(
         (predicted_resonances, PREDICTED_COLOR, "-.", -20),
     ):
         for r in res or ():
-            if int(getattr(r, "order", order)) != order or getattr(r, "probe", probe) != probe:
+            if not _resonance_on_panel(r, probe, order, probe_direction_deg):
                 continue
             n = float(r.speed_rpm)
+            band = getattr(r, "band_rpm", None)
+            if getattr(r, "source", "") == "testlog" and band is not None:
+                ax_a.axvspan(
+                    float(band[0]),
+                    float(band[1]),
+                    color=MEASURED_COLOR,
+                    alpha=0.15,
+                    lw=0,
+                    label=f"{measured_label} resonance band",
+                )
             if not xlo <= n <= xhi:
                 who = measured_label if color == MEASURED_COLOR else "predicted"
                 outside.append(f"{who} resonance at {n:.0f} rpm outside the plotted speeds")
@@ -350,15 +365,33 @@ def plot_bode(
 
         ax_p.yaxis.set_major_locator(MultipleLocator(90 if abs(ylo - yhi) <= 720 else 180))
     ax_p.set_xlabel("shaft speed [rpm]")
-    if ax_a.get_legend_handles_labels()[0]:
+    handles, names = ax_a.get_legend_handles_labels()
+    if handles:
+        uniq = dict(zip(names, handles, strict=True))
         fig.legend(
-            *ax_a.get_legend_handles_labels(),
+            list(uniq.values()),
+            list(uniq.keys()),
             loc="outside lower center",
             ncols=4,
             fontsize=7,
             frameon=False,
         )
     return fig
+
+
+def _resonance_on_panel(r: Any, probe: str, order: int, direction_deg: float) -> bool:
+    if int(getattr(r, "order", order)) != order:
+        return False
+    if getattr(r, "probe", probe) == probe:
+        return True
+    if getattr(r, "source", "") != "testlog":
+        return False
+    d = float(getattr(r, "direction_deg", float("nan")))
+    if not np.isfinite(d):
+        return True  # direction unknown: the observation applies to every probe
+    if not np.isfinite(direction_deg):
+        return False
+    return abs((d - direction_deg + 90.0) % 180.0 - 90.0) < 1.0  # same axis (0 == 180)
 
 
 def plot_polar(
@@ -707,6 +740,10 @@ def correlation_figures(result: Any, *, orders: Sequence[int] = (1, 2)) -> list[
     if base is not None:
         probes = list(dict.fromkeys(str(p) for p in base.probe))
     bode_orders = _orders_present(base, orders)
+    directions: dict[str, float] = {}
+    for r in list(result.predicted_resonances or ()) + list(result.measured_resonances or ()):
+        if np.isfinite(getattr(r, "direction_deg", np.nan)):
+            directions.setdefault(str(r.probe), float(r.direction_deg))
     for probe in probes:
         for order in bode_orders:
             if _curve(meas, probe, order) is None and _curve(pred, probe, order) is None:
@@ -721,6 +758,7 @@ def correlation_figures(result: Any, *, orders: Sequence[int] = (1, 2)) -> list[
                 measured_resonances=result.measured_resonances,
                 predicted_resonances=result.predicted_resonances,
                 measured_label=mlabel,
+                probe_direction_deg=directions.get(probe, float("nan")),
             )
             specs.append(
                 FigureSpec(
