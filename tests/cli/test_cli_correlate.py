@@ -156,3 +156,30 @@ def test_verdict_and_report_from_the_result(capsys, tmp_path, monkeypatch):
     assert f"updated model: {rep / 'updated_model.toml'}" in lines
     meta = json.loads((rep / "metrics.json").read_text())
     assert meta["speed_scale"]["factor"] == result.speed_scale.factor
+
+
+def test_rrd_option_calls_the_rerun_view_and_links_it(capsys, tmp_path, monkeypatch):
+    import rotorlab.correlate as corr_pkg
+    import rotorlab.viz as viz
+
+    result = _factory()(with_update=False)
+    calls = {}
+
+    def fake_view(**kw):
+        calls.update(kw)
+        Path(kw["save"]).write_bytes(b"RRF2")
+        return Path(kw["save"])
+
+    monkeypatch.setattr(corr_pkg, "correlate", lambda **kw: result, raising=False)
+    monkeypatch.setattr(viz, "rerun_view", fake_view, raising=False)
+    rep, rrd = tmp_path / "rep", tmp_path / "view.rrd"
+    argv = ["correlate", "--recording", str(REC), "--model", str(MODEL), "--report", str(rep)]
+    rc = main([*argv, "--rrd", str(rrd), "--quiet"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert calls["correlation"] is result and calls["recording"] == str(REC)
+    assert Path(calls["save"]) == rrd
+    assert f"rerun: {rrd}" in out.splitlines()
+    meta = json.loads((rep / "metrics.json").read_text())
+    assert meta["files"]["rrd"] == "../view.rrd"  # relative to the report folder
+    assert 'href="../view.rrd"' in (rep / "report.html").read_text()
