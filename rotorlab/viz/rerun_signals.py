@@ -111,12 +111,15 @@ def order_waveforms(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Times [s] and values [m] of ``A_n cos(n theta(t) - phi_n)`` over the tracked windows.
 
-    ``theta`` rises by 2 pi between consecutive keyphasor marks (linearly in time within a
-    revolution); each revolution inside a window takes that window's ``A_n, phi_n``.
+    ``theta`` rises by 2 pi between consecutive keyphasor marks; within a revolution the
+    times of uniform angle steps come from a monotone cubic (PCHIP) through (mark number,
+    mark time); each revolution inside a window takes that window's ``A_n, phi_n``.
     Ramp rows carry their window centre only (``t_start_s == t_stop_s``); they cover the
     ramp segment (of ``segments``) around that centre, and a revolution goes to the window
     whose centre is nearest. A NaN separates windows that do not touch (a gap in the line).
     """
+    from scipy.interpolate import PchipInterpolator
+
     r = track
     sel = (
         (r.probe == probe)
@@ -129,25 +132,36 @@ def order_waveforms(
     amp, ph = r.amplitude_m[sel], np.radians(r.phase_deg[sel])
     if not t0.size or pulses.size < 2:
         return np.empty(0), np.empty(0)
-    c = np.where(t0 == t1, t0, 0.5 * (t0 + t1))  # window centres
+    point = t0 == t1  # ramp rows: window centre only
+    c = np.where(point, t0, 0.5 * (t0 + t1))
     for seg in segments:
-        inside = (t0 == t1) & (t0 >= seg.t_start_s) & (t0 <= seg.t_stop_s)
+        inside = point & (t0 >= seg.t_start_s) & (t0 <= seg.t_stop_s)
         t0 = np.where(inside, seg.t_start_s, t0)
         t1 = np.where(inside, seg.t_stop_s, t1)
-    o = np.argsort(c)
-    t0, t1, amp, ph, c = t0[o], t1[o], amp[o], ph[o], c[o]
     rev_a, rev_b = pulses[:-1], pulses[1:]
     mid = 0.5 * (rev_a + rev_b)
-    # window with the nearest centre, then keep the revolution only if that window covers it
-    j = np.clip(np.searchsorted(0.5 * (c[1:] + c[:-1]), mid), 0, c.size - 1)
     eps = 1e-6 * (rev_b - rev_a)
-    keep = (rev_a >= t0[j] - eps) & (rev_b <= t1[j] + eps)
+    j = np.full(mid.size, -1)
+    # a revolution inside a dwell window takes that window; else the ramp row whose centre
+    # is nearest, if that row's ramp segment covers the revolution
+    for group in (np.flatnonzero(~point), np.flatnonzero(point)):
+        if not group.size:
+            continue
+        g = group[np.argsort(c[group])]
+        cand = g[np.clip(np.searchsorted(0.5 * (c[g][1:] + c[g][:-1]), mid), 0, g.size - 1)]
+        cover = (rev_a >= t0[cand] - eps) & (rev_b <= t1[cand] + eps) & (j < 0)
+        j[cover] = cand[cover]
+    keep = j >= 0
+    rev_i = np.flatnonzero(keep)  # revolution k runs from pulses[k] to pulses[k + 1]
     rev_a, rev_b, j, eps = rev_a[keep], rev_b[keep], j[keep], eps[keep]
     if not j.size:
         return np.empty(0), np.empty(0)
     m = WAVE_POINTS_PER_REV
     frac = np.arange(m + 1) / m  # both ends of each revolution
-    t = rev_a[:, None] + (rev_b - rev_a)[:, None] * frac[None, :]
+    # shaft angle 2 pi k at mark k; times at uniform angle steps from a monotone cubic
+    # through (k, mark time), which follows the acceleration within a revolution
+    t_of_rev = PchipInterpolator(np.arange(pulses.size, dtype=float), pulses)
+    t = t_of_rev(rev_i[:, None] + frac[None, :])
     x = amp[j, None] * np.cos(order * 2 * np.pi * frac[None, :] - ph[j, None])
     # drop the duplicate first point of a revolution that continues the previous one
     cont = np.r_[False, (np.abs(rev_a[1:] - rev_b[:-1]) < eps[1:]) & (j[1:] == j[:-1])]

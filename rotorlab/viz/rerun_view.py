@@ -147,6 +147,8 @@ def _resolve(inp, recording, measured, predicted, correlation, test_log, model, 
         _track(inp)
         if inp.meas_track is None:
             inp.meas_track = inp.measured.to_ordertrack()
+    if inp.rec is not None:
+        _keyphasor(inp)
     if correlation is not None:
         if getattr(correlation, "measured", None) is not None:
             inp.meas_track = correlation.measured
@@ -197,19 +199,25 @@ def _open_recording(inp, recording, mapping) -> None:
 
 
 def _track(inp) -> None:
-    from rotorlab.signal.keyphasor import clean_pulses
     from rotorlab.signal.track import TrackOptions, track
 
+    inp.measured = track(inp.rec, orders=(0, 1, 2), options=TrackOptions(spectra=True))
+
+
+def _keyphasor(inp) -> None:
+    """The repaired keyphasor marks (the same cleaning as the tracker), or a stated omission."""
+    from rotorlab.signal.keyphasor import clean_pulses
+
     rec = inp.rec
-    inp.measured = track(rec, orders=(0, 1, 2), options=TrackOptions(spectra=True))
     if rec.has_tacho:
         inp.pulses, _ = clean_pulses(rec.tacho_times(), key="/tacho")
-    else:
-        inp.omitted.append(
-            "1X/2X filtered waveforms and raw orbits: the recording has no keyphasor (/tacho), "
-            f"so the shaft angle has no mark (speed source: {inp.measured.speed_source}); "
-            "measured phases are relative (flag tacholess)"
-        )
+        return
+    src = inp.measured.speed_source if inp.measured is not None else "none"
+    inp.omitted.append(
+        "1X/2X filtered waveforms and raw orbits: the recording has no keyphasor (/tacho), "
+        f"so the shaft angle has no mark (speed source: {src}); measured phases are "
+        "relative (flag tacholess)"
+    )
 
 
 def _test_log(inp, test_log) -> None:

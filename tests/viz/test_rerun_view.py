@@ -1,0 +1,318 @@
+"""The Rerun view: read the .rrd back with rerun-sdk's own reader and check its content.
+
+A stepped run-up (dwells at 600/900/1200 rpm joined by linear ramps, 4 kHz, keyphasor)
+with known 1X/2X components is built in memory, so the filtered waveforms can be
+checked against the true order components and the logged values against the order
+track the view was made from.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+rr = pytest.importorskip("rerun")
+
+FS = 4000.0
+# (probe, direction) -> (offset, A1, phi1 [deg], A2, phi2 [deg]) in um
+TRUE = {
+    "disk_y": (5.0, 10.0, 40.0, 3.0, 200.0),
+    "disk_z": (-2.0, 7.0, 130.0, 2.0, 310.0),
+}
+DIRS = {"disk_y": 0.0, "disk_z": 90.0}
+
+
+def _runup(with_tacho: bool = True):
+    from rotorlab.io import Recording
+
+    knots_t = np.array([0.0, 3.0, 4.0, 7.0, 8.0, 11.0])
+    knots_rpm = np.array([600.0, 600.0, 900.0, 900.0, 1200.0, 1200.0])
+    t = np.arange(int(knots_t[-1] * FS)) / FS
+    w = np.interp(t, knots_t, knots_rpm) * 2 * np.pi / 60
+    theta = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) / FS)])
+    pulses = np.interp(2 * np.pi * np.arange(int(theta[-1] / (2 * np.pi)) + 1), theta, t)
+    rng = np.random.default_rng(1)
+    probes = {}
+    for p, (x0, a1, p1, a2, p2) in TRUE.items():
+        x = (
+            x0
+            + a1 * np.cos(theta - np.radians(p1))
+            + a2 * np.cos(2 * theta - np.radians(p2))
+            + 0.05 * rng.standard_normal(t.size)
+        )
+        probes[p] = (x, FS, DIRS[p], 0.2)
+    rec = Recording.from_arrays(
+        probes,
+        tacho_times_s=pulses if with_tacho else None,
+        speed_rpm=None if with_tacho else (np.interp(t, knots_t, knots_rpm), FS),
+        unit="um",
+    )
+    return rec, t, theta
+
+
+def _predicted():
+    """A model-side track: a 1X resonance-like curve and a flat 2X (values only checked)."""
+    rpm = np.arange(500.0, 1301.0, 10.0)
+    from rotorlab.ordertrack import OrderTrack
+
+    rows = {"speed_rpm": [], "probe": [], "order": [], "amplitude": []}
+    for p in TRUE:
+        for n in (1, 2):
+            x = (1e-5 / np.abs(1 - (rpm / 1000.0) ** 2 + 0.1j)) * (0.3 if n == 2 else 1.0)
+            rows["speed_rpm"].append(rpm)
+            rows["probe"].append(np.full(rpm.size, p, dtype=object))
+            rows["order"].append(np.full(rpm.size, n))
+            rows["amplitude"].append(x * np.exp(-1j * np.radians(30.0 * n)))
+    return OrderTrack.from_complex(
+        source="model",
+        label="test model",
+        **{k: np.concatenate(v) for k, v in rows.items()},
+    )
+
+
+def _read(path: Path) -> dict[str, list]:
+    """Entity path -> list of record batches, from rerun's own RRD reader."""
+    out: dict[str, list] = {}
+    for chunk in rr.chunk.RrdReader(path).store().stream():
+        out.setdefault(chunk.entity_path, []).append(chunk)
+    return out
+
+
+def _column(chunks, name: str, *, timeline: str | None = "time"):
+    """(times [s] or None, flattened values) of component column ``name`` over ``chunks``."""
+    ts, vs = [], []
+    for ch in chunks:
+        rb = ch.to_record_batch()
+        if name not in rb.schema.names:
+            continue
+        col = rb.column(name)
+        if timeline is not None:
+            t = rb.column(timeline).cast("int64").to_numpy() / 1e9
+            lens = np.array([len(v) if v is not None else 0 for v in col.to_pylist()])
+            ts.append(np.repeat(t, lens))
+        vs.append(np.asarray(col.flatten().to_numpy(zero_copy_only=False)))
+    if not vs:
+        return None, np.empty(0)
+    t = np.concatenate(ts) if ts else None
+    v = np.concatenate(vs)
+    if t is not None:
+        o = np.argsort(t, kind="stable")
+        return t[o], v[o]
+    return None, v
+
+
+@pytest.fixture(scope="module")
+def view(tmp_path_factory):
+    from rotorlab.signal.track import TrackOptions, track
+    from rotorlab.viz import rerun_view
+
+    rec, t, theta = _runup()
+    measured = track(rec, orders=(0, 1, 2), options=TrackOptions(spectra=True))
+    out = tmp_path_factory.mktemp("rrd") / "view.rrd"
+    path = rerun_view(recording=rec, measured=measured, predicted=_predicted(), save=out)
+    return {
+        "path": path,
+        "rec": rec,
+        "t": t,
+        "theta": theta,
+        "measured": measured,
+        "data": _read(path),
+    }
+
+
+def test_entities_timelines_and_blueprint(view):
+    data = view["data"]
+    reader = rr.chunk.RrdReader(view["path"])
+    assert len(reader.recordings()) == 1 and len(reader.blueprints()) == 1
+    for p in TRUE:
+        for e in (f"/signals/{p}", f"/signals/{p}/1X", f"/signals/{p}/2X"):
+            assert any("time" in c.timeline_names for c in data[e]), e
+        for kind in ("amplitude", "phase"):
+            assert f"/compare/{p}/{kind}/measured/1X/dwell" in data
+            assert f"/compare/{p}/{kind}/predicted/2X" in data
+            assert any("time" in c.timeline_names for c in data[f"/compare/{p}/{kind}/cursor"])
+    for e in ("/speed/rpm", "/speed/keyphasor", "/dwell/orbit/1X", "/dwell/orbit/raw"):
+        assert any("time" in c.timeline_names for c in data[e]), e
+    for e in ("/dwell/spectrum", "/dwell/vectors", "/dwell/info", "/notes"):
+        assert e in data, e
+
+
+def test_raw_traces_are_every_sample(view):
+    """All samples of each probe, in um, at their sample times (ns rounding)."""
+    rec = view["rec"]
+    for p in TRUE:
+        t, v = _column(view["data"][f"/signals/{p}"], "Scalars:scalars")
+        x = rec.read(p).samples * 1e6
+        assert v.size == rec.probes[p].n_samples
+        np.testing.assert_allclose(v, x, rtol=1e-12, atol=0.0)
+        np.testing.assert_allclose(t, view["t"], rtol=0.0, atol=1e-9)
+        # the series is drawn with min/max aggregation
+        rb = [c.to_record_batch() for c in view["data"][f"/signals/{p}"] if c.is_static]
+        pol = [b.column("SeriesLines:aggregation_policy").flatten().to_pylist() for b in rb]
+        assert [5] in pol  # rerun.components.AggregationPolicy.MinMax
+
+
+def test_keyphasor_marks(view):
+    t, _ = _column(view["data"]["/speed/keyphasor"], "Scalars:scalars")
+    np.testing.assert_allclose(t, view["rec"].tacho_times(), atol=1e-9)
+
+
+def test_filtered_waveforms_match_order_track_and_true_components(view):
+    """At each keyphasor mark inside a tracked dwell the 1X/2X value is A cos(phi) of that
+    dwell's row (exact), and everywhere it follows the true order component of the synthetic
+    signal within an angle error of 0.015 rad, i.e. |error| < 0.015 n A (dwells: 2e-4 A; the
+    margin is for the ramps, where the PCHIP angle through the marks rounds the kinks of the
+    synthetic speed profile: 0.011 rad measured at the 600 -> 900 rpm ramp start)."""
+    tr = view["measured"].to_ordertrack()
+    seg = tr.extra["segment"]
+    pulses = view["rec"].tacho_times()
+    for p, (_, a1, p1, a2, p2) in TRUE.items():
+        for n, a, ph in ((1, a1, p1), (2, a2, p2)):
+            t, v = _column(view["data"][f"/signals/{p}/{n}X"], "Scalars:scalars")
+            ok = np.isfinite(v)
+            rows = np.flatnonzero((tr.probe == p) & (tr.order == n) & (seg == "dwell"))
+            assert rows.size == 3
+            for i in rows:
+                t0, t1 = tr.extra["t_start_s"][i], tr.extra["t_stop_s"][i]
+                marks = pulses[(pulses > t0 + 1e-6) & (pulses < t1 - 1e-6)]
+                k = np.searchsorted(t[ok], marks)
+                np.testing.assert_allclose(t[ok][k], marks, atol=1e-9)
+                want = tr.amplitude_m[i] * np.cos(np.radians(tr.phase_deg[i])) * 1e6
+                np.testing.assert_allclose(v[ok][k], want, rtol=1e-9)
+            true = a * np.cos(n * np.interp(t[ok], view["t"], view["theta"]) - np.radians(ph))
+            assert np.max(np.abs(v[ok] - true)) < 0.015 * n * a
+            # revolutions covered: the whole tracked span except the tiny gaps between windows
+            assert ok.sum() > 0.9 * 64 * (pulses.size - 1)
+
+
+def test_speed_axis_values_are_the_tracks(view):
+    """Measured points and predicted curves carry the exact order-track values; the drawn
+    y position is log10(amplitude in um) mapped into the plot frame."""
+    from rotorlab.viz.rerun_speed import HEIGHT, amplitude_range
+
+    tr = view["measured"].to_ordertrack()
+    pred = _predicted()
+    data = view["data"]
+    for p in TRUE:
+        for n in (1, 2):
+            ent = data[f"/compare/{p}/amplitude/measured/{n}X/dwell"]
+            _, amp = _column(ent, "amplitude_m", timeline=None)
+            _, rpm = _column(ent, "speed_rpm", timeline=None)
+            m = (tr.probe == p) & (tr.order == n) & (tr.extra["segment"] == "dwell")
+            m &= np.array([f == "" for f in tr.flags])
+            np.testing.assert_allclose(np.sort(amp), np.sort(tr.amplitude_m[m]), rtol=1e-12)
+            np.testing.assert_allclose(np.sort(rpm), np.sort(tr.speed_rpm[m]), rtol=1e-12)
+            _, pos = _column(ent, "Points2D:positions", timeline=None)
+            y = np.stack(pos)[:, 1]
+            y0, y1 = amplitude_range(_Content(tr, pred))
+            np.testing.assert_allclose(
+                y, -(np.log10(amp * 1e6) - y0) / (y1 - y0) * HEIGHT, rtol=1e-5
+            )
+            pe = data[f"/compare/{p}/phase/predicted/{n}X"]
+            _, ph = _column(pe, "phase_deg", timeline=None)
+            sel = (pred.probe == p) & (pred.order == n)
+            np.testing.assert_allclose(ph, pred.phase_deg[sel], rtol=1e-12)
+    # the true amplitudes are what was measured (1X within 1 %)
+    for p, (_, a1, p1, _, _) in TRUE.items():
+        m = (tr.probe == p) & (tr.order == 1) & (tr.extra["segment"] == "dwell")
+        np.testing.assert_allclose(tr.amplitude_m[m] * 1e6, a1, rtol=0.01)
+        np.testing.assert_allclose(tr.phase_deg[m], p1, atol=1.0)
+
+
+class _Content:
+    def __init__(self, measured, predicted):
+        self.measured, self.predicted = measured, predicted
+
+
+def test_orbit_and_vectors_of_a_dwell(view):
+    """The 1X orbit of each dwell is the ellipse y = Re(Y e^{j theta}), z = Re(Z e^{j theta})
+    drawn as (y, -z) in um; its extent is the track's 1X amplitudes."""
+    data = view["data"]
+    _, pts = _column(data["/dwell/orbit/1X"], "LineStrips2D:strips")
+    xy = np.concatenate([np.stack(s) for s in pts])
+    a1y, a1z = TRUE["disk_y"][1], TRUE["disk_z"][1]
+    assert np.max(np.abs(xy[:, 0])) == pytest.approx(a1y, rel=0.01)
+    assert np.max(np.abs(xy[:, 1])) == pytest.approx(a1z, rel=0.01)
+    t, _ = _column(data["/dwell/vectors"], "Arrows2D:vectors")
+    assert np.unique(t).size == 3  # one set per dwell
+
+
+def test_rrd_verify(view):
+    exe = shutil.which("rerun")
+    cmd = [exe] if exe else [sys.executable, "-m", "rerun"]
+    out = subprocess.run(
+        [*cmd, "rrd", "verify", str(view["path"])], capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def _notes(path: Path) -> str:
+    _, v = _column(_read(path)["/notes"], "TextDocument:text", timeline=None)
+    return str(v[0])
+
+
+def test_no_keyphasor_is_stated(tmp_path):
+    from rotorlab.viz import rerun_view
+
+    rec, _, _ = _runup(with_tacho=False)
+    path = rerun_view(recording=rec, predicted=_predicted(), save=tmp_path / "v.rrd")
+    notes = _notes(path)
+    assert "no keyphasor" in notes and "left out" in notes
+    assert "/signals/disk_y/1X" not in _read(path)
+
+
+def test_model_probes_not_matching_are_stated(tmp_path):
+    from rotorlab.ordertrack import OrderTrack
+    from rotorlab.viz import rerun_view
+
+    rec, _, _ = _runup()
+    pred = _predicted()
+    other = OrderTrack(
+        source="model",
+        label="x",
+        speed_rpm=pred.speed_rpm,
+        probe=np.array(["shaft_" + str(p) for p in pred.probe], dtype=object),
+        order=pred.order,
+        amplitude_m=pred.amplitude_m,
+        phase_deg=pred.phase_deg,
+        flags=pred.flags,
+    )
+    path = rerun_view(recording=rec, predicted=other, save=tmp_path / "v.rrd")
+    assert "do not match the measured probes" in _notes(path)
+    assert not any("/predicted/" in e for e in _read(path))
+
+
+def test_unwritable_output(tmp_path):
+    from rotorlab.errors import RotorlabError
+    from rotorlab.viz import rerun_view
+
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    rec, _, _ = _runup()
+    with pytest.raises(RotorlabError, match="cannot write"):
+        rerun_view(recording=rec, save=blocker / "v.rrd")
+    assert blocker.read_text() == "x"
+
+
+def test_cli_errors_are_messages(tmp_path, capsys):
+    from rotorlab.cli import main
+
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    sample = Path(__file__).resolve().parents[2] / "recordings" / "sample_runup.mcap"
+    assert main(["view", "--recording", str(sample), "--save", str(blocker / "v.rrd")]) == 2
+    err = capsys.readouterr().err
+    assert "cannot write" in err and "Traceback" not in err
+    assert main(["view", "--recording", str(tmp_path / "missing.mcap"), "--save", "x.rrd"]) == 2
+    assert "no such file" in capsys.readouterr().err
+
+
+def test_import_viz_does_not_import_rerun():
+    code = "import rotorlab.viz, sys; print('rerun' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
