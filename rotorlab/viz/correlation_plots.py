@@ -489,7 +489,7 @@ def plot_campbell_correlation(
 
         view = campbell
         if max_frequency_rad_s is None:
-            max_frequency_rad_s = 1.3 * max(orders) * float(np.max(campbell.speeds_rad_s))
+            max_frequency_rad_s = 1.1 * max(orders) * float(np.max(campbell.speeds_rad_s))
         if hasattr(campbell, "below"):
             try:
                 view = campbell.below(max_frequency_rad_s)
