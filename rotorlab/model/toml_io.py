@@ -246,6 +246,13 @@ def load_model(path: str | Path) -> Rotor | LavalRotor:
             offset=int(m.group(1)) if m else None,
             offset_unit="line",
         ) from None
+    return model_from_data(data, path)
+
+
+def model_from_data(data: dict[str, Any], path: str | Path = "<model>") -> Rotor | LavalRotor:
+    """Build a model from an already parsed model-file table (same validation and errors as
+    :func:`load_model`; ``path`` is named in the errors)."""
+    path = Path(path)
     top = _Table(
         data,
         "",
