@@ -24,9 +24,37 @@ RAW_ORBIT_REVS = 4
 #: Spectra are drawn up to this many times the 1X frequency.
 SPECTRUM_MAX_ORDER = 10.0
 #: Raw samples are sent in blocks of this length (seconds of recording).
-RAW_BLOCK_S = 10.0
+RAW_BLOCK_S = 2.5
 
 ORDER_COLORS = {1: (70, 150, 240), 2: (60, 200, 90)}
+
+
+class NsTimeColumn:
+    """A ``time`` column (rerun's ``TimeColumnLike`` protocol) from int64 nanoseconds.
+
+    ``rr.TimeColumn(duration=float_seconds)`` goes through numpy timedelta64, which pyarrow
+    converts element by element (measured 20 ms per 200 000 samples, more than the rest of
+    the logging); an int64 array becomes an arrow duration array without a copy.
+    """
+
+    def __init__(self, ns: np.ndarray, timeline: str = "time") -> None:
+        import pyarrow as pa
+
+        self.timeline = timeline
+        self._arr = pa.array(np.ascontiguousarray(ns, dtype=np.int64), pa.duration("ns"))
+
+    @classmethod
+    def from_seconds(cls, t_s: np.ndarray, timeline: str = "time") -> NsTimeColumn:
+        """From float seconds, rounded to the nearest nanosecond."""
+        return cls(np.round(np.asarray(t_s, float) * 1e9).astype(np.int64), timeline)
+
+    def timeline_name(self) -> str:
+        return self.timeline
+
+    def as_arrow_array(self) -> Any:
+        return self._arr
+
+
 PROBE_COLORS = ((120, 120, 120), (150, 150, 150))
 
 
@@ -58,9 +86,14 @@ def log_raw(
         n = 0
         for blk in rec.iter_blocks([p], block_s=RAW_BLOCK_S):
             x = blk.samples[p]
+            if blk.times_s is None:  # uniform: integer ns offsets from the block start
+                dt_ns = np.round(np.arange(x.size) * (1e9 / blk.sample_rate_hz)).astype(np.int64)
+                tcol = NsTimeColumn(int(round(blk.t0_s * 1e9)) + dt_ns)
+            else:
+                tcol = NsTimeColumn.from_seconds(blk.times_s)
             stream.send_columns(
                 f"signals/{p}",
-                indexes=[rr.TimeColumn("time", duration=blk.times())],
+                indexes=[tcol],
                 columns=rr.Scalars.columns(scalars=x * UM_PER_M),
             )
             n += x.size
@@ -79,7 +112,7 @@ def log_speed(rr: Any, speed: Any, pulses: np.ndarray | None, *, stream: Any) ->
     )
     stream.send_columns(
         "speed/rpm",
-        indexes=[rr.TimeColumn("time", duration=np.asarray(speed.t_s, float))],
+        indexes=[NsTimeColumn.from_seconds(speed.t_s)],
         columns=rr.Scalars.columns(scalars=np.asarray(speed.rpm, float)),
     )
     if pulses is None or pulses.size < 2:
@@ -97,7 +130,7 @@ def log_speed(rr: Any, speed: Any, pulses: np.ndarray | None, *, stream: Any) ->
     )
     stream.send_columns(
         "speed/keyphasor",
-        indexes=[rr.TimeColumn("time", duration=pulses)],
+        indexes=[NsTimeColumn.from_seconds(pulses)],
         columns=rr.Scalars.columns(scalars=rpm_at),
     )
 
@@ -204,7 +237,7 @@ def log_waveforms(
             )
             stream.send_columns(
                 path,
-                indexes=[rr.TimeColumn("time", duration=t)],
+                indexes=[NsTimeColumn.from_seconds(t)],
                 columns=rr.Scalars.columns(scalars=x * UM_PER_M),
             )
             counts[path] = int(np.isfinite(x).sum())
