@@ -101,7 +101,8 @@ def register(subparsers) -> None:
 class _Progress:
     """Progress on stderr (tqdm), off with --quiet or when stderr is not a terminal.
 
-    Callable as ``progress(message)`` or ``progress(message, done, total)``.
+    Callable as ``progress(stage)``, ``progress(stage, fraction)`` (0..1, the
+    correlation engine's form) or ``progress(stage, done, total)``.
     """
 
     def __init__(self, enabled: bool) -> None:
@@ -119,6 +120,8 @@ class _Progress:
         text = str(message)
         if done is not None and total:
             text += f" ({done:g}/{total:g})"
+        elif done is not None and 0.0 <= float(done) <= 1.0:
+            text += f" {float(done):.0%}"
         self.bar.set_description_str(f"correlate: {text}")
         self.bar.refresh()
 
