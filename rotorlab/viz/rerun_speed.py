@@ -37,6 +37,7 @@ GRID = (70, 70, 70)
 HATCH_STEP = 5.0  # view units between hatch lines
 LABEL_GAP = 70.0  # view units a speed label needs
 AXIS = (170, 170, 170)
+CURSOR = (255, 220, 0)
 
 
 @dataclass
@@ -72,7 +73,8 @@ def nice_ticks(lo: float, hi: float, n: int = 6) -> np.ndarray:
     raw = span / n
     mag = 10.0 ** np.floor(np.log10(raw))
     step = mag * min((1.0, 2.0, 5.0, 10.0), key=lambda s: abs(s * mag - raw))
-    return np.arange(np.ceil(lo / step) * step, hi + 0.5 * step, step)
+    ticks = np.arange(np.ceil(lo / step) * step, hi + 0.5 * step, step)
+    return ticks[ticks <= hi + 1e-9 * span]
 
 
 @dataclass
@@ -94,7 +96,7 @@ class Frame:
 
     def bounds(self) -> tuple[list[float], list[float]]:
         """View bounds (x_range, y_range) with room for tick labels."""
-        return [-95.0, WIDTH + 25.0], [-HEIGHT - 50.0, 95.0]
+        return [-95.0, WIDTH + 25.0], [-HEIGHT - 50.0, 160.0]
 
 
 def _label_points(rr, stream, path, pos, labels, color=AXIS) -> None:
@@ -131,7 +133,7 @@ def draw_axes(rr: Any, stream: Any, fr: Frame, *, title: str, y_label: str) -> N
         rr,
         stream,
         f"{fr.path}/axes/xticks",
-        np.c_[xs, np.full(xs.size, 14.0)],
+        np.c_[xs, np.full(xs.size, 18.0)],
         [f"{v:g}" for v in xt],
     )
     ylab = [f"{10.0**v:g}" for v in yt] if fr.log_y else [f"{v:g}" for v in yt]
@@ -140,7 +142,7 @@ def draw_axes(rr: Any, stream: Any, fr: Frame, *, title: str, y_label: str) -> N
         rr,
         stream,
         f"{fr.path}/axes/titles",
-        np.array([[WIDTH / 2, 42.0], [WIDTH / 2, -HEIGHT - 28.0]]),
+        np.array([[WIDTH / 2, 56.0], [WIDTH / 2, -HEIGHT - 28.0]]),
         ["speed [rpm]", f"{title} — {y_label}"],
         color=(220, 220, 220),
     )
@@ -217,7 +219,7 @@ def draw_legend(rr: Any, stream: Any, fr: Frame, entries: list[tuple[str, tuple]
     per_row = int(np.ceil(len(entries) / 2))
     k = np.arange(len(entries))
     x = (k % per_row + 0.5) * WIDTH / per_row
-    y = 66.0 + 16.0 * (k // per_row)
+    y = 98.0 + 42.0 * (k // per_row)
     stream.log(
         f"{fr.path}/axes/legend",
         rr.Points2D(
@@ -251,6 +253,8 @@ def _legend_entries(content: SpeedContent) -> list[tuple[str, tuple]]:
         e.append(("| res. meas", MEAS_RES))
     if content.predicted_resonances:
         e.append(("| res. model", PRED_RES))
+    if content.cursor:
+        e.append(("| speed now", CURSOR))
     return e
 
 
@@ -276,20 +280,20 @@ def _unwrap_strips(xy: np.ndarray, phase: np.ndarray | None) -> list[np.ndarray]
 
 def amplitude_range(content: SpeedContent) -> tuple[float, float]:
     """log10 y range [log10 um] from the measured amplitudes (else predicted), whole decades."""
-    vals = []
     for tr in (content.measured, content.predicted):
         if tr is None:
             continue
         m = np.isin(tr.order, (1, 2)) & np.isfinite(tr.amplitude_m) & (tr.amplitude_m > 0)
-        if np.any(m):
-            vals.append(tr.amplitude_m[m] * 1e6)
-            if tr is content.measured:
-                break  # measured data decide the frame; predictions may run off it
-    if not vals:
-        return -1.0, 3.0
-    v = np.concatenate(vals)
-    lo, hi = np.floor(np.log10(np.percentile(v, 1))), np.ceil(np.log10(v.max() * 1.5))
-    return float(lo), float(max(hi, lo + 1.0))
+        if not np.any(m):
+            continue
+        v = tr.amplitude_m[m] * 1e6
+        lo = np.floor(np.log10(np.percentile(v, 1)))
+        if tr is content.measured:  # measured data decide the frame; predictions may run off
+            hi = np.ceil(np.log10(v.max() * 1.5))
+        else:  # model only: an undamped model's peaks are unbounded, frame the bulk
+            hi = np.ceil(np.log10(np.percentile(v, 95) * 10.0))
+        return float(lo), float(max(hi, lo + 1.0))
+    return -1.0, 3.0
 
 
 def log_speed_plots(rr: Any, content: SpeedContent, *, stream: Any) -> dict[str, int]:
@@ -430,7 +434,7 @@ def _cursor(rr, stream, fr, cursor) -> None:
     )
     stream.log(
         f"{fr.path}/cursor",
-        rr.LineStrips2D.from_fields(colors=(255, 255, 255, 160), radii=0.7, draw_order=8.0),
+        rr.LineStrips2D.from_fields(colors=CURSOR, radii=rr.Radius.ui_points(1.5), draw_order=8.0),
         static=True,
     )
 

@@ -37,6 +37,8 @@ class _Inputs:
     pulses: np.ndarray | None = None
     content: Any = None  # SpeedContent
     omitted: list[str] = field(default_factory=list)
+    test_log: Any = None
+    log_range: tuple[float, float] | None = None
     shown: list[str] = field(default_factory=list)
     sources: list[str] = field(default_factory=list)
 
@@ -169,6 +171,9 @@ def _resolve(inp, recording, measured, predicted, correlation, test_log, model, 
         c.probes = sorted({str(p) for p in inp.meas_track.probe})
     c.predicted = predicted
     c.speed_range_rpm = _speed_range(c)
+    if inp.log_range is not None:
+        lo, hi = inp.log_range
+        c.speed_range_rpm = (min(lo, c.speed_range_rpm[0]), max(hi, c.speed_range_rpm[1]))
     if predicted is None and model is not None:
         _predict(inp, model)
     elif predicted is None:
@@ -224,10 +229,14 @@ def _test_log(inp, test_log) -> None:
     from rotorlab.correlate.testlog import load_test_log
 
     log = test_log if not isinstance(test_log, str | os.PathLike) else load_test_log(test_log)
+    inp.test_log = log
     c = inp.content
-    c.measured_resonances += [_res(r) for r in getattr(log, "resonances", [])]
-    c.measured_ranges += [(r.lo_rpm, r.hi_rpm) for r in getattr(log, "unstable_ranges", [])]
-    inp.sources.append(f"test log {getattr(log, 'path', '')}".strip())
+    # observations carry a direction label, not a probe name: drawn in every probe's plots
+    c.measured_resonances += [(float(r.speed_rpm), "", int(r.order)) for r in log.resonances]
+    c.measured_ranges += [(r.lo_rpm, r.hi_rpm) for r in log.unstable_ranges]
+    inp.sources.append(f"test log {log.path or log.name}")
+    if log.speed_range_rpm is not None:
+        inp.log_range = tuple(float(v) for v in log.speed_range_rpm)
 
 
 def _speed_range(c) -> tuple[float, float]:
@@ -248,37 +257,44 @@ def _speed_range(c) -> tuple[float, float]:
 
 
 def _predict(inp, model) -> None:
-    """Model order track, unstable ranges, resonances and Campbell on the measured range."""
-    from rotorlab.features import find_resonances
-    from rotorlab.solve import campbell, response_sweep, stability
-    from rotorlab.units import rpm_to_rad_s
+    """Model order track, unstable ranges, resonances and Campbell on the measured range.
+
+    Uses :func:`rotorlab.correlate.predict.predict` (probe matching by name or direction,
+    resonances by the shared rule, refined peaks); a model whose probes match none of the
+    measured ones is a stated omission, not an error.
+    """
+    from rotorlab.correlate.predict import CorrelationInputError, predict
+    from rotorlab.model import load_model
 
     c = inp.content
     if isinstance(model, str | os.PathLike):
-        from rotorlab.model import load_model
-
-        path = model
+        inp.sources.append(f"model {model}")
         model = load_model(model)
-        inp.sources.append(f"model {path}")
     lo = max(
         PREDICTION_STEP_RPM,
         np.floor(c.speed_range_rpm[0] / PREDICTION_STEP_RPM) * PREDICTION_STEP_RPM,
     )
     hi = np.ceil(c.speed_range_rpm[1] / PREDICTION_STEP_RPM) * PREDICTION_STEP_RPM
     rpm = np.arange(lo, hi + 0.5 * PREDICTION_STEP_RPM, PREDICTION_STEP_RPM)
-    w = rpm_to_rad_s(rpm)
-    resp = response_sweep(
-        model, w, load="both" if getattr(model, "gravity", None) is not None else "unbalance"
-    )
-    c.predicted = resp.to_ordertrack()
-    st = stability(model, w)
-    c.predicted_ranges = list(st.unstable_ranges_rpm)
-    c.predicted_resonances = [_res(r) for r in find_resonances(c.predicted, orders=(1, 2))]
-    c.campbell = campbell(model, w)
+    like = inp.meas_track if inp.meas_track is not None else inp.test_log
+    info = None
+    if inp.rec is not None:
+        info = {n: (p.direction_deg, p.axial_position_m) for n, p in inp.rec.probes.items()}
+    try:
+        pr = predict(model, like=like, speeds_rpm=rpm, probe_info=info, campbell=True)
+    except CorrelationInputError as exc:
+        inp.omitted.append(f"predicted curves: {exc}")
+        return
+    c.predicted = pr.track
+    c.predicted_ranges = [(r.lo_rpm, r.hi_rpm) for r in pr.unstable_ranges]
+    c.predicted_resonances = [_res(r) for r in pr.resonances]
+    c.campbell = pr.campbell
     inp.sources.append(
-        f"prediction: response_sweep + stability + campbell on {rpm[0]:g}:{rpm[-1]:g}:"
-        f"{PREDICTION_STEP_RPM:g} rpm"
+        f"prediction: rotorlab.correlate.predict on {rpm[0]:g}:{rpm[-1]:g}:"
+        f"{PREDICTION_STEP_RPM:g} rpm ({pr.method})"
     )
+    inp.shown += [f"prediction note: {n}" for n in pr.notes]
+    inp.omitted += [f"prediction: {w}" for w in pr.warnings]
 
 
 def _match_probes(inp) -> None:
