@@ -17,6 +17,7 @@ __version__ = "0.1.0"
 # name -> "module:attribute"; resolved lazily by __getattr__ (PEP 562).
 _LAZY: dict[str, str] = {
     "OrderTrack": "rotorlab.ordertrack:OrderTrack",
+    "correlate": "rotorlab.correlate:",  # callable package: rotorlab.correlate(...)
     "RotorlabError": "rotorlab.errors:RotorlabError",
     "load_model": "rotorlab.model:load_model",
     "read_recording": "rotorlab.io:read_recording",

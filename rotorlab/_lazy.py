@@ -17,7 +17,7 @@ def lazy_attributes(
     module_name
         The package's ``__name__`` (used in the AttributeError message).
     table
-        Public name -> ``"module:attribute"``.
+        Public name -> ``"module:attribute"`` (``"module:"``: the module itself).
     namespace
         The package's ``globals()``; resolved values are cached there.
     """
@@ -28,7 +28,8 @@ def lazy_attributes(
         except KeyError:
             raise AttributeError(f"module {module_name!r} has no attribute {name!r}") from None
         mod, attr = target.split(":")
-        value = getattr(importlib.import_module(mod), attr)
+        module = importlib.import_module(mod)
+        value = getattr(module, attr) if attr else module  # "pkg.sub:" is the module itself
         namespace[name] = value
         return value
 

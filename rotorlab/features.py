@@ -6,7 +6,8 @@ Measured tracks, model predictions and test logs all describe their features wit
 
 * **Resonance** (:func:`curve_peaks`, :func:`find_resonances`): an interior local
   maximum of the amplitude-versus-speed curve of one probe and order, computed on the
-  rows not flagged ``unstable``/``clipped``/``no_data``, whose *log* prominence is at
+  rows not flagged ``unstable``/``clipped``/``no_data`` (a maximum next to a flagged
+  speed is not reported: the curve rises into the flagged range), whose *log* prominence is at
   least ``min_ratio`` (the peak is ``min_ratio`` times higher than the higher of the two
   minima that separate it from higher peaks) and whose amplitude is at least
   ``min_amplitude_rel`` of the probe's largest amplitude over the orders searched (the
@@ -261,6 +262,7 @@ def curve_resonances(
     floor_m: float = 0.0,
     refine: bool = True,
     phase_span: str = "half_power",
+    excluded_rpm: np.ndarray | None = None,
 ) -> list[Resonance]:
     """The resonances of one clean curve (sorted, finite, unflagged), with half-power band,
     amplification factor and phase change.
@@ -268,14 +270,19 @@ def curve_resonances(
     ``refine=False`` reports the grid point of the peak instead of the parabola vertex;
     ``phase_span="half_power"`` takes the phase change between the grid points just outside
     the half-power band (the neighbours of the peak when there is no band),
-    ``"neighbours"`` always between the peak's neighbours."""
+    ``"neighbours"`` always between the peak's neighbours. A maximum with an excluded
+    (flagged) speed ``excluded_rpm`` between it and a neighbour is not reported: the curve
+    rises into a flagged range there, its peak is not observed."""
     if phase_span not in ("half_power", "neighbours"):
         raise ValueError(f"phase_span must be 'half_power' or 'neighbours', got {phase_span!r}")
     s = np.asarray(speed_rpm, dtype=float)
     a = np.asarray(amplitude_m, dtype=float)
     ph = None if phase_deg is None else np.asarray(phase_deg, dtype=float)
     out = []
+    exc = np.zeros(0) if excluded_rpm is None else np.asarray(excluded_rpm, dtype=float)
     for i in curve_peaks(s, a, min_ratio=min_ratio, floor_m=floor_m):
+        if np.any((exc > s[i - 1]) & (exc < s[i + 1])):
+            continue
         sp, amp = refine_peak(s, a, int(i)) if refine else (float(s[i]), float(a[i]))
         band = half_power_band(s, a, int(i), peak_m=max(amp, a[i]))
         dphi = _NAN
@@ -364,6 +371,9 @@ def find_resonances(
     for p in names:
         pm = (track.probe == p) & ~bad
         curves = {m: _clean_curve(track, pm & (track.order == m)) for m in orders}
+        flagged = {
+            m: track.speed_rpm[(track.probe == p) & (track.order == m) & bad] for m in orders
+        }
         top = max((float(np.max(c[1])) for c in curves.values() if c[1].size), default=0.0)
         for m, (s, a, ph) in curves.items():
             out += curve_resonances(
@@ -376,6 +386,7 @@ def find_resonances(
                 direction_deg=float(dirs.get(p, _NAN)),
                 min_ratio=min_ratio,
                 floor_m=min_amplitude_rel * top,
+                excluded_rpm=flagged[m],
             )
     out.sort(key=lambda r: (r.speed_rpm, r.probe, r.order))
     return out

@@ -329,5 +329,6 @@ def _resonances(arr, directions_deg: dict[str, float] | None = None) -> list[Res
             floor_m=0.05 * float(np.max(a)),
             refine=False,  # the dwell of the peak (correlation refines: find_resonances)
             phase_span="neighbours",
+            excluded_rpm=arr["speed_rpm"][base & (arr["probe"] == p) & bad],
         )
     return out
