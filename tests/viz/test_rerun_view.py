@@ -316,3 +316,86 @@ def test_import_viz_does_not_import_rerun():
     code = "import rotorlab.viz, sys; print('rerun' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.slow
+def test_test_log_with_model(tmp_path):
+    """Test log + model, no recording: the observed ranges/resonances and the model's
+    unstable ranges are in the view; the model side equals rotorlab.solve.stability run
+    independently on the same grid (edges root-refined, 0.05 rpm tolerance)."""
+    from rotorlab.model import load_model
+    from rotorlab.solve import stability
+    from rotorlab.units import rpm_to_rad_s
+    from rotorlab.viz import rerun_view
+
+    root = Path(__file__).resolve().parents[2]
+    model = root / "analysis" / "models" / "laval2dof_aniso.toml"
+    log = root / "analysis" / "testlogs" / "thesis_aniso.toml"
+    path = rerun_view(test_log=log, model=model, save=tmp_path / "log.rrd")
+    data = _read(path)
+    _, lo = _column(data["/compare/disk_y/amplitude/unstable/measured"], "lo_rpm", timeline=None)
+    _, hi = _column(data["/compare/disk_y/amplitude/unstable/measured"], "hi_rpm", timeline=None)
+    np.testing.assert_allclose(np.c_[lo, hi], [[615, 695], [760, 820], [870, 990]])
+    _, res = _column(data["/compare/campbell/resonance/measured"], "speed_rpm", timeline=None)
+    assert res.size == 2  # the two 2X bands of the log
+    _, plo = _column(data["/compare/disk_z/phase/unstable/predicted"], "lo_rpm", timeline=None)
+    _, phi = _column(data["/compare/disk_z/phase/unstable/predicted"], "hi_rpm", timeline=None)
+    notes = _notes(path)
+    grid = notes.split("correlate.predict on ")[1].split(" rpm")[0]
+    a, b, step = (float(v) for v in grid.split(":"))
+    st = stability(load_model(model), rpm_to_rad_s(np.arange(a, b + step / 2, step)))
+    np.testing.assert_allclose(np.c_[plo, phi], np.array(st.unstable_ranges_rpm), atol=0.1)
+    assert "/signals/disk_y" not in data
+
+
+def test_correlation_result_is_the_source(tmp_path):
+    """Given a CorrelationResult, the view takes its tracks, ranges and resonances: the
+    ranges/resonances logged are exactly the result's (not recomputed)."""
+    from rotorlab.correlate.result import CorrelationResult
+    from rotorlab.features import Resonance, UnstableRange
+    from rotorlab.signal.track import track
+    from rotorlab.viz import rerun_view
+
+    rec, _, _ = _runup()
+    meas = track(rec).to_ordertrack()
+    res = CorrelationResult(
+        measured_kind="recording",
+        inputs={},
+        measured=meas,
+        predicted=_predicted(),
+        measured_resonances=[Resonance("measured", "disk_y", 0.0, 1, 912.5)],
+        predicted_resonances=[Resonance("model", "disk_z", 90.0, 2, 1001.25)],
+        resonance_pairs=[],
+        measured_ranges=[UnstableRange("measured", 700.0, 760.0)],
+        predicted_ranges=[UnstableRange("model", 690.5, 771.25)],
+        range_pairs=[],
+        curve_metrics=[],
+        unbalance_fit=[],
+        speed_scale=None,
+        rules=[],
+        update=None,
+        campbell=None,
+        warnings=[],
+        notes=[],
+        options={},
+    )
+    path = rerun_view(correlation=res, recording=rec, save=tmp_path / "c.rrd")
+    data = _read(path)
+    get = lambda e, c: _column(data[e], c, timeline=None)[1]  # noqa: E731
+    np.testing.assert_array_equal(
+        get("/compare/disk_y/amplitude/unstable/measured", "lo_rpm"), [700.0]
+    )
+    np.testing.assert_array_equal(
+        get("/compare/disk_z/phase/unstable/predicted", "hi_rpm"), [771.25]
+    )
+    np.testing.assert_array_equal(
+        get("/compare/disk_y/amplitude/resonance/measured", "speed_rpm"), [912.5]
+    )
+    assert "/compare/disk_y/amplitude/resonance/predicted" not in data  # a disk_z resonance
+    np.testing.assert_array_equal(
+        get("/compare/disk_z/amplitude/resonance/predicted", "order"), [2.0]
+    )
+    np.testing.assert_array_equal(
+        get("/compare/campbell/resonance/predicted", "frequency_hz"), [2 * 1001.25 / 60]
+    )
+    assert "correlation result" in _notes(path)
