@@ -40,6 +40,13 @@ class _Inputs:
     test_log: Any = None
     log_range: tuple[float, float] | None = None
     shown: list[str] = field(default_factory=list)
+    progress: bool = False
+
+    def say(self, stage: str) -> None:
+        """One progress line on stderr (with ``progress=True``)."""
+        if self.progress:
+            print(f"rerun view: {stage}", file=sys.stderr, flush=True)
+
     sources: list[str] = field(default_factory=list)
 
 
@@ -104,7 +111,7 @@ def rerun_view(
     save_path = None if save is None else Path(save)
     if save_path is not None:
         check_writable(save_path)
-    inp = _Inputs()
+    inp = _Inputs(progress=progress)
     try:
         _resolve(inp, recording, measured, predicted, correlation, test_log, model, mapping)
         return _write(inp, save_path, spawn, progress, application_id)
@@ -146,6 +153,7 @@ def _resolve(inp, recording, measured, predicted, correlation, test_log, model, 
     elif isinstance(measured, OrderTrack):
         inp.meas_track = measured
     if inp.rec is not None and inp.measured is None:
+        inp.say("tracking the recording (orders 0-2, spectra)")
         _track(inp)
         if inp.meas_track is None:
             inp.meas_track = inp.measured.to_ordertrack()
@@ -175,6 +183,7 @@ def _resolve(inp, recording, measured, predicted, correlation, test_log, model, 
         lo, hi = inp.log_range
         c.speed_range_rpm = (min(lo, c.speed_range_rpm[0]), max(hi, c.speed_range_rpm[1]))
     if predicted is None and model is not None:
+        inp.say("predicting the model response, stability and Campbell")
         _predict(inp, model)
     elif predicted is None:
         inp.omitted.append("predicted curves: no model, prediction or correlation result given")
@@ -355,6 +364,7 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
     stream = rr.RecordingStream(application_id, recording_id=str(uuid.uuid4()))
 
     def log_all() -> None:
+        inp.say(f"writing {'the viewer stream' if save_path is None else save_path}")
         bar = _bar(progress, rec, probes)
         if rec is not None:
             sig.log_raw(rr, rec, probes, stream=stream, tick=None if bar is None else bar.update)

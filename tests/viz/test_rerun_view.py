@@ -399,3 +399,30 @@ def test_correlation_result_is_the_source(tmp_path):
         get("/compare/campbell/resonance/predicted", "frequency_hz"), [2 * 1001.25 / 60]
     )
     assert "correlation result" in _notes(path)
+
+
+@pytest.mark.slow
+def test_viewer_renders_the_view_headless(view, tmp_path):
+    """The real viewer (headless, Mesa lavapipe Vulkan) loads the file with the default
+    blueprint, every view reports no visualizer error, and the screenshot is not blank."""
+    import glob
+
+    if not glob.glob("/usr/share/vulkan/icd.d/lvp_icd.*.json"):
+        pytest.skip("no lavapipe Vulkan driver (Debian: apt-get install mesa-vulkan-drivers)")
+    pil = pytest.importorskip("PIL.Image")
+    script = Path(__file__).resolve().parents[2] / "analysis" / "screenshot_rerun.py"
+    png = tmp_path / "view.png"
+    out = subprocess.run(
+        [sys.executable, str(script), str(view["path"]), str(png), "--size", "1280x720"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    views = [ln for ln in out.stdout.splitlines() if ln.startswith("View(")]
+    assert (
+        len(views) >= 12
+    )  # 2 probes + speed + orbit/vectors/spectrum + 4 plots + Campbell + notes
+    assert all("reports=[]" in ln for ln in views), views
+    img = np.asarray(pil.open(png).convert("L"), float)
+    assert img.std() > 10.0  # plots drawn, not an empty window
