@@ -412,6 +412,7 @@ def predict(
     unbalance: dict[str, complex] | None = None,
     reuse: Prediction | None = None,
     stability_grid_rpm: Sequence[float] | None = None,
+    loads: Sequence[str] = ("gravity", "unbalance"),
     progress: Callable[[str, float], None] | None = None,
 ) -> Prediction:
     """Predict order tracks, resonances and unstable ranges where ``like`` was measured.
@@ -447,6 +448,9 @@ def predict(
         A previous prediction of the *same* model: its solved responses are reused.
     stability_grid_rpm
         Speeds for the stability sweep (default: the measured grid).
+    loads
+        Basis loads to solve (``"gravity"``: even orders; ``"unbalance"``: odd orders and
+        the unbalance basis); leaving one out saves its solves.
     progress
         Called as ``progress(stage, fraction)``.
 
@@ -509,8 +513,8 @@ def predict(
     dirs = {
         a: next(p.direction_deg for p in model_probes if p.name == b) for a, b in probe_map.items()
     }
-    planes = unbalance_planes(model)
-    has_gravity = "gravity" in base.loads
+    planes = unbalance_planes(model) if "unbalance" in loads else []
+    has_gravity = "gravity" in base.loads and "gravity" in loads
     if reuse is not None and reuse.info.get("solver") is not None:
         solver = reuse.info["solver"]
     else:

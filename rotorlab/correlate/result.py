@@ -172,6 +172,9 @@ class UpdateResult(_DictMixin):
     n_evaluations: int
     updated_model_toml: str
     warnings: list[str] = field(default_factory=list)
+    resonance_pairs_after: list[ResonancePair] = field(default_factory=list)
+    range_pairs_after: list[RangePair] = field(default_factory=list)
+    seconds_per_evaluation: float = float("nan")
 
 
 @dataclass
