@@ -1,7 +1,7 @@
 """Default blueprint of the rotorlab Rerun view (layout described in docs/rerun-view.md).
 
 Left: one time-series view per probe (raw + 1X + 2X on ``time``), the speed with the
-keyphasor marks, and for the current dwell the orbit, the order vectors and the
+keyphasor marks, and for the current window (dwell or ramp) the orbit, the order vectors and the
 spectrum. Right: the speed-axis comparison plots (amplitude and phase per probe, the
 Campbell diagram) and the notes (what is shown and what was left out).
 """
@@ -20,7 +20,7 @@ def build_blueprint(
     *,
     probes: Sequence[str],
     has_signals: bool,
-    has_dwells: bool,
+    has_windows: bool,
     has_campbell: bool,
     compare_probes: Sequence[str],
     plot_bounds: tuple[list[float], list[float]],
@@ -52,14 +52,18 @@ def build_blueprint(
                 axis_x=rrb.TimeAxis(link="LinkToGlobal"),
             )
         )
-    if has_dwells:
+    if has_windows:
         left.append(
             rrb.Horizontal(
-                rrb.Spatial2DView(origin="/dwell/orbit", name="orbit y-z [um] (z up), dwell"),
                 rrb.Spatial2DView(
-                    origin="/dwell/vectors", name="1X/2X vectors [um] (Re right, Im up)"
+                    origin="/window/orbit", name="orbit y-z [um] (z up): raw, 1X, 2X"
                 ),
-                rrb.BarChartView(origin="/dwell/spectrum", name="full spectrum [um] vs [Hz]"),
+                rrb.Spatial2DView(
+                    origin="/window/vectors", name="1X/2X vectors [um] (Re right, Im up)"
+                ),
+                rrb.BarChartView(
+                    origin="/window/spectrum", name="full spectrum [um] vs [Hz] (dwells)"
+                ),
             )
         )
     bx, by = plot_bounds
@@ -82,7 +86,7 @@ def build_blueprint(
         )
     notes = rrb.Tabs(
         rrb.TextDocumentView(origin="/notes", name="notes"),
-        rrb.TextDocumentView(origin="/dwell/info", name="current dwell"),
+        rrb.TextDocumentView(origin="/window/info", name="current window"),
     )
     if has_campbell:
         right.append(

@@ -1,8 +1,8 @@
-"""Content of the Rerun view on the ``time`` timeline.
+"""Content of the Rerun view on the ``time`` timeline: signals.
 
 Raw probe traces (every sample, bulk-logged with ``send_columns``), the speed and the
-keyphasor marks, the 1X/2X waveforms reconstructed from the order track, and per
-dwell/ramp window the raw and filtered orbit, the spectrum and the order vectors.
+keyphasor marks, and the 1X/2X waveforms reconstructed from the order track (the
+per-window orbit, vectors and spectrum are in :mod:`rotorlab.viz.rerun_windows`).
 Displacements are logged in micrometres (entity and series names say so); the
 entity paths are documented in docs/rerun-view.md. ``rr`` (the rerun module) is
 passed in by :mod:`rotorlab.viz.rerun_view`, which is the only importer of rerun.
@@ -19,10 +19,6 @@ import numpy as np
 UM_PER_M = 1e6
 #: Points per revolution at which the 1X/2X waveforms are evaluated (exact formula, not data).
 WAVE_POINTS_PER_REV = 64
-#: Whole revolutions of raw samples drawn as the raw orbit of a dwell (its last ones).
-RAW_ORBIT_REVS = 4
-#: Spectra are drawn up to this many times the 1X frequency.
-SPECTRUM_MAX_ORDER = 10.0
 #: Raw samples are sent in blocks of this length (seconds of recording).
 RAW_BLOCK_S = 2.5
 
@@ -242,148 +238,3 @@ def log_waveforms(
             )
             counts[path] = int(np.isfinite(x).sum())
     return counts
-
-
-def _dwell_rows(track: Any) -> list[dict[str, Any]]:
-    """One entry per dwell window: time span, speed, and (probe, order) -> (A, phase, flags)."""
-    r = track
-    seg = r.extra.get("segment", np.full(len(r), "dwell", dtype=object))
-    out: dict[tuple[float, float], dict[str, Any]] = {}
-    for i in np.flatnonzero(seg == "dwell"):
-        key = (float(r.extra["t_start_s"][i]), float(r.extra["t_stop_s"][i]))
-        d = out.setdefault(key, {"t": key, "rpm": float(r.speed_rpm[i]), "orders": {}})
-        d["orders"][(str(r.probe[i]), int(r.order[i]))] = (
-            float(r.amplitude_m[i]),
-            float(r.phase_deg[i]),
-            str(r.flags[i]),
-        )
-    return [out[k] for k in sorted(out)]
-
-
-def log_dwells(
-    rr: Any,
-    *,
-    rec: Any,
-    measured: Any,
-    track: Any,
-    pair: tuple[str, str] | None,
-    pulses: np.ndarray | None,
-    stream: Any,
-) -> int:
-    """Per dwell on ``time`` (at the dwell start): orbits, spectrum, vectors, a summary text.
-
-    Returns the number of dwells logged.
-    """
-    from rotorlab.signal.orbit import to_yz
-
-    dwells = _dwell_rows(track)
-    orbits: dict[float, dict[int, Any]] = {}
-    for ob in getattr(measured, "orbits", []) or []:
-        orbits.setdefault(float(ob.speed_rpm), {})[ob.order] = ob
-    spectra: dict[float, dict[str, Any]] = {}
-    for name, rpm, sp in getattr(measured, "spectra", []) or []:
-        spectra.setdefault(float(rpm), {})[name] = sp
-    probes = sorted({p for d in dwells for p, _ in d["orders"]})
-    for d in dwells:
-        t0, t1 = d["t"]
-        stream.set_time("time", duration=t0)
-        rpm = d["rpm"]
-        ob = _nearest(orbits, rpm)
-        for n in (1, 2):
-            if n in ob:
-                _, y, z = ob[n].path(180)
-                stream.log(
-                    f"dwell/orbit/{n}X",
-                    rr.LineStrips2D(
-                        [np.c_[np.r_[y, y[:1]], -np.r_[z, z[:1]]] * UM_PER_M],
-                        colors=ORDER_COLORS[n],
-                        radii=rr.Radius.ui_points(2.0 if n == 1 else 1.5),
-                        draw_order=10.0 + n,
-                    ),
-                )
-        if pair is not None and pulses is not None:
-            pw = pulses[(pulses >= t0) & (pulses <= t1)]
-            if pw.size > RAW_ORBIT_REVS:
-                a, b = float(pw[-RAW_ORBIT_REVS - 1]), float(pw[-1])
-                s1 = rec.read(pair[0], t_start=a, t_stop=b)
-                s2 = rec.read(pair[1], t_start=a, t_stop=b)
-                if s1.samples.size == s2.samples.size and s1.samples.size:
-                    y, z = to_yz(
-                        s1.samples,
-                        s2.samples,
-                        direction1_deg=rec.probes[pair[0]].direction_deg,
-                        direction2_deg=rec.probes[pair[1]].direction_deg,
-                    )
-                    # the raw orbit about its mean (the 0X offset is the static position)
-                    y, z = y - y.mean(), z - z.mean()
-                    stream.log(
-                        "dwell/orbit/raw",
-                        rr.LineStrips2D(
-                            [np.c_[y, -z] * UM_PER_M],
-                            colors=(150, 150, 150),
-                            radii=rr.Radius.ui_points(0.8),
-                            draw_order=5.0,
-                        ),
-                    )
-        sp = _nearest(spectra, rpm)
-        full = [v for name, v in sp.items() if "+" in name]
-        f1 = rpm / 60.0
-        if full:
-            fs = full[0]
-            f = np.concatenate([-fs.freq_hz[:0:-1], fs.freq_hz])
-            a = np.concatenate([fs.backward_m[:0:-1], fs.forward_m])
-            lim = np.abs(f) <= SPECTRUM_MAX_ORDER * f1
-            stream.log(
-                "dwell/spectrum",
-                rr.BarChart(a[lim] * UM_PER_M, abscissa=f[lim], color=(180, 120, 220)),
-            )
-        elif sp:
-            name = sorted(sp)[0]
-            f, a = sp[name]
-            lim = f <= SPECTRUM_MAX_ORDER * f1
-            stream.log(
-                "dwell/spectrum",
-                rr.BarChart(a[lim] * UM_PER_M, abscissa=f[lim], color=(180, 120, 220)),
-            )
-        vec, cols, labels, amps = [], [], [], []
-        for p in probes:
-            for n in (1, 2):
-                v = d["orders"].get((p, n))
-                if v is None or not np.isfinite(v[0]) or not np.isfinite(v[1]):
-                    continue
-                x = v[0] * np.exp(-1j * np.radians(v[1])) * UM_PER_M
-                vec.append((x.real, -x.imag))
-                cols.append(ORDER_COLORS[n])
-                labels.append(f"{p} {n}X {v[0] * UM_PER_M:.3g} um / {v[1]:.0f} deg")
-                amps.append(v[0])
-        if vec:
-            # labels only on vectors long enough to be told apart (values: /dwell/info)
-            big = np.array(amps) >= 0.1 * max(amps)
-            labels = [lab if b else "" for lab, b in zip(labels, big, strict=True)]
-            stream.log(
-                "dwell/vectors",
-                rr.Arrows2D(
-                    vectors=np.array(vec),
-                    colors=cols,
-                    labels=labels,
-                    radii=rr.Radius.ui_points(2.0),
-                ),
-            )
-        lines = [f"### dwell {rpm:.1f} rpm, t = {t0:.2f} .. {t1:.2f} s", ""]
-        lines += [
-            "| probe | order | amplitude [um 0-pk] | phase lag [deg] | flags |",
-            "|---|---|---|---|---|",
-        ]
-        for (p, n), (a_m, ph, fl) in sorted(d["orders"].items()):
-            lines.append(f"| {p} | {n}X | {a_m * UM_PER_M:.4g} | {ph:.1f} | {fl} |")
-        stream.log("dwell/info", rr.TextDocument("\n".join(lines), media_type="text/markdown"))
-    return len(dwells)
-
-
-def _nearest(table: dict[float, Any], rpm: float, tol_rpm: float = 0.5) -> Any:
-    """The entry of ``table`` whose speed key is within ``tol_rpm`` of ``rpm`` (else ``{}``)."""
-    if not table:
-        return {}
-    keys = np.array(list(table))
-    k = int(np.argmin(np.abs(keys - rpm)))
-    return table[float(keys[k])] if abs(keys[k] - rpm) <= tol_rpm else {}

@@ -1,7 +1,7 @@
 """An interactive model-test comparison of a run-up as a Rerun recording (.rrd).
 
 :func:`rerun_view` writes (``save=``) and/or shows (``spawn=True``) one Rerun recording
-with the raw probe traces, keyphasor and speed, the 1X/2X filtered waveforms, per-dwell
+with the raw probe traces, keyphasor and speed, the 1X/2X filtered waveforms, per-window (dwell or ramp)
 orbits, spectra and order vectors on the ``time`` timeline, and the measured-vs-predicted
 amplitude/phase, unstable ranges, resonance speeds and Campbell diagram on speed axes,
 laid out by a default blueprint. Entity paths and timelines: docs/rerun-view.md.
@@ -345,17 +345,18 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
     from rotorlab.viz import rerun_signals as sig
     from rotorlab.viz.rerun_blueprint import build_blueprint
     from rotorlab.viz.rerun_speed import frame_bounds, log_speed_plots
+    from rotorlab.viz.rerun_windows import log_windows
 
     c = inp.content
     rec = inp.rec
     probes = list(rec.probes) if rec is not None else []
     pair = _pair(rec, probes)
-    has_dwells = inp.measured is not None and bool(inp.measured.orbits or inp.measured.spectra)
+    has_windows = inp.measured is not None
     bp = build_blueprint(
         rrb,
         probes=probes,
         has_signals=rec is not None,
-        has_dwells=has_dwells,
+        has_windows=has_windows,
         has_campbell=c.campbell is not None
         or bool(c.measured_resonances or c.predicted_resonances),
         compare_probes=c.probes,
@@ -379,17 +380,21 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
                     segments=inp.measured.segments,
                 )
                 inp.shown.append("1X/2X waveforms A_n cos(n theta - phi_n) per tracked window")
-            if has_dwells:
-                n = sig.log_dwells(
+            if has_windows:
+                n = log_windows(
                     rr,
                     rec=rec,
                     measured=inp.measured,
                     track=inp.measured.to_ordertrack(),
-                    pair=pair if inp.pulses is not None else None,
+                    pair=pair,
                     pulses=inp.pulses,
                     stream=stream,
                 )
-                inp.shown.append(f"{n} dwells: orbit, order vectors, spectrum")
+                inp.shown.append(
+                    f"{n['dwell']} dwell and {n['ramp']} ramp windows: filtered orbits "
+                    f"({n['orbits']}), order vectors; raw orbits where the keyphasor gives "
+                    "revolutions; spectra on dwells (none on ramps)"
+                )
             if pair is None:
                 inp.omitted.append(
                     "orbits and full spectra: no pair of probes at least 10 deg apart in the recording"

@@ -136,9 +136,9 @@ def test_entities_timelines_and_blueprint(view):
             assert f"/compare/{p}/{kind}/measured/1X/dwell" in data
             assert f"/compare/{p}/{kind}/predicted/2X" in data
             assert any("time" in c.timeline_names for c in data[f"/compare/{p}/{kind}/cursor"])
-    for e in ("/speed/rpm", "/speed/keyphasor", "/dwell/orbit/1X", "/dwell/orbit/raw"):
+    for e in ("/speed/rpm", "/speed/keyphasor", "/window/orbit/1X", "/window/orbit/raw"):
         assert any("time" in c.timeline_names for c in data[e]), e
-    for e in ("/dwell/spectrum", "/dwell/vectors", "/dwell/info", "/notes"):
+    for e in ("/window/spectrum", "/window/vectors", "/window/info", "/notes"):
         assert e in data, e
 
 
@@ -229,17 +229,44 @@ class _Content:
         self.measured, self.predicted = measured, predicted
 
 
-def test_orbit_and_vectors_of_a_dwell(view):
-    """The 1X orbit of each dwell is the ellipse y = Re(Y e^{j theta}), z = Re(Z e^{j theta})
-    drawn as (y, -z) in um; its extent is the track's 1X amplitudes."""
+def test_orbit_and_vectors_per_window(view):
+    """One orbit/vector set per tracked window (3 dwells + the ramp windows), logged at the
+    window's time; the 1X orbit is y = Re(Y e^{j theta}), z = Re(Z e^{j theta}) drawn as
+    (y, -z) in um with Y, Z the window's probe vectors (probes at 0 and 90 deg): its first
+    point is (A_y cos phi_y, -A_z cos phi_z) of the rows, its extent the true amplitudes."""
+    tr = view["measured"].to_ordertrack()
+    seg = tr.extra["segment"]
     data = view["data"]
-    _, pts = _column(data["/dwell/orbit/1X"], "LineStrips2D:strips")
-    xy = np.concatenate([np.stack(s) for s in pts])
-    a1y, a1z = TRUE["disk_y"][1], TRUE["disk_z"][1]
-    assert np.max(np.abs(xy[:, 0])) == pytest.approx(a1y, rel=0.01)
-    assert np.max(np.abs(xy[:, 1])) == pytest.approx(a1z, rel=0.01)
-    t, _ = _column(data["/dwell/vectors"], "Arrows2D:vectors")
-    assert np.unique(t).size == 3  # one set per dwell
+    want_t = np.unique(tr.extra["t_start_s"][(seg == "dwell") | (seg == "ramp")])
+    t, _ = _column(data["/window/vectors"], "Arrows2D:vectors")
+    np.testing.assert_allclose(np.unique(t), want_t, atol=1e-9)
+    t, pts = _column(data["/window/orbit/1X"], "LineStrips2D:strips")
+    np.testing.assert_allclose(np.unique(t), want_t, atol=1e-9)
+    for ti, strip in zip(t, pts, strict=True):
+        xy = np.stack(strip)
+        row = {}
+        for p in TRUE:
+            i = np.flatnonzero(
+                (tr.probe == p) & (tr.order == 1) & (np.abs(tr.extra["t_start_s"] - ti) < 1e-9)
+            )[0]
+            row[p] = tr.amplitude_m[i] * np.cos(np.radians(tr.phase_deg[i])) * 1e6
+        np.testing.assert_allclose(xy[0], [row["disk_y"], -row["disk_z"]], rtol=1e-5, atol=1e-6)
+        assert np.max(np.abs(xy[:, 0])) == pytest.approx(TRUE["disk_y"][1], rel=0.01)
+        assert np.max(np.abs(xy[:, 1])) == pytest.approx(TRUE["disk_z"][1], rel=0.01)
+    # spectra on dwells only: cleared at ramp windows
+    t = (
+        np.concatenate(
+            [
+                rb.column("time").cast("int64").to_numpy()[rb.column("BarChart:values").is_valid()]
+                for rb in (c.to_record_batch() for c in data["/window/spectrum"])
+                if "BarChart:values" in rb.schema.names and "time" in rb.schema.names
+            ]
+        )
+        / 1e9
+    )
+    np.testing.assert_allclose(
+        np.unique(t), want_t[np.isin(want_t, tr.extra["t_start_s"][seg == "dwell"])], atol=1e-9
+    )
 
 
 def test_rrd_verify(view):
