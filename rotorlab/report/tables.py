@@ -462,7 +462,12 @@ def _side_label(result: Any) -> str:
 
 
 def verdict_lines(result: Any) -> list[str]:
-    """Short verdict: pairs with errors, unpaired findings, ranges, rules (plain text)."""
+    """Short verdict: pairs with errors, unpaired findings, ranges, rules (plain ASCII
+    signs, so that a terminal log can be searched for them)."""
+    return [line.replace("−", "-") for line in _verdict_lines(result)]
+
+
+def _verdict_lines(result: Any) -> list[str]:
     side = _side_label(result)
     lines: list[str] = []
     paired = [p for p in result.resonance_pairs if p.status == "paired"]

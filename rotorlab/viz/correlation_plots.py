@@ -132,30 +132,37 @@ def _curve(track: OrderTrack | None, probe: str, order: int, *, segment: str | N
     )
 
 
-def _unwrap_deg(phase: np.ndarray) -> np.ndarray:
-    """Unwrap a phase-lag curve along speed (NaN kept).
+def phase_window(*phases: np.ndarray, step: float = 15.0, guard: float = 20.0) -> float:
+    """Start ``w`` of the 360-degree window ``[w, w + 360)`` the phase panel shows.
 
-    A jump is read as the smaller turn, except that jumps up to +210 deg count as an
-    increase of lag (a lightly damped resonance turns the lag by +180 deg in one grid
-    step; plain unwrapping could read it as -180). The first point lies in [-60, 300).
+    Bently-style plots wrap the phase lag into one turn. The window is chosen so that
+    the fewest points (of all curves together) lie within ``guard`` degrees of its
+    edges, where a point would flip between top and bottom; ties go to the window
+    nearest ``[0, 360)``. Candidates: ``-180 <= w <= 0`` in ``step`` steps.
     """
-    out = np.full_like(phase, np.nan, dtype=float)
-    ok = np.isfinite(phase)
-    if not np.any(ok):
-        return out
-    p = np.asarray(phase, dtype=float)[ok]
-    d = np.mod(np.diff(p) + 150.0, 360.0) - 150.0
-    first = np.mod(p[0] + 60.0, 360.0) - 60.0
-    out[ok] = first + np.concatenate(([0.0], np.cumsum(d)))
-    return out
+    v = np.concatenate([np.asarray(p, dtype=float).ravel() for p in phases] or [np.empty(0)])
+    v = v[np.isfinite(v)]
+    best_w, best_n = 0.0, None
+    for w in sorted(np.arange(-180.0, 0.0 + 1e-9, step), key=lambda x: (abs(x), x)):
+        d = np.mod(v - w, 360.0)
+        n = int(np.count_nonzero((d < guard) | (d > 360.0 - guard)))
+        if best_n is None or n < best_n:
+            best_w, best_n = float(w), n
+    return best_w
 
 
-def _align_phase(ref: np.ndarray, other: np.ndarray) -> np.ndarray:
-    """Shift ``other`` by whole turns so its median is nearest ``ref``'s median."""
-    a, b = ref[np.isfinite(ref)], other[np.isfinite(other)]
-    if a.size == 0 or b.size == 0:
-        return other
-    return other - 360.0 * np.round((np.median(b) - np.median(a)) / 360.0)
+def wrap_phase(phase: np.ndarray, w: float) -> np.ndarray:
+    """Phase lag wrapped into ``[w, w + 360)`` (NaN kept)."""
+    return np.mod(np.asarray(phase, dtype=float) - w, 360.0) + w
+
+
+def _break_wraps(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Insert NaN where a wrapped curve jumps by more than half a turn (no vertical
+    lines across the panel at a wrap)."""
+    if y.size < 2:
+        return x, y
+    jump = np.flatnonzero(np.abs(np.diff(y)) > 180.0) + 1
+    return np.insert(x.astype(float), jump, np.nan), np.insert(y, jump, np.nan)
 
 
 def _amplitude_limits(
@@ -257,14 +264,19 @@ def plot_bode(
     mc = _curve(measured, probe, order, segment="dwell")
     ph_pred = None
     if pc is not None:
-        ph_pred = _unwrap_deg(np.where([("unstable" in f) for f in pc[3]], np.nan, pc[2]))
+        ph_pred = np.where([("unstable" in f) for f in pc[3]], np.nan, pc[2])
+    ph_ramp = None
+    if mc_ramp is not None:
+        ok = np.array(["no_data" not in f and "tacholess" not in f for f in mc_ramp[3]])
+        ph_ramp = np.where(ok, mc_ramp[2], np.nan)
     if mc is not None:
         rpm, a, ph, fl = mc
         keys = np.array([_flag_key(f) for f in fl])
         nodata = np.array(["no_data" in f for f in fl])
-        phases_m = _unwrap_deg(np.where(nodata | (keys == "tacholess"), np.nan, ph))
-        if ph_pred is not None:
-            phases_m = _align_phase(ph_pred, phases_m)
+        phases_m = np.where(nodata | (keys == "tacholess"), np.nan, ph)
+    w = phase_window(*(p for p in (phases_m, ph_pred, ph_ramp) if p is not None))
+    if mc is not None:
+        phases_m = wrap_phase(phases_m, w)
         amps.append(np.where(nodata, np.nan, a * UM_PKPK))
         for key, (marker, name) in FLAG_MARKERS.items():
             sel = (keys == key) & ~nodata
@@ -276,29 +288,23 @@ def plot_bode(
             lab = f"{measured_label} ({name})" if key else measured_label
             ax_a.plot(rpm[sel], a[sel] * UM_PKPK, marker, label=lab, **kw)
             ax_p.plot(rpm[sel], phases_m[sel], marker, **kw)
-        if mc_ramp is not None:
-            rr, _, rph, rfl = mc_ramp
-            ok = np.array(["no_data" not in f and "tacholess" not in f for f in rfl])
-            ph_r = _unwrap_deg(np.where(ok, rph, np.nan))
-            ax_p.plot(
-                rr, _align_phase(phases_m, ph_r), "-", color=MEASURED_COLOR, lw=0.7, alpha=0.6
-            )
+    if ph_ramp is not None:
+        ax_p.plot(
+            *_break_wraps(mc_ramp[0], wrap_phase(ph_ramp, w)),
+            "-",
+            color=MEASURED_COLOR,
+            lw=0.7,
+            alpha=0.6,
+        )
     if ph_pred is not None:
-        ref = phases_m if phases_m is not None else ph_pred
-        ax_p.plot(pc[0], _align_phase(ref, ph_pred), "-", color=PREDICTED_COLOR, lw=1.6)
+        ax_p.plot(*_break_wraps(pc[0], wrap_phase(ph_pred, w)), "-", color=PREDICTED_COLOR, lw=1.6)
     lim = _amplitude_limits(amps, amps_p)
+    off_scale = ""
     ax_a.set_yscale("log")
     if lim is not None:
         ax_a.set_ylim(lim[0], lim[1])
         if np.isfinite(lim[2]) and lim[2] > lim[1]:
-            ax_a.annotate(
-                f"predicted peak {lim[2]:.3g} µm pk-pk off scale",
-                (0.01, 0.97),
-                xycoords="axes fraction",
-                va="top",
-                fontsize=7,
-                color=PREDICTED_COLOR,
-            )
+            off_scale = f"predicted peaks up to {lim[2]:.3g} µm pk-pk (above the axis)"
     xs = [c[0] for c in (pc, mc, mc_ramp) if c is not None]
     xlo, xhi = (
         (float(min(np.min(x) for x in xs)), float(max(np.max(x) for x in xs)))
@@ -354,16 +360,12 @@ def plot_bode(
     ax_a.set_ylabel(f"{order}X amplitude [µm pk-pk]")
     ax_a.set_title(
         f"{probe}, {order}X: {measured_label} (markers) vs predicted (line); "
-        "vertical lines: resonance peaks [rpm]",
+        "vertical lines: resonance peaks [rpm]" + (f"\n{off_scale}" if off_scale else ""),
         fontsize=9,
     )
     ax_p.set_ylabel(PHASE_LABEL, fontsize=8)
-    ax_p.invert_yaxis()
-    ylo, yhi = ax_p.get_ylim()  # inverted: ylo > yhi
-    if np.isfinite(ylo) and np.isfinite(yhi) and abs(ylo - yhi) > 1:
-        from matplotlib.ticker import MultipleLocator
-
-        ax_p.yaxis.set_major_locator(MultipleLocator(90 if abs(ylo - yhi) <= 720 else 180))
+    ax_p.set_ylim(w + 360.0, w)  # one turn, lag increasing downward
+    ax_p.set_yticks(np.arange(w, w + 361.0, 90.0))
     ax_p.set_xlabel("shaft speed [rpm]")
     handles, names = ax_a.get_legend_handles_labels()
     if handles:

@@ -10,16 +10,24 @@ from rotorlab.ordertrack import OrderTrack
 from rotorlab.viz import correlation_plots as cp
 
 
-def test_unwrap_reads_a_one_step_half_turn_as_more_lag():
-    # lightly damped resonance: the lag jumps 0 -> 180 in one grid step; plain
-    # np.unwrap could read 359.9 -> 180 as -180 (lag decreasing), which is unphysical
-    ph = np.array([359.9, 359.9, 180.0, 180.0])
-    u = cp._unwrap_deg(ph)
-    assert u[0] == pytest.approx(-0.1) and u[2] == pytest.approx(180.0)
-    # a lag growing through 360 stays continuous (the first point is put in [-60, 300))
-    u = cp._unwrap_deg(np.array([300.0, 340.0, 10.0, 50.0, np.nan]))
-    np.testing.assert_allclose(u[:4], [-60.0, -20.0, 10.0, 50.0])
-    assert np.isnan(u[4])
+def test_phase_window_keeps_points_off_the_wrap_edge():
+    # lags near 0/360 (just below and above the keyphasor) would flip between the top and
+    # the bottom of a [0, 360) panel; the window moves so that they sit inside it
+    meas = np.array([0.75, 1.7, 359.5, 90.0, 180.0])
+    pred = np.array([359.999, 0.0, 180.0])
+    w = cp.phase_window(meas, pred)
+    assert -180.0 <= w <= 0.0
+    wrapped = cp.wrap_phase(np.r_[meas, pred], w)
+    assert np.all((wrapped - w > 20.0) & (w + 360.0 - wrapped > 20.0))
+    # a wrapped value differs from the original by whole turns only
+    np.testing.assert_allclose(np.mod(wrapped - np.r_[meas, pred] + 1e-9, 360.0), 1e-9, atol=1e-6)
+    # data well inside [0, 360) keep the usual window
+    assert cp.phase_window(np.array([60.0, 120.0, 300.0])) == 0.0
+
+
+def test_wrap_jumps_are_not_drawn_across_the_panel():
+    x, y = cp._break_wraps(np.array([1.0, 2.0, 3.0]), np.array([350.0, 10.0, 20.0]))
+    assert np.isnan(y[1]) and np.isnan(x[1]) and y.size == 4
 
 
 def test_amplitude_limits_keep_every_measured_point_and_five_decades_at_most():
@@ -64,7 +72,10 @@ def test_bode_markers_by_flag_and_log_axis_floor():
     assert lo <= 2.0 / 1.6 + 1e-9 and hi >= 16.0 / 1.6 and hi / lo <= 1e5 * 1.001
     assert "µm pk-pk" in ax_a.get_ylabel()
     assert "phase lag" in fig.axes[1].get_ylabel()
-    assert fig.axes[1].yaxis_inverted()  # lag increases downward (Bently)
+    ax_p = fig.axes[1]
+    assert ax_p.yaxis_inverted()  # lag increases downward (Bently)
+    lo_p, hi_p = sorted(ax_p.get_ylim())
+    assert hi_p - lo_p == pytest.approx(360.0)  # one turn
 
 
 def test_polar_radius_clipped_to_measured_when_prediction_explodes():
