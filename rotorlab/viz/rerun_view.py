@@ -168,6 +168,11 @@ def _resolve(inp, recording, measured, predicted, correlation, test_log, model, 
         c.measured_resonances = [_res(r) for r in correlation.measured_resonances]
         c.predicted_resonances = [_res(r) for r in correlation.predicted_resonances]
         c.campbell = getattr(correlation, "campbell", None)
+        if c.campbell is None:
+            inp.omitted.append(
+                "Campbell branches: the correlation result has no Campbell diagram "
+                "(1X/2X lines and resonances are drawn)"
+            )
         inp.sources.append("correlation result (tracks, ranges, resonances)")
     elif inp.measured is not None:
         c.measured_ranges = list(inp.measured.unstable_ranges_rpm)
