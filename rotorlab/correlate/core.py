@@ -107,6 +107,7 @@ def correlate(
     max_pair_error_pct: float = 20.0,
     fit_unbalance: bool = True,
     update_options: dict | None = None,
+    speeds_rpm: Any = None,
 ) -> CorrelationResult:
     """Correlate a measurement with a rotor model.
 
@@ -146,6 +147,9 @@ def correlate(
         Fit the unbalance to the measured 1X before comparing 1X curves.
     update_options
         Passed to :func:`~rotorlab.correlate.update.update_model` (``curves``, ``max_nfev``...).
+    speeds_rpm
+        Prediction grid [rpm] instead of the measured one (e.g. a coarser grid for a large
+        FE model); every measured speed should lie inside it.
 
     Returns
     -------
@@ -240,6 +244,7 @@ def correlate(
         method=method,
         harmonics=harmonics,
         campbell=campbell,
+        speeds_rpm=speeds_rpm,
         progress=lambda s, f: tick(s, 0.2 + 0.4 * f),
     )
     warnings += pred.warnings
@@ -260,6 +265,7 @@ def correlate(
                 method=method,
                 harmonics=harmonics,
                 campbell=False,
+                speeds_rpm=speeds_rpm,
                 unbalance=ufit,
                 reuse=pred,
             )

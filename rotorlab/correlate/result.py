@@ -175,6 +175,7 @@ class UpdateResult(_DictMixin):
     resonance_pairs_after: list[ResonancePair] = field(default_factory=list)
     range_pairs_after: list[RangePair] = field(default_factory=list)
     seconds_per_evaluation: float = float("nan")
+    unbalance_fit_after: list[UnbalanceFit] = field(default_factory=list)
 
 
 @dataclass

@@ -151,11 +151,11 @@ class _Evaluator:
         t0 = time.perf_counter()
         model = self.model(values)
         pred = predict(model, like=self.like, loads=self.loads, **self.kw)
-        ufit = None
+        ufit, fits = None, []
         if self.measured is not None and "unbalance" in self.loads and pred.basis:
             from rotorlab.correlate.unbalance import fit_unbalance
 
-            _fits, ufit, _n = fit_unbalance(self.measured, pred)
+            fits, ufit, _n = fit_unbalance(self.measured, pred)
             if ufit:
                 pred = predict(
                     model, like=self.like, loads=self.loads, unbalance=ufit, reuse=pred, **self.kw
@@ -168,7 +168,13 @@ class _Evaluator:
             orders=self.orders,
         )
         gp = pair_ranges(self.m_rng, pred.unstable_ranges, speed_range_rpm=self.span)
-        out = {"prediction": pred, "resonance_pairs": rp, "range_pairs": gp, "unbalance": ufit}
+        out = {
+            "prediction": pred,
+            "resonance_pairs": rp,
+            "range_pairs": gp,
+            "unbalance": ufit,
+            "unbalance_fit": fits,
+        }
         out["residuals"] = self._residuals(out)
         self.cache[key] = out
         self.n_eval += 1
@@ -432,5 +438,6 @@ def update_model(
         resonance_pairs_after=final["resonance_pairs"],
         range_pairs_after=final["range_pairs"],
         seconds_per_evaluation=ev.seconds / max(ev.n_eval, 1),
+        unbalance_fit_after=final["unbalance_fit"],
     )
     return result
