@@ -319,7 +319,7 @@ def unbalance_table(result: Any) -> Table:
 def speed_scale_table(result: Any) -> Table:
     t = Table(
         id="speed-scale",
-        title="Speed-scale fit (measured ≈ factor × predicted resonance speeds)",
+        title=f"Speed-scale fit ({_side_label(result)} ≈ factor × predicted resonance speeds)",
         columns=["factor [-]", "± [-]", "pairs", "stiffness factor = factor² [-]", "± [-]"],
         empty="no speed-scale fit (no paired resonance)",
     )

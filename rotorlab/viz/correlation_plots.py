@@ -132,7 +132,7 @@ def _curve(track: OrderTrack | None, probe: str, order: int, *, segment: str | N
     )
 
 
-def phase_window(*phases: np.ndarray, step: float = 15.0, guard: float = 20.0) -> float:
+def phase_window(*phases: np.ndarray, step: float = 45.0, guard: float = 20.0) -> float:
     """Start ``w`` of the 360-degree window ``[w, w + 360)`` the phase panel shows.
 
     Bently-style plots wrap the phase lag into one turn. The window is chosen so that
@@ -187,8 +187,8 @@ def _amplitude_limits(
         top = 1.6 * float(m.max())
         if p.size:
             top = max(top, min(1.6 * pmax, 30.0 * float(m.max())))
-    else:
-        top = 1.6 * pmax
+    else:  # prediction only (test log): undamped spikes must not flatten the curve
+        top = min(1.6 * pmax, 30.0 * float(np.percentile(p, 90)))
     both = np.concatenate((m, p))
     bottom = max(float(both.min()) / 1.6, top / 1e5)
     if m.size:
@@ -358,14 +358,19 @@ def plot_bode(
         shade_ranges(ax, measured_ranges, predicted_ranges, label_side=measured_label)
         ax.grid(True, which="both", alpha=0.3)
     ax_a.set_ylabel(f"{order}X amplitude [µm pk-pk]")
+    what = (
+        f"{measured_label} (markers) vs predicted (line)"
+        if measured is not None and len(measured)
+        else f"predicted (line) with the {measured_label}'s observations (shaded)"
+    )
     ax_a.set_title(
-        f"{probe}, {order}X: {measured_label} (markers) vs predicted (line); "
-        "vertical lines: resonance peaks [rpm]" + (f"\n{off_scale}" if off_scale else ""),
+        f"{probe}, {order}X: {what}; vertical lines: resonance peaks [rpm]"
+        + (f"\n{off_scale}" if off_scale else ""),
         fontsize=9,
     )
     ax_p.set_ylabel(PHASE_LABEL, fontsize=8)
     ax_p.set_ylim(w + 360.0, w)  # one turn, lag increasing downward
-    ax_p.set_yticks(np.arange(w, w + 361.0, 90.0))
+    ax_p.set_yticks(np.arange(np.ceil(w / 90.0) * 90.0, w + 360.0 + 1e-9, 90.0))
     ax_p.set_xlabel("shaft speed [rpm]")
     handles, names = ax_a.get_legend_handles_labels()
     if handles:
@@ -768,15 +773,21 @@ def correlation_figures(result: Any, *, orders: Sequence[int] = (1, 2)) -> list[
                     title=f"Bode {probe} {order}X",
                     caption=(
                         f"{order}X amplitude (µm pk-pk) and phase lag (deg, increasing downward) "
-                        f"at {probe}: {mlabel} dwell points as markers (shape = flag), ramps as a "
-                        "thin line, prediction as a red line (dotted where the model is "
-                        "unstable); shaded: unstable ranges (red predicted, blue hatched "
-                        f"{mlabel}); vertical lines: resonance peaks."
+                        f"at {probe}: "
+                        + (
+                            f"{mlabel} dwell points as markers (shape = flag), ramps as a thin "
+                            "line, "
+                            if kind != "testlog"
+                            else "observed resonance bands of the test log shaded blue, "
+                        )
+                        + "prediction as a red line (dotted where the model is unstable); "
+                        f"shaded: unstable ranges (red predicted, blue hatched {mlabel}); "
+                        "vertical lines: resonance peaks."
                     ),
                     figure=fig,
                 )
             )
-    if 1 in bode_orders:
+    if 1 in bode_orders and meas is not None and len(meas):
         for probe in probes:
             specs.append(
                 FigureSpec(

@@ -15,11 +15,14 @@ from rotorlab.report import write_report
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM = Path("/usr/bin/chromium")
 
-pytestmark = pytest.mark.skipif(
-    not CHROMIUM.is_file(),
-    reason="/usr/bin/chromium not installed (Debian package 'chromium'; .ci/run installs it "
-    "when apt-get is available)",
-)
+pytestmark = [
+    pytest.mark.skipif(
+        not CHROMIUM.is_file(),
+        reason="/usr/bin/chromium not installed (Debian package 'chromium'; .ci/run installs "
+        "it when apt-get is available)",
+    ),
+    pytest.mark.slow,  # a browser start: 5-15 s
+]
 
 
 def test_report_renders_in_headless_chromium(tmp_path, make_result):
