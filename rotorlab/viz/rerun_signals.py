@@ -61,8 +61,14 @@ def log_raw(
     *,
     stream: Any,
     tick: Callable[[float], None] | None = None,
+    capture: Sequence[tuple[float, float] | None] = (),
+    captured: dict[int, dict[str, list[np.ndarray]]] | None = None,
 ) -> dict[str, int]:
     """Send every sample of each probe on ``time`` as ``/signals/<probe>`` [um].
+
+    ``capture``: time spans ``[a, b)`` [s] whose samples [m] are also copied into
+    ``captured[span index][probe]`` (pieces in time order) while the blocks stream by, so
+    that short excerpts (the raw orbits) need no second read of the file.
 
     The raw trace is the parent entity of the filtered ones (``/signals/<probe>/1X``), so
     the viewer draws it first and the filtered waveforms on top.
@@ -92,11 +98,23 @@ def log_raw(
                 indexes=[tcol],
                 columns=rr.Scalars.columns(scalars=x * UM_PER_M),
             )
+            if captured is not None and len(capture):
+                _capture(blk, x, p, capture, captured)
             n += x.size
             if tick is not None:
                 tick(x.size / 1e6)
         counts[p] = n
     return counts
+
+
+def _capture(blk, x, probe, spans, captured) -> None:
+    t = blk.times()
+    for k, span in enumerate(spans):
+        if span is None or span[1] <= t[0] or span[0] > t[-1]:
+            continue
+        i0, i1 = np.searchsorted(t, span[0]), np.searchsorted(t, span[1])
+        if i1 > i0:
+            captured.setdefault(k, {}).setdefault(probe, []).append(x[i0:i1].copy())
 
 
 def log_speed(rr: Any, speed: Any, pulses: np.ndarray | None, *, stream: Any) -> None:

@@ -350,7 +350,7 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
     from rotorlab.viz import rerun_signals as sig
     from rotorlab.viz.rerun_blueprint import build_blueprint
     from rotorlab.viz.rerun_speed import frame_bounds, log_speed_plots
-    from rotorlab.viz.rerun_windows import log_windows
+    from rotorlab.viz.rerun_windows import log_windows, raw_orbit_spans, windows
 
     c = inp.content
     rec = inp.rec
@@ -373,7 +373,18 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
         inp.say(f"writing {'the viewer stream' if save_path is None else save_path}")
         bar = _bar(progress, rec, probes)
         if rec is not None:
-            sig.log_raw(rr, rec, probes, stream=stream, tick=None if bar is None else bar.update)
+            wins = windows(inp.measured.to_ordertrack()) if has_windows else []
+            spans = raw_orbit_spans(wins, inp.pulses) if pair is not None else []
+            raw: dict[int, dict[str, list]] = {}
+            sig.log_raw(
+                rr,
+                rec,
+                probes,
+                stream=stream,
+                tick=None if bar is None else bar.update,
+                capture=spans,
+                captured=raw,
+            )
             sig.log_speed(rr, inp.measured.speed, inp.pulses, stream=stream)
             if inp.pulses is not None:
                 sig.log_waveforms(
@@ -387,13 +398,7 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
                 inp.shown.append("1X/2X waveforms A_n cos(n theta - phi_n) per tracked window")
             if has_windows:
                 n = log_windows(
-                    rr,
-                    rec=rec,
-                    measured=inp.measured,
-                    track=inp.measured.to_ordertrack(),
-                    pair=pair,
-                    pulses=inp.pulses,
-                    stream=stream,
+                    rr, rec=rec, measured=inp.measured, wins=wins, pair=pair, raw=raw, stream=stream
                 )
                 inp.shown.append(
                     f"{n['dwell']} dwell and {n['ramp']} ramp windows: filtered orbits "

@@ -44,6 +44,25 @@ def windows(track: Any) -> list[dict[str, Any]]:
     return sorted(out.values(), key=lambda w: w["t"])
 
 
+def raw_orbit_spans(wins: list[dict[str, Any]], pulses: np.ndarray | None) -> list:
+    """Per window the time span [s] of its raw orbit: 4 whole revolutions, the last ones of
+    a dwell or the ones around a ramp window's centre (``None`` where there are fewer)."""
+    out: list[tuple[float, float] | None] = []
+    for w in wins:
+        if pulses is None:
+            out.append(None)
+            continue
+        if w["kind"] == "dwell":
+            pw = pulses[(pulses >= w["span"][0]) & (pulses <= w["span"][1])]
+            pw = pw[-RAW_ORBIT_REVS - 1 :]
+        else:
+            k = int(np.searchsorted(pulses, w["t"]))
+            lo = max(0, k - RAW_ORBIT_REVS // 2)
+            pw = pulses[lo : lo + RAW_ORBIT_REVS + 1]
+        out.append((float(pw[0]), float(pw[-1])) if pw.size == RAW_ORBIT_REVS + 1 else None)
+    return out
+
+
 def _vector(row: tuple[float, float, str] | None) -> complex | None:
     if row is None or not np.isfinite(row[0]) or not np.isfinite(row[1]):
         return None
@@ -55,132 +74,164 @@ def log_windows(
     *,
     rec: Any,
     measured: Any,
-    track: Any,
+    wins: list[dict[str, Any]],
     pair: tuple[str, str] | None,
-    pulses: np.ndarray | None,
+    raw: dict[int, dict[str, list[np.ndarray]]] | None,
     stream: Any,
 ) -> dict[str, int]:
-    """Log every window; returns counts (``dwell``, ``ramp`` windows, ``orbits``)."""
-    from rotorlab.signal.orbit import to_yz
+    """Log every window of :func:`windows` in bulk (one ``send_columns`` per entity; a
+    window without an item gets an empty batch, which draws nothing). ``raw`` holds the
+    raw-orbit samples per window index and probe (see :func:`raw_orbit_spans`).
 
-    wins = windows(track)
-    spectra: dict[float, dict[str, Any]] = {}
-    for name, rpm, sp in getattr(measured, "spectra", []) or []:
-        spectra.setdefault(float(rpm), {})[name] = sp
-    probes = sorted({p for w in wins for p, _ in w["rows"]})
-    dirs = None if pair is None else [rec.probes[q].direction_deg for q in pair]
-    counts = {"dwell": 0, "ramp": 0, "orbits": 0}
-    for w in wins:
-        counts[w["kind"]] += 1
-        stream.set_time("time", duration=w["t"])
-        if pair is not None:
-            for n in (1, 2):
-                pa, pb = _vector(w["rows"].get((pair[0], n))), _vector(w["rows"].get((pair[1], n)))
-                if pa is None or pb is None:
-                    stream.log(f"window/orbit/{n}X", rr.Clear(recursive=False))
-                    continue
-                y, z = to_yz(
-                    np.array([pa]), np.array([pb]), direction1_deg=dirs[0], direction2_deg=dirs[1]
-                )
-                th = np.linspace(0.0, 2 * np.pi, 181)
-                e = np.exp(1j * n * th)
-                path = np.c_[(y[0] * e).real, -(z[0] * e).real] * UM_PER_M
-                stream.log(
-                    f"window/orbit/{n}X",
-                    rr.LineStrips2D(
-                        [path],
-                        colors=ORDER_COLORS[n],
-                        radii=rr.Radius.ui_points(2.0 if n == 1 else 1.5),
-                        draw_order=10.0 + n,
-                    ),
-                )
-                counts["orbits"] += 1
-            _raw_orbit(rr, rec, pair, dirs, pulses, w, stream, to_yz)
-        _spectrum(rr, spectra, w, stream)
-        _vectors(rr, probes, w, stream)
-        _info(rr, w, stream)
+    Returns counts (``dwell``, ``ramp`` windows, ``orbits``).
+    """
+    from rotorlab.viz.rerun_signals import NsTimeColumn
+
+    if not wins:
+        return {"dwell": 0, "ramp": 0, "orbits": 0}
+    times = NsTimeColumn.from_seconds(np.array([w["t"] for w in wins]))
+    counts = {
+        "dwell": sum(w["kind"] == "dwell" for w in wins),
+        "ramp": sum(w["kind"] == "ramp" for w in wins),
+        "orbits": 0,
+    }
+    if pair is not None:
+        dirs = [rec.probes[q].direction_deg for q in pair]
+        for n in (1, 2):
+            paths = [_filtered_orbit(w, pair, dirs, n) for w in wins]
+            counts["orbits"] += sum(p is not None for p in paths)
+            _send_strips(rr, stream, f"window/orbit/{n}X", times, paths)
+            stream.log(
+                f"window/orbit/{n}X",
+                rr.LineStrips2D.from_fields(
+                    colors=ORDER_COLORS[n],
+                    radii=rr.Radius.ui_points(2.0 if n == 1 else 1.5),
+                    draw_order=10.0 + n,
+                ),
+                static=True,
+            )
+        paths = [_raw_orbit((raw or {}).get(k, {}), pair, dirs) for k in range(len(wins))]
+        _send_strips(rr, stream, "window/orbit/raw", times, paths)
+        stream.log(
+            "window/orbit/raw",
+            rr.LineStrips2D.from_fields(
+                colors=(150, 150, 150), radii=rr.Radius.ui_points(0.8), draw_order=5.0
+            ),
+            static=True,
+        )
+    _spectra(rr, measured, wins, stream)
+    _vectors(rr, wins, times, stream)
+    stream.send_columns(
+        "window/info",
+        indexes=[times],
+        columns=rr.TextDocument.columns(
+            text=[_info(w) for w in wins], media_type=["text/markdown"] * len(wins)
+        ),
+    )
     return counts
 
 
-def _raw_orbit(rr, rec, pair, dirs, pulses, w, stream, to_yz) -> None:
-    """Raw y-z path of whole revolutions: the last ones of a dwell, the ones around a ramp
-    window's centre (about their mean: the 0X offset is the static position)."""
-    if pulses is None:
-        return
-    if w["kind"] == "dwell":
-        pw = pulses[(pulses >= w["span"][0]) & (pulses <= w["span"][1])][-RAW_ORBIT_REVS - 1 :]
-    else:
-        k = int(np.searchsorted(pulses, w["t"]))
-        lo = max(0, k - RAW_ORBIT_REVS // 2)
-        pw = pulses[lo : lo + RAW_ORBIT_REVS + 1]
-    if pw.size < RAW_ORBIT_REVS + 1:
-        stream.log("window/orbit/raw", rr.Clear(recursive=False))
-        return
-    a, b = float(pw[0]), float(pw[-1])
-    s1, s2 = rec.read(pair[0], t_start=a, t_stop=b), rec.read(pair[1], t_start=a, t_stop=b)
-    if s1.samples.size != s2.samples.size or not s1.samples.size:
-        stream.log("window/orbit/raw", rr.Clear(recursive=False))
-        return
-    y, z = to_yz(s1.samples, s2.samples, direction1_deg=dirs[0], direction2_deg=dirs[1])
-    y, z = y - y.mean(), z - z.mean()
-    stream.log(
-        "window/orbit/raw",
-        rr.LineStrips2D(
-            [np.c_[y, -z] * UM_PER_M],
-            colors=(150, 150, 150),
-            radii=rr.Radius.ui_points(0.8),
-            draw_order=5.0,
-        ),
+def _send_strips(rr, stream, path, times, paths) -> None:
+    strips = [p for p in paths if p is not None]
+    lengths = [0 if p is None else 1 for p in paths]
+    stream.send_columns(
+        path,
+        indexes=[times],
+        columns=rr.LineStrips2D.columns(strips=strips).partition(lengths),
     )
 
 
-def _spectrum(rr, spectra, w, stream) -> None:
-    """Full spectrum of the probe pair (else one probe's) of a dwell; cleared on ramps,
-    which have no spectrum."""
-    sp = _nearest(spectra, w["rpm"]) if w["kind"] == "dwell" else {}
-    if not sp:
-        stream.log("window/spectrum", rr.Clear(recursive=False))
-        return
-    full = [v for name, v in sp.items() if "+" in name]
-    fmax = SPECTRUM_MAX_ORDER * w["rpm"] / 60.0
-    if full:
-        f = np.concatenate([-full[0].freq_hz[:0:-1], full[0].freq_hz])
-        a = np.concatenate([full[0].backward_m[:0:-1], full[0].forward_m])
-    else:
-        f, a = sp[sorted(sp)[0]]
-    lim = np.abs(f) <= fmax
-    stream.log(
-        "window/spectrum", rr.BarChart(a[lim] * UM_PER_M, abscissa=f[lim], color=SPECTRUM_COLOR)
-    )
+def _filtered_orbit(w, pair, dirs, n) -> np.ndarray | None:
+    from rotorlab.signal.orbit import to_yz
+
+    pa, pb = _vector(w["rows"].get((pair[0], n))), _vector(w["rows"].get((pair[1], n)))
+    if pa is None or pb is None:
+        return None
+    y, z = to_yz(np.array([pa]), np.array([pb]), direction1_deg=dirs[0], direction2_deg=dirs[1])
+    e = np.exp(1j * n * np.linspace(0.0, 2 * np.pi, 181))
+    return np.c_[(y[0] * e).real, -(z[0] * e).real] * UM_PER_M
 
 
-def _vectors(rr, probes, w, stream) -> None:
-    vec, cols, labels, amps = [], [], [], []
-    for p in probes:
-        for n in (1, 2):
-            x = _vector(w["rows"].get((p, n)))
-            if x is None:
-                continue
-            x = x * UM_PER_M
-            vec.append((x.real, -x.imag))
-            cols.append(ORDER_COLORS[n])
-            labels.append(f"{p} {n}X {abs(x):.3g} um / {w['rows'][(p, n)][1]:.0f} deg")
-            amps.append(abs(x))
-    if not vec:
-        stream.log("window/vectors", rr.Clear(recursive=False))
-        return
-    # labels only on vectors long enough to be told apart (all values: /window/info)
-    big = np.array(amps) >= 0.1 * max(amps)
-    labels = [lab if b else "" for lab, b in zip(labels, big, strict=True)]
-    stream.log(
+def _raw_orbit(pieces, pair, dirs) -> np.ndarray | None:
+    """Raw y-z path of the window's revolutions about its mean (the 0X offset is the static
+    position), drawn as (y, -z) [um]."""
+    from rotorlab.signal.orbit import to_yz
+
+    s1 = np.concatenate(pieces.get(pair[0], [np.empty(0)]))
+    s2 = np.concatenate(pieces.get(pair[1], [np.empty(0)]))
+    if s1.size != s2.size or not s1.size:
+        return None
+    y, z = to_yz(s1, s2, direction1_deg=dirs[0], direction2_deg=dirs[1])
+    return np.c_[y - y.mean(), -(z - z.mean())] * UM_PER_M
+
+
+def _spectra(rr, measured, wins, stream) -> None:
+    """Full spectrum of the probe pair (else one probe's) on dwells; cleared on the other
+    windows (ramps have no spectrum)."""
+    from rotorlab.viz.rerun_signals import NsTimeColumn
+
+    table: dict[float, dict[str, Any]] = {}
+    for name, rpm, sp in getattr(measured, "spectra", []) or []:
+        table.setdefault(float(rpm), {})[name] = sp
+    t_on, vals, absc, t_off = [], [], [], []
+    for w in wins:
+        sp = _nearest(table, w["rpm"]) if w["kind"] == "dwell" else {}
+        if not sp:
+            t_off.append(w["t"])
+            continue
+        full = [v for name, v in sp.items() if "+" in name]
+        if full:
+            f = np.concatenate([-full[0].freq_hz[:0:-1], full[0].freq_hz])
+            a = np.concatenate([full[0].backward_m[:0:-1], full[0].forward_m])
+        else:
+            f, a = sp[sorted(sp)[0]]
+        lim = np.abs(f) <= SPECTRUM_MAX_ORDER * w["rpm"] / 60.0
+        t_on.append(w["t"])
+        vals.append(a[lim] * UM_PER_M)
+        absc.append(f[lim])
+    for t, v, f in zip(t_on, vals, absc, strict=True):
+        stream.set_time("time", duration=t)
+        stream.log("window/spectrum", rr.BarChart(v, abscissa=f, color=SPECTRUM_COLOR))
+    if t_off:
+        stream.send_columns(
+            "window/spectrum",
+            indexes=[NsTimeColumn.from_seconds(np.array(t_off))],
+            columns=rr.Clear.columns(is_recursive=[False] * len(t_off)),
+        )
+
+
+def _vectors(rr, wins, times, stream) -> None:
+    probes = sorted({p for w in wins for p, _ in w["rows"]})
+    vec, cols, labels, lengths = [], [], [], []
+    for w in wins:
+        amps, labs, m = [], [], 0
+        for p in probes:
+            for n in (1, 2):
+                x = _vector(w["rows"].get((p, n)))
+                if x is None:
+                    continue
+                x = x * UM_PER_M
+                vec.append((x.real, -x.imag))
+                cols.append(ORDER_COLORS[n])
+                labs.append(f"{p} {n}X {abs(x):.3g} um / {w['rows'][(p, n)][1]:.0f} deg")
+                amps.append(abs(x))
+                m += 1
+        # labels only on vectors long enough to be told apart (all values: /window/info)
+        labels += [lab if a >= 0.1 * max(amps) else "" for lab, a in zip(labs, amps, strict=True)]
+        lengths.append(m)
+    stream.send_columns(
         "window/vectors",
-        rr.Arrows2D(
-            vectors=np.array(vec), colors=cols, labels=labels, radii=rr.Radius.ui_points(2.0)
-        ),
+        indexes=[times],
+        columns=rr.Arrows2D.columns(
+            vectors=np.array(vec).reshape(-1, 2), colors=cols, labels=labels
+        ).partition(lengths),
+    )
+    stream.log(
+        "window/vectors", rr.Arrows2D.from_fields(radii=rr.Radius.ui_points(2.0)), static=True
     )
 
 
-def _info(rr, w, stream) -> None:
+def _info(w) -> str:
     a, b = w["span"]
     span = f"t = {a:.2f} .. {b:.2f} s" if w["kind"] == "dwell" else f"centre t = {a:.2f} s"
     lines = [f"### {w['kind']} window {w['rpm']:.1f} rpm, {span}", ""]
@@ -190,7 +241,7 @@ def _info(rr, w, stream) -> None:
     ]
     for (p, n), (amp, ph, fl) in sorted(w["rows"].items()):
         lines.append(f"| {p} | {n}X | {amp * UM_PER_M:.4g} | {ph:.1f} | {fl} |")
-    stream.log("window/info", rr.TextDocument("\n".join(lines), media_type="text/markdown"))
+    return "\n".join(lines)
 
 
 def _nearest(table: dict[float, Any], rpm: float, tol_rpm: float = 0.5) -> Any:

@@ -253,6 +253,15 @@ def test_orbit_and_vectors_per_window(view):
         np.testing.assert_allclose(xy[0], [row["disk_y"], -row["disk_z"]], rtol=1e-5, atol=1e-6)
         assert np.max(np.abs(xy[:, 0])) == pytest.approx(TRUE["disk_y"][1], rel=0.01)
         assert np.max(np.abs(xy[:, 1])) == pytest.approx(TRUE["disk_z"][1], rel=0.01)
+    # raw orbit of the first dwell: its last 4 whole revolutions of samples, about the mean
+    rec, pulses = view["rec"], view["rec"].tacho_times()
+    i = np.flatnonzero(seg == "dwell")[0]
+    pw = pulses[(pulses >= tr.extra["t_start_s"][i]) & (pulses <= tr.extra["t_stop_s"][i])][-5:]
+    y = rec.read("disk_y", t_start=pw[0], t_stop=pw[-1]).samples * 1e6
+    z = rec.read("disk_z", t_start=pw[0], t_stop=pw[-1]).samples * 1e6
+    t, raw = _column(data["/window/orbit/raw"], "LineStrips2D:strips")
+    first = np.stack(raw[np.flatnonzero(np.abs(t - tr.extra["t_start_s"][i]) < 1e-9)[0]])
+    np.testing.assert_allclose(first, np.c_[y - y.mean(), -(z - z.mean())], rtol=1e-5, atol=1e-5)
     # spectra on dwells only: cleared at ramp windows
     t = (
         np.concatenate(
