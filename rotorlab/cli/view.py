@@ -45,6 +45,8 @@ def run(args: argparse.Namespace) -> int:
     src = args.recording or args.test_log
     if not Path(src).exists():
         raise RotorlabError("no such file or folder", path=src)
+    if args.model and not Path(args.model).exists():
+        raise RotorlabError("model file not found", path=args.model)
     save = args.save
     if save is None and not args.spawn:
         save = f"{Path(src).stem or 'view'}.rrd"
