@@ -183,3 +183,22 @@ def test_rrd_option_calls_the_rerun_view_and_links_it(capsys, tmp_path, monkeypa
     meta = json.loads((rep / "metrics.json").read_text())
     assert meta["files"]["rrd"] == "../view.rrd"  # relative to the report folder
     assert 'href="../view.rrd"' in (rep / "report.html").read_text()
+
+
+def test_engine_input_errors_are_one_line(capsys, tmp_path):
+    """Errors the correlation itself raises (update keys, test-log content) reach the user
+    as one line naming the file and key, and nothing is written."""
+    tl = ROOT / "analysis" / "testlogs" / "thesis_aniso.toml"
+    rep = tmp_path / "rep"
+    base = ["correlate", "--model", str(MODEL), "--report", str(rep), "--quiet"]
+    err = _err(capsys, [*base, "--test-log", str(tl), "--update", "bearings.k_q_N_per_m"])
+    assert f"{MODEL.relative_to(ROOT)}" in err or str(MODEL) in err
+    assert "[bearings.k_q_N_per_m]: not a key of this model file" in err
+    assert len(err.strip().splitlines()) == 1
+    err = _err(capsys, [*base, "--test-log", str(tl), "--update", "name"])
+    assert "[name]: the value at 'name' is not a number" in err
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[[unstable]]\nlo_rpm = 700\nhi_rpm = 600\n")
+    err = _err(capsys, [*base, "--test-log", str(bad)])
+    assert f"{bad} [unstable]: unknown key 'unstable'" in err
+    assert not rep.exists()
