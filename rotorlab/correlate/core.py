@@ -186,6 +186,10 @@ def correlate(
     else:
         model_obj = model
     inputs["model"] = {**_input_entry(model_path), "name": getattr(model_obj, "name", "")}
+    if update:
+        from rotorlab.correlate.update import check_update_keys
+
+        check_update_keys(model_path if model_path is not None else model_obj, update)
     tick("reading input", 0.0)
     probe_info: dict[str, tuple[float, float]] = {}
     log: TestLog | None = None

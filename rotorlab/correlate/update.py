@@ -74,6 +74,29 @@ def parse_update_keys(keys: str | Sequence[str]) -> list[tuple[str, tuple[float,
     return out
 
 
+def check_update_keys(model: Any, keys: str | Sequence[str]) -> list[ParameterRef]:
+    """Resolve the update keys against the model file (fails fast, before any solving)."""
+    if not isinstance(model, str | Path):
+        raise CorrelationInputError(
+            "model updating needs the model file (parameters are its key paths); "
+            "pass model= as a path",
+            key="--update",
+        )
+    path = Path(model)
+    data = tomllib.loads(path.read_bytes().decode("utf-8"))
+    refs = []
+    for key, b in parse_update_keys(keys):
+        ref = resolve(data, key, path=path)
+        if b is None and ref.initial == 0.0:
+            raise ParameterKeyError(
+                f"{key} starts at 0: give bounds as {key}=LO:HI (in {ref.unit or 'its unit'})",
+                path=path,
+                key=key,
+            )
+        refs.append(ref)
+    return refs
+
+
 class _Evaluator:
     """Model features for a parameter vector (cached)."""
 
@@ -380,7 +403,7 @@ def update_model(
     after = ev.metrics(p)
     m, n = sol.fun.size, len(refs)
     chi2 = float(np.sum(sol.fun**2))
-    free = (sol.active_mask == 0) & (sol.x > 1e-6) & (sol.x < 1 - 1e-6)
+    free = (sol.active_mask == 0) & (sol.x > 1e-4) & (sol.x < 1 - 1e-4)  # bound: 1e-4 of range
     std = np.full(n, np.nan)
     if free.any():
         J = np.asarray(sol.jac)[:, free]
