@@ -648,9 +648,18 @@ def plot_update(update: Any) -> Figure:
     params = list(getattr(update, "parameters", ()) or ())
     before = dict(getattr(update, "before", {}) or {})
     after = dict(getattr(update, "after", {}) or {})
-    keys = [k for k in before if k in after and np.isfinite(before[k]) and np.isfinite(after[k])]
+    keys = [
+        k
+        for k in before
+        if k in after
+        and not k.startswith("n_")  # counts (pairs, residuals) are listed in the table only
+        and before[k] is not None
+        and after[k] is not None
+        and np.isfinite(before[k])
+        and np.isfinite(after[k])
+    ]
     fig, axes = _figure(
-        1, 2, size=(10.0, 1.8 + 0.45 * max(len(params), len(keys), 2)), width_ratios=(1, 1)
+        1, 2, size=(11.0, 1.8 + 0.55 * max(len(params), len(keys), 2)), width_ratios=(1, 1)
     )
     ax_p, ax_m = axes[0, 0], axes[0, 1]
     if params:
@@ -662,16 +671,13 @@ def plot_update(update: Any) -> Figure:
         colors = ["tab:orange" if p.at_bound else "tab:green" for p in params]
         ax_p.barh(y, ratio - 1.0, left=1.0, color=colors, alpha=0.8, height=0.35)
         ax_p.errorbar(ratio, y, xerr=err, fmt="none", color="k", lw=0.8, capsize=3)
-        for yy, p, rr in zip(y, params, ratio, strict=True):
+        labels = []
+        for p, rr in zip(params, ratio, strict=True):
             unit = getattr(p, "unit", "") or ""
-            ax_p.annotate(
-                f"{p.initial:.4g} → {p.final:.4g} {unit} (x{rr:.3g})"
-                + (", at bound" if p.at_bound else ""),
-                (1.0, yy),
-                xytext=(0, 9),
-                textcoords="offset points",
-                ha="center",
-                fontsize=7,
+            change = f"x{rr:.3g}" if np.isfinite(rr) else "initial 0: no ratio"
+            labels.append(
+                f"{p.key}\n{p.initial:.4g} → {p.final:.4g} {unit} ({change}"
+                + (", at bound)" if p.at_bound else ")")
             )
         ax_p.axvline(1.0, color="k", lw=0.8)
         fin = np.concatenate((ratio - err, ratio + err, [1.0]))
@@ -680,7 +686,7 @@ def plot_update(update: Any) -> Figure:
         ax_p.set_xlim(1.0 - half, 1.0 + half)
         ax_p.set_ylim(-0.7, len(params) - 0.3)
         ax_p.set_yticks(y)
-        ax_p.set_yticklabels([p.key for p in params], fontsize=7)
+        ax_p.set_yticklabels(labels, fontsize=7)
         ax_p.set_xlabel("final / initial value [-] (±1σ; orange: at a bound)")
         ax_p.grid(True, axis="x", alpha=0.3)
         ax_p.set_title("updated parameters", fontsize=9)
@@ -705,10 +711,10 @@ def plot_update(update: Any) -> Figure:
         ax_m.set_yticks(y)
         ax_m.set_yticklabels(keys, fontsize=7)
         ax_m.set_xlabel("metric relative to its value before updating [-]")
-        ax_m.set_xlim(0, 1.6 * max(1.0, float(np.nanmax(a / scale))))
+        ax_m.set_xlim(0, 1.55 * max(1.0, float(np.nanmax(a / scale))))
         ax_m.legend(fontsize=7, loc="lower right")
         ax_m.grid(True, axis="x", alpha=0.3)
-        ax_m.set_title("mismatch metrics before / after updating (units in names)", fontsize=9)
+        ax_m.set_title("mismatch before / after updating (unit in the name)", fontsize=9)
     else:
         ax_m.text(0.5, 0.5, "no metrics", ha="center", va="center", transform=ax_m.transAxes)
         ax_m.set_axis_off()
