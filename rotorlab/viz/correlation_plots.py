@@ -547,12 +547,12 @@ def plot_campbell_correlation(
                 float(r.speed_rpm),
                 n * float(r.speed_rpm) * k,
                 "o",
-                ms=8,
+                ms=6 if mfc != "white" else 10,  # filled measured dot visible inside the ring
                 mec=MEASURED_COLOR if mfc != "white" else PREDICTED_COLOR,
-                mfc=mfc,
+                mfc=mfc if mfc != "white" else "none",
                 mew=1.5,
                 ls="none",
-                zorder=5,
+                zorder=6 if mfc != "white" else 5,
                 label=f"{name} resonance" if first else None,
             )
             band = getattr(r, "band_rpm", None)
