@@ -10,8 +10,10 @@ Measured tracks, model predictions and test logs all describe their features wit
   speed is not reported: the curve rises into the flagged range), whose *log* prominence is at
   least ``min_ratio`` (the peak is ``min_ratio`` times higher than the higher of the two
   minima that separate it from higher peaks) and whose amplitude is at least
-  ``min_amplitude_rel`` of the probe's largest amplitude over the orders searched (the
-  weak higher orders of periodic systems peak at every resonance). Log prominence makes
+  ``min_amplitude_rel`` of the curve's largest amplitude (5 % for measured curves by
+  default: noise; :func:`rotorlab.solve.response_sweep` uses 1e-3 of the probe's largest
+  amplitude over all orders, since the weak higher orders of periodic systems peak at
+  every resonance). Log prominence makes
   the rule scale-free: it finds the same peaks in micrometre rig data and in the
   (unbounded) response of an undamped model. The peak speed is refined by a parabola
   through the log amplitudes of the peak point and its neighbours; model predictions
@@ -338,7 +340,7 @@ def find_resonances(
     exclude_flags: Iterable[str] = EXCLUDE_FLAGS,
     directions_deg: dict[str, float] | None = None,
     min_ratio: float = 1.5,
-    min_amplitude_rel: float = 1e-3,
+    min_amplitude_rel: float = 0.05,
 ) -> list[Resonance]:
     """Resonances of an order track, per probe and order (see the module docstring).
 
@@ -374,7 +376,6 @@ def find_resonances(
         flagged = {
             m: track.speed_rpm[(track.probe == p) & (track.order == m) & bad] for m in orders
         }
-        top = max((float(np.max(c[1])) for c in curves.values() if c[1].size), default=0.0)
         for m, (s, a, ph) in curves.items():
             out += curve_resonances(
                 s,
@@ -385,7 +386,7 @@ def find_resonances(
                 order=m,
                 direction_deg=float(dirs.get(p, _NAN)),
                 min_ratio=min_ratio,
-                floor_m=min_amplitude_rel * top,
+                floor_m=min_amplitude_rel * (float(np.max(a)) if a.size else 0.0),
                 excluded_rpm=flagged[m],
             )
     out.sort(key=lambda r: (r.speed_rpm, r.probe, r.order))

@@ -13,9 +13,12 @@ from typing import Any
 
 from rotorlab._lazy import lazy_attributes
 
+# ``predict`` is both a submodule and its function: import the function eagerly, otherwise
+# the first ``import rotorlab.correlate.predict`` would bind the *module* to this name
+from rotorlab.correlate.predict import predict as predict  # noqa: E402
+
 _LAZY: dict[str, str] = {
     "correlate": "rotorlab.correlate.core:correlate",
-    "predict": "rotorlab.correlate.predict:predict",
     "Prediction": "rotorlab.correlate.predict:Prediction",
     "CorrelationInputError": "rotorlab.correlate.predict:CorrelationInputError",
     "load_test_log": "rotorlab.correlate.testlog:load_test_log",
