@@ -35,7 +35,8 @@ MEAS_RES = (240, 240, 240)
 PRED_RES = (255, 150, 30)
 GRID = (70, 70, 70)
 HATCH_STEP = 5.0  # view units between hatch lines
-LABEL_GAP = 70.0  # view units a speed label needs
+LABEL_GAP = 70.0  # view units a speed label needs (width)
+LABEL_ROW = 38.0  # and its height
 AXIS = (170, 170, 170)
 CURSOR = (255, 220, 0)
 
@@ -185,8 +186,8 @@ def _band(rr, stream, path, fr, ranges, color, upper: bool) -> None:
     )
 
 
-def _vlines(rr, stream, path, fr, res, color, tag) -> None:
-    """Resonance speeds as vertical lines, the speed written inside the top of the frame."""
+def _vlines(rr, stream, path, fr, res, color) -> None:
+    """Resonance speeds as vertical lines (labels: :func:`_resonance_labels`)."""
     if not res:
         return
     sp = np.array([r[0] for r in res], float)
@@ -198,17 +199,32 @@ def _vlines(rr, stream, path, fr, res, color, tag) -> None:
         rr.AnyValues(speed_rpm=sp, order=np.array([r[2] for r in res], float)),
         static=True,
     )
-    # labels inside the top of the frame, in up to 3 rows where speeds are close
-    base = -HEIGHT + (14.0 if tag == "meas" else 56.0)
-    rows_end = [-np.inf, -np.inf, -np.inf]
+
+
+def _resonance_labels(rr, stream, fr, meas, pred) -> None:
+    """Speeds of both sides' resonances written inside the top of the frame, in up to
+    3 rows where labels would overlap (one label needs LABEL_GAP x LABEL_ROW view units)."""
+    items = [(r[0], MEAS_RES) for r in meas] + [(r[0], PRED_RES) for r in pred]
+    if not items:
+        return
+    x = fr.xy(np.array([i[0] for i in items], float), np.ones(len(items)))[:, 0]
+    rows_end = [-np.inf] * 3
     ys = np.empty(x.size)
-    for k in np.argsort(x):
+    for k in np.argsort(x, kind="stable"):
         free = [i for i, e in enumerate(rows_end) if x[k] - e > LABEL_GAP]
         row = free[0] if free else int(np.argmin(rows_end))
         rows_end[row] = x[k]
-        ys[k] = base + 14.0 * row
-    _label_points(
-        rr, stream, f"{path}/labels", np.c_[x, ys], [f"{r[0]:.0f}" for r in res], color=color
+        ys[k] = -HEIGHT + 16.0 + LABEL_ROW * row
+    stream.log(
+        f"{fr.path}/resonance/labels",
+        rr.Points2D(
+            np.c_[x, ys],
+            labels=[f"{i[0]:.0f}" for i in items],
+            colors=[i[1] for i in items],
+            radii=0.5,
+            show_labels=True,
+        ),
+        static=True,
     )
 
 
@@ -226,7 +242,7 @@ def draw_legend(rr: Any, stream: Any, fr: Frame, entries: list[tuple[str, tuple]
             np.c_[x, y],
             labels=[e[0] for e in entries],
             colors=[e[1][:3] for e in entries],
-            radii=3.0,
+            radii=0.5,
             show_labels=True,
         ),
         static=True,
@@ -334,24 +350,11 @@ def log_speed_plots(rr: Any, content: SpeedContent, *, stream: Any) -> dict[str,
                 PRED_BAND,
                 upper=False,
             )
-            _vlines(
-                rr,
-                stream,
-                f"{fr.path}/resonance/measured",
-                fr,
-                [r for r in content.measured_resonances if r[1] in (p, "")],
-                MEAS_RES,
-                "meas",
-            )
-            _vlines(
-                rr,
-                stream,
-                f"{fr.path}/resonance/predicted",
-                fr,
-                [r for r in content.predicted_resonances if r[1] in (p, "")],
-                PRED_RES,
-                "model",
-            )
+            meas = [r for r in content.measured_resonances if r[1] in (p, "")]
+            pred = [r for r in content.predicted_resonances if r[1] in (p, "")]
+            _vlines(rr, stream, f"{fr.path}/resonance/measured", fr, meas, MEAS_RES)
+            _vlines(rr, stream, f"{fr.path}/resonance/predicted", fr, pred, PRED_RES)
+            _resonance_labels(rr, stream, fr, meas, pred)
             for n in (1, 2):
                 counts.update(_predicted_curve(rr, stream, fr, kind, content.predicted, p, n))
                 counts.update(_measured_points(rr, stream, fr, kind, content.measured, p, n))
