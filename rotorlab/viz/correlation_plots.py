@@ -386,6 +386,26 @@ def plot_bode(
     return fig
 
 
+def _label_points(theta: np.ndarray, r: np.ndarray, n_max: int) -> list[int]:
+    """Indices of polar points to label with their speed: first, last, then the largest
+    radii, skipping any point closer than 12 % of the largest radius to a labelled one
+    (labels of the small low-speed vectors would pile up at the centre)."""
+    if r.size == 0:
+        return []
+    xy = np.column_stack((r * np.sin(theta), r * np.cos(theta)))
+    min_sep = 0.12 * float(np.max(r))
+    order = [0, r.size - 1] + [int(i) for i in np.argsort(-r)]
+    chosen: list[int] = []
+    for i in order:
+        if len(chosen) >= n_max:
+            break
+        if i in chosen:
+            continue
+        if all(np.hypot(*(xy[i] - xy[j])) >= min_sep for j in chosen):
+            chosen.append(i)
+    return sorted(chosen)
+
+
 def _resonance_on_panel(r: Any, probe: str, order: int, direction_deg: float) -> bool:
     if int(getattr(r, "order", order)) != order:
         return False
@@ -435,10 +455,7 @@ def plot_polar(
         th, r = np.radians(ph[~bad]), a[~bad] * UM_PKPK
         r_meas = r
         ax.plot(th, r, "o-", color=MEASURED_COLOR, ms=5, lw=0.8, label=measured_label)
-        keep = np.unique(
-            np.linspace(0, max(len(r) - 1, 0), min(n_speed_labels, len(r))).astype(int)
-        )
-        for k in keep:
+        for k in _label_points(th, r, n_speed_labels):
             ax.annotate(
                 f"{rpm[~bad][k]:.0f}",
                 (th[k], r[k]),
