@@ -62,7 +62,7 @@ def build_blueprint(
                     origin="/window/vectors", name="1X/2X vectors [um] (Re right, Im up)"
                 ),
                 rrb.BarChartView(
-                    origin="/window/spectrum", name="full spectrum [um] vs [Hz] (dwells)"
+                    origin="/window/spectrum", name="full spectrum [um] vs [Hz], < 0: backward"
                 ),
             )
         )

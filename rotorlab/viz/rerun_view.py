@@ -350,7 +350,12 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
     from rotorlab.viz import rerun_signals as sig
     from rotorlab.viz.rerun_blueprint import build_blueprint
     from rotorlab.viz.rerun_speed import frame_bounds, log_speed_plots
-    from rotorlab.viz.rerun_windows import log_windows, raw_orbit_spans, windows
+    from rotorlab.viz.rerun_windows import (
+        log_windows,
+        ramp_spectrum_spans,
+        raw_orbit_spans,
+        windows,
+    )
 
     c = inp.content
     rec = inp.rec
@@ -374,7 +379,9 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
         bar = _bar(progress, rec, probes)
         if rec is not None:
             wins = windows(inp.measured.to_ordertrack()) if has_windows else []
-            spans = raw_orbit_spans(wins, inp.pulses) if pair is not None else []
+            spans = []
+            if pair is not None:  # raw orbits, then the ramp windows' spectrum spans
+                spans = raw_orbit_spans(wins, inp.pulses) + ramp_spectrum_spans(wins)[0]
             raw: dict[int, dict[str, list]] = {}
             sig.log_raw(
                 rr,
@@ -403,7 +410,8 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
                 inp.shown.append(
                     f"{n['dwell']} dwell and {n['ramp']} ramp windows: filtered orbits "
                     f"({n['orbits']}), order vectors; raw orbits where the keyphasor gives "
-                    "revolutions; spectra on dwells (none on ramps)"
+                    "revolutions; full spectra (dwells: the tracker's; ramp windows: "
+                    "the 2 s block of the ramp around the centre)"
                 )
             if pair is None:
                 inp.omitted.append(

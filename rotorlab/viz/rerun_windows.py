@@ -22,6 +22,12 @@ RAW_ORBIT_REVS = 4
 #: Spectra are drawn up to this many times the 1X frequency.
 SPECTRUM_MAX_ORDER = 10.0
 SPECTRUM_COLOR = (180, 120, 220)
+#: Length of the time blocks whose samples give the ramp windows' full spectra [s] (the
+#: speed changes within a block: lines are smeared by the ramp rate times this span).
+RAMP_SPECTRUM_S = 2.0
+#: Finest frequency resolution of the ramp-window spectra [Hz] (the tracker's dwell spectra:
+#: 0.5 Hz); the segment is the largest power of two of samples within it and the span.
+RAMP_SPECTRUM_RES_HZ = 0.5
 
 
 def windows(track: Any) -> list[dict[str, Any]]:
@@ -61,6 +67,29 @@ def raw_orbit_spans(wins: list[dict[str, Any]], pulses: np.ndarray | None) -> li
             pw = pulses[lo : lo + RAW_ORBIT_REVS + 1]
         out.append((float(pw[0]), float(pw[-1])) if pw.size == RAW_ORBIT_REVS + 1 else None)
     return out
+
+
+def ramp_spectrum_spans(wins: list[dict[str, Any]]) -> tuple[list, list]:
+    """Spans [s] whose samples give the ramp windows' full spectra, and per window the index
+    of its span (``None`` for dwells, which use the tracker's spectra).
+
+    The spans are the consecutive RAMP_SPECTRUM_S blocks of the time axis; a ramp window
+    takes the block containing its centre (ramp windows are closer than the span, so one
+    spectrum serves several windows and none is computed twice).
+    """
+    spans: list[tuple[float, float]] = []
+    index: dict[int, int] = {}
+    of_window: list[int | None] = []
+    for w in wins:
+        if w["kind"] != "ramp":
+            of_window.append(None)
+            continue
+        b = int(np.floor(w["t"] / RAMP_SPECTRUM_S))
+        if b not in index:
+            index[b] = len(spans)
+            spans.append((b * RAMP_SPECTRUM_S, (b + 1) * RAMP_SPECTRUM_S))
+        of_window.append(index[b])
+    return spans, of_window
 
 
 def _vector(row: tuple[float, float, str] | None) -> complex | None:
@@ -119,7 +148,22 @@ def log_windows(
             ),
             static=True,
         )
-    _spectra(rr, measured, wins, stream)
+    _, span_of = ramp_spectrum_spans(wins)
+    spec_raw = {j: (raw or {}).get(len(wins) + j, {}) for j in span_of if j is not None}
+    fs = None if pair is None else rec.probes[pair[0]].sample_rate_hz
+    rot = -1 if (rec.metadata.rotation_sense or "positive_x") == "negative_x" else 1
+    _spectra(
+        rr,
+        measured,
+        wins,
+        stream,
+        pair=pair,
+        dirs=None if pair is None else dirs,
+        span_of=span_of,
+        span_samples=spec_raw,
+        fs=fs,
+        rotation_sign=rot,
+    )
     _vectors(rr, wins, times, stream)
     stream.send_columns(
         "window/info",
@@ -165,17 +209,26 @@ def _raw_orbit(pieces, pair, dirs) -> np.ndarray | None:
     return np.c_[y - y.mean(), -(z - z.mean())] * UM_PER_M
 
 
-def _spectra(rr, measured, wins, stream) -> None:
-    """Full spectrum of the probe pair (else one probe's) on dwells; cleared on the other
-    windows (ramps have no spectrum)."""
+def _spectra(
+    rr, measured, wins, stream, *, pair, dirs, span_of, span_samples, fs, rotation_sign
+) -> None:
+    """Full spectrum of the probe pair (else one probe's) per window: dwells from the
+    tracker's spectra, ramp windows from the samples of their span (``span_of[k]`` indexes
+    ``span_samples``; computed once per span); cleared where there is none."""
     from rotorlab.viz.rerun_signals import NsTimeColumn
 
     table: dict[float, dict[str, Any]] = {}
     for name, rpm, sp in getattr(measured, "spectra", []) or []:
         table.setdefault(float(rpm), {})[name] = sp
     t_on, vals, absc, t_off = [], [], [], []
-    for w in wins:
+    done: dict[int, dict[str, Any]] = {}  # one spectrum per span (windows share spans)
+    for k, w in enumerate(wins):
         sp = _nearest(table, w["rpm"]) if w["kind"] == "dwell" else {}
+        j = span_of[k]
+        if j is not None and pair is not None and fs:
+            if j not in done:
+                done[j] = _ramp_spectrum(span_samples.get(j, {}), pair, dirs, fs, rotation_sign, w)
+            sp = done[j]
         if not sp:
             t_off.append(w["t"])
             continue
@@ -198,6 +251,20 @@ def _spectra(rr, measured, wins, stream) -> None:
             indexes=[NsTimeColumn.from_seconds(np.array(t_off))],
             columns=rr.Clear.columns(is_recursive=[False] * len(t_off)),
         )
+
+
+def _ramp_spectrum(pieces, pair, dirs, fs, rotation_sign, w) -> dict[str, Any]:
+    from rotorlab.signal.orbit import full_spectrum, to_yz
+
+    s1 = np.concatenate(pieces.get(pair[0], [np.empty(0)]))
+    s2 = np.concatenate(pieces.get(pair[1], [np.empty(0)]))
+    if s1.size != s2.size or s1.size < fs / w["rpm"] * 60.0 * 4:  # 4 revolutions at least
+        return {}
+    y, z = to_yz(s1, s2, direction1_deg=dirs[0], direction2_deg=dirs[1])
+    # a power-of-two segment (an FFT of 40 000 points took 30x longer than of 32 768)
+    n = 2 ** int(np.floor(np.log2(min(y.size, fs / RAMP_SPECTRUM_RES_HZ))))
+    sp = full_spectrum(y, z, fs, nperseg=n, rotation_sign=rotation_sign, speed_rpm=w["rpm"])
+    return {"+".join(pair): sp}
 
 
 def _vectors(rr, wins, times, stream) -> None:

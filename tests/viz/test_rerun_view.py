@@ -262,20 +262,27 @@ def test_orbit_and_vectors_per_window(view):
     t, raw = _column(data["/window/orbit/raw"], "LineStrips2D:strips")
     first = np.stack(raw[np.flatnonzero(np.abs(t - tr.extra["t_start_s"][i]) < 1e-9)[0]])
     np.testing.assert_allclose(first, np.c_[y - y.mean(), -(z - z.mean())], rtol=1e-5, atol=1e-5)
-    # spectra on dwells only: cleared at ramp windows
-    t = (
-        np.concatenate(
-            [
-                rb.column("time").cast("int64").to_numpy()[rb.column("BarChart:values").is_valid()]
-                for rb in (c.to_record_batch() for c in data["/window/spectrum"])
-                if "BarChart:values" in rb.schema.names and "time" in rb.schema.names
-            ]
-        )
-        / 1e9
-    )
-    np.testing.assert_allclose(
-        np.unique(t), want_t[np.isin(want_t, tr.extra["t_start_s"][seg == "dwell"])], atol=1e-9
-    )
+    # full spectra at every window (dwells: the tracker's; ramps: 2 s around the centre);
+    # at +f1 the forward, at -f1 the backward 1X circle radius (flattop: 1 % on a dwell)
+    spec = {}
+    for c in data["/window/spectrum"]:
+        rb = c.to_record_batch()
+        if "BarChart:values" not in rb.schema.names or "time" not in rb.schema.names:
+            continue
+        ts = rb.column("time").cast("int64").to_numpy() / 1e9
+        for k in np.flatnonzero(rb.column("BarChart:values").is_valid()):
+            v = rb.column("BarChart:values")[k].as_py()[0]
+            f = rb.column("BarChart:abscissa")[k].as_py()[0]
+            spec[round(ts[k], 6)] = (np.asarray(v["buffer"], float), np.asarray(f["buffer"], float))
+    np.testing.assert_allclose(sorted(spec), want_t, atol=1e-6)
+    y1 = TRUE["disk_y"][1] * np.exp(-1j * np.radians(TRUE["disk_y"][2]))
+    z1 = TRUE["disk_z"][1] * np.exp(-1j * np.radians(TRUE["disk_z"][2]))
+    fwd, bwd = abs(y1 + 1j * z1) / 2, abs(np.conj(y1) + 1j * np.conj(z1)) / 2
+    i = np.flatnonzero(seg == "dwell")[0]
+    v, f = spec[round(tr.extra["t_start_s"][i], 6)]
+    f1 = tr.speed_rpm[i] / 60.0
+    assert v[np.abs(f - f1) < 1.0].max() == pytest.approx(fwd, rel=0.01)
+    assert v[np.abs(f + f1) < 1.0].max() == pytest.approx(bwd, rel=0.01)
 
 
 def test_rrd_verify(view):
