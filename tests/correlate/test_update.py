@@ -118,3 +118,28 @@ def test_aniso_update_exact_laval():
     for p in after:
         lo, hi = min(st.unstable_ranges_rpm, key=lambda x: abs(x[0] - p.predicted.lo_rpm))
         assert (p.predicted.lo_rpm, p.predicted.hi_rpm) == pytest.approx((lo, hi), abs=0.3)
+
+
+def test_fe_model_update_by_material_key():
+    # FE file: a material key path; the rig is stiffer than the model (thesis 4.3.3), so the
+    # fitted modulus rises; the resonance error shrinks (independent: the updated file's own
+    # response peak)
+    r = rotorlab.correlate(
+        model=MODELS / "laval_rigid.toml",
+        test_log=TESTLOGS / "thesis_rigid.toml",
+        update="materials.steel.E_Pa",
+    )
+    (p,) = r.update.parameters
+    assert p.unit == "Pa" and p.final > p.initial and not p.at_bound
+    assert r.update.after["chi2"] < r.update.before["chi2"]
+    data = tomllib.loads(r.update.updated_model_toml)
+    assert data["materials"]["steel"]["E_Pa"] == pytest.approx(p.final)
+    from rotorlab.solve import response_sweep
+
+    model = model_from_data(data, "updated.toml")
+    g = np.arange(420.0, 520.0, 1.0)
+    res = response_sweep(model, g * RPM_TO_RAD_S, load="gravity", flag_unstable=False)
+    peak = min((q.speed_rpm for q in res.peaks if q.order == 2), key=lambda s: abs(s - 475.0))
+    (after,) = [q for q in r.update.resonance_pairs_after if q.status == "paired"]
+    assert after.predicted.speed_rpm == pytest.approx(peak, abs=0.1)
+    assert abs(after.error_rpm) < abs(r.resonance_pairs[0].error_rpm)
