@@ -384,6 +384,24 @@ class _Solver:
         }
 
 
+def dense_grid(grid_rpm: np.ndarray, *, n: int = 50) -> np.ndarray:
+    """The measured grid with every gap wider than 1.5 ``span / n`` filled evenly to at
+    most ``span / n`` (peaks and unstable ranges between coarse dwells would otherwise be
+    missed or merged)."""
+    g = np.asarray(grid_rpm, dtype=float)
+    if g.size < 2:
+        return g
+    step = (g[-1] - g[0]) / n
+    extra = []
+    for a, b in zip(g[:-1], g[1:], strict=True):
+        if b - a > 1.5 * step:
+            k = int(np.ceil((b - a) / step))
+            extra.append(np.linspace(a, b, k + 1)[1:-1])
+    if not extra:
+        return g
+    return np.unique(np.round(np.concatenate([g, *extra]), 6))
+
+
 def _refine_grid(grid: np.ndarray, peaks_rpm: Sequence[float]) -> np.ndarray:
     """Points added around each peak: the peak and +-1/4, +-1/2 of the local spacing."""
     extra = []
@@ -510,6 +528,13 @@ def predict(
                     f"measured probe {a!r} compared with model probe {b!r} (direction match)"
                 )
     check_speeds(grid, base, use_orders or [1], where="measured speeds")
+    dense = dense_grid(grid)
+    if dense.size > grid.size:
+        notes.append(
+            f"the prediction adds {dense.size - grid.size} speeds in the gaps of the measured "
+            f"grid wider than {1.5 * (grid[-1] - grid[0]) / 50:.3g} rpm, so that peaks and "
+            "unstable ranges between measured speeds are found"
+        )
     dirs = {
         a: next(p.direction_deg for p in model_probes if p.name == b) for a, b in probe_map.items()
     }
@@ -528,7 +553,7 @@ def predict(
     tick("prediction: stability", 0.0)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        sgrid = grid if stability_grid_rpm is None else np.asarray(stability_grid_rpm, float)
+        sgrid = dense if stability_grid_rpm is None else np.asarray(stability_grid_rpm, float)
         st = (
             reuse.stability
             if reuse is not None and stability_grid_rpm is None
@@ -558,7 +583,7 @@ def predict(
         )
     tick("prediction: responses", 0.3)
     keys = (["gravity"] if has_gravity else []) + [(p.name, a) for p in planes for a in (0.0, 90.0)]
-    speeds = grid
+    speeds = dense
     pred = _compose(solver, keys, speeds, grid, u, probe_map, use_orders, ranges)
     res = find_resonances(
         pred, orders=[m for m in use_orders if m > 0], directions_deg=dirs, min_amplitude_rel=1e-3
@@ -566,7 +591,7 @@ def predict(
     if refine and res:
         tick("prediction: refining peaks", 0.6)
         res = [_refine(solver, r, u, probe_map, speeds, rpm_tol, undamped) for r in res]
-        speeds = _refine_grid(grid, [r.speed_rpm for r in res])
+        speeds = _refine_grid(dense, [r.speed_rpm for r in res])
         pred = _compose(solver, keys, speeds, grid, u, probe_map, use_orders, ranges)
     elif undamped:
         res = [
