@@ -604,7 +604,7 @@ def predict(
             )
             for r in res
         ]
-    inside = [r for r in res if any(u.lo_rpm < r.speed_rpm < u.hi_rpm for u in ranges)]
+    inside = [r for r in res if any(rg.lo_rpm < r.speed_rpm < rg.hi_rpm for rg in ranges)]
     if inside:
         notes.append(
             "predicted peaks inside predicted unstable ranges are not resonances a rig can "
