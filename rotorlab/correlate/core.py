@@ -257,7 +257,7 @@ def correlate(
     if measured is not None and fit_unbalance and pred.basis:
         from rotorlab.correlate.unbalance import fit_unbalance as fit_fn
 
-        tick("unbalance fit", 0.6)
+        tick("unbalance fit", 0.62)
         unbalance_fit, ufit, unotes = fit_fn(measured, pred)
         notes += unotes
         if ufit:

@@ -216,3 +216,46 @@ def test_key_paths_set_and_round_trip():
     assert resolve(data, "shaft[0].section.flat_distance_m").initial == 0.0065
     with pytest.raises(ParameterKeyError, match="no entry named 'middle'"):
         resolve(data, "bearings[middle].k_yy_N_per_m")
+
+
+def test_correlate_a_track_against_its_own_model(aniso_pred):
+    # the measured side IS the model (with another unbalance): zero errors, perfect curves,
+    # the unbalance recovered, progress reported, both tracks in the data frame
+    import json
+
+    import rotorlab
+
+    u_true = 4.0e-4 * np.exp(1j * math.radians(-70.0))
+    p = predict(
+        MODELS / "laval2dof_aniso.toml",
+        speeds_rpm=aniso_pred.speeds_rpm,
+        stiffness="exact",
+        orders=(1, 2),
+        unbalance={"disk": u_true},
+        reuse=aniso_pred,
+        campbell=False,
+    )
+    meas = _as_measured(p.track)
+    meas.flags = p.track.flags.copy()
+    keep = np.isin(meas.speed_rpm, aniso_pred.measured_grid_rpm)
+    meas = meas._take(keep)
+    stages = []
+    r = rotorlab.correlate(
+        model=MODELS / "laval2dof_aniso.toml",
+        track=meas,
+        stiffness="exact",
+        campbell=False,
+        progress=lambda s, f: stages.append((s, f)),
+    )
+    (f,) = r.unbalance_fit
+    assert f.magnitude_kg_m == pytest.approx(4.0e-4, rel=1e-6)
+    assert f.angle_deg == pytest.approx(290.0, abs=1e-4)
+    paired = [q for q in r.resonance_pairs if q.status == "paired"]
+    assert paired and all(abs(q.error_rpm) < 0.5 * 20.0 for q in paired)  # within a grid step
+    for c in r.curve_metrics:
+        assert c.log_amplitude_rms < 1e-6 and c.frac == pytest.approx(1.0)
+    fr = [x for _s, x in stages]
+    assert fr[0] == 0.0 and fr[-1] == 1.0 and fr == sorted(fr)
+    df = r.to_dataframe()
+    assert set(df["source"]) == {"measured", "model"} and len(df) == len(meas) + len(r.predicted)
+    json.dumps(r.to_dict(), allow_nan=False)
