@@ -253,6 +253,24 @@ def correlate(
     )
     warnings += pred.warnings
     notes += pred.notes
+    if log is not None:
+        from rotorlab.correlate.testlog import DIRECTIONS
+
+        named = sorted(
+            {
+                r.probe
+                for r in log.resonances
+                if r.probe not in DIRECTIONS and not r.probe.endswith("deg")
+            }
+            - set(pred.probe_map)
+        )
+        if named:
+            raise CorrelationInputError(
+                f"the test log names probe(s) {named} that the model does not have; model probes: "
+                f"{sorted(pred.probe_map)} (or use direction = 'y' | 'z' | 'any')",
+                path=log.path or None,
+                key="resonances.probe",
+            )
     unbalance_fit = []
     if measured is not None and fit_unbalance and pred.basis:
         from rotorlab.correlate.unbalance import fit_unbalance as fit_fn

@@ -179,3 +179,12 @@ def test_unknown_key_lists_close_valid_keys():
             update="bearing.k_y_N_per_m",
         )
     assert "close valid keys: bearings.k_y_N_per_m" in str(e.value)
+
+
+def test_test_log_probe_not_in_model(tmp_path):
+    f = tmp_path / "log.toml"
+    f.write_text("[[resonances]]\norder = 2\nspeed_rpm = 450.0\nprobe = 'vertical'\n")
+    with pytest.raises(CorrelationInputError) as e:
+        rotorlab.correlate(model=MODELS / "laval2dof_rigid.toml", test_log=f)
+    msg = str(e.value)
+    assert str(f) in msg and "'vertical'" in msg and "disk_y" in msg and "disk_z" in msg
