@@ -26,6 +26,8 @@ SUBCOMMANDS: tuple[str, ...] = (
     "convert",
     "track",
     "simulate",
+    "correlate",
+    "view",
 )
 
 
