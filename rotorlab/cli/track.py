@@ -46,7 +46,12 @@ def register(subparsers) -> None:
             "(deg, keyphasor mark to positive peak)."
         ),
     )
-    p.add_argument("recording", help="recording file (.mcap, .mat) or folder of .mat dwell files")
+    p.add_argument(
+        "recording",
+        nargs="+",
+        help="recording file (.mcap, .mat) or folder of .mat dwell files; several recordings "
+        "or a campaign folder track a campaign (one summary row per recording)",
+    )
     p.add_argument("--orders", type=_orders, default=(0, 1, 2), help="orders, e.g. 0,1,2 (default)")
     p.add_argument(
         "--slow-roll",
@@ -63,6 +68,28 @@ def register(subparsers) -> None:
         const="-",
         metavar="FILE",
         help="JSON (rows + summary) to FILE, or to stdout without FILE",
+    )
+    out.add_argument(
+        "--parquet", metavar="FILE", help="write the order track as Parquet (needs pyarrow)"
+    )
+    camp = p.add_argument_group("campaigns (several recordings or a campaign folder)")
+    camp.add_argument(
+        "--summary",
+        metavar="FILE",
+        help="write the one-row-per-recording summary (.csv or .parquet, atomically)",
+    )
+    camp.add_argument(
+        "--tracks",
+        metavar="FILE",
+        help="write every recording's order track, stacked with a recording column (.csv or .parquet)",
+    )
+    camp.add_argument(
+        "--jobs", type=int, default=1, metavar="N", help="worker processes (default 1: serial)"
+    )
+    camp.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask distributed scheduler (tcp://host:8786; needs the dask extra)",
     )
     p.add_argument("--map", dest="mapping", metavar="FILE", help="TOML mapping of a foreign layout")
     p.add_argument("--format", dest="format", metavar="F", help="format name (default: by suffix)")
@@ -101,6 +128,7 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from rotorlab.errors import RotorlabError
     from rotorlab.fileutil import atomic_write
     from rotorlab.io import read_recording
     from rotorlab.signal.flags import FlagOptions
@@ -114,12 +142,23 @@ def run(args: argparse.Namespace) -> int:
     probes = None if not args.probes else [s.strip() for s in args.probes.split(",")]
     from rotorlab.cli._common import check_output_path
 
-    for name in ("csv", "json"):
+    for name in ("csv", "json", "parquet", "summary", "tracks"):
         path = getattr(args, name)
         if path and path != "-":
             check_output_path(path, f"--{name}")
+    from rotorlab.signal.campaign import expand_recordings
+
+    paths = expand_recordings(args.recording)
+    if len(args.recording) > 1 or [str(p) for p in paths] != [str(args.recording[0])]:
+        return _campaign(args, paths, opt)
+    if args.summary or args.tracks or args.jobs != 1 or args.scheduler:
+        raise RotorlabError(
+            "--summary, --tracks, --jobs and --scheduler apply to campaigns: give several "
+            "recordings or a campaign folder",
+            key="--summary",
+        )
     with read_recording(
-        args.recording, format=args.format, mapping=args.mapping, recover=args.recover
+        args.recording[0], format=args.format, mapping=args.mapping, recover=args.recover
     ) as rec:
         result = track(
             rec, orders=args.orders, slow_roll_rpm=args.slow_roll, probes=probes, options=opt
@@ -131,6 +170,13 @@ def run(args: argparse.Namespace) -> int:
         with atomic_write(args.csv, "w", newline="") as f:  # header first; convention column
             df.to_csv(f, index=False)
         print(f"wrote {len(df)} rows to {args.csv}")
+        _print_summary(summary, sys.stdout, um=um)
+        return 0
+    if args.parquet:
+        from rotorlab.signal.campaign import write_table
+
+        write_table(df, _with_suffix(args.parquet, ".parquet", "--parquet"))
+        print(f"wrote {len(df)} rows to {args.parquet}")
         _print_summary(summary, sys.stdout, um=um)
         return 0
     if args.json is not None:
@@ -164,6 +210,67 @@ def run(args: argparse.Namespace) -> int:
         print(f"({n_ramp} ramp rows not shown; use --csv or --json)")
     _print_summary(summary, sys.stdout, um=um)
     return 0
+
+
+def _with_suffix(path: str, suffix: str, option: str) -> str:
+    from rotorlab.errors import RotorlabError
+
+    if not str(path).lower().endswith(suffix):
+        raise RotorlabError(f"{option} expects a {suffix} file name", path=path, key=option)
+    return path
+
+
+def _campaign(args: argparse.Namespace, paths, opt) -> int:
+    """Track every recording of a campaign; print (and write) the summary table."""
+    import pandas as pd
+
+    from rotorlab.errors import RotorlabError
+    from rotorlab.parallel import get_executor
+    from rotorlab.signal.campaign import track_many, write_table
+
+    for name in ("csv", "json", "parquet"):
+        if getattr(args, name):
+            raise RotorlabError(
+                f"--{name} writes one recording's track; for a campaign use --summary and --tracks",
+                key=f"--{name}",
+            )
+    if args.recover:
+        raise RotorlabError("--recover applies to one recording at a time", key="--recover")
+    import dataclasses
+
+    opt = dataclasses.replace(
+        opt,
+        orders=tuple(args.orders),
+        slow_roll_rpm=args.slow_roll,
+        probes=None if not args.probes else tuple(s.strip() for s in args.probes.split(",")),
+    )
+    for name, path in (("--summary", args.summary), ("--tracks", args.tracks)):
+        if path and not str(path).lower().endswith((".csv", ".parquet")):
+            raise RotorlabError(f"{name} expects a .csv or .parquet file name", path=path, key=name)
+    if args.jobs < 1:
+        raise RotorlabError(f"--jobs {args.jobs}: expected 1 or more", key="--jobs")
+    print(f"campaign: {len(paths)} recordings", file=sys.stderr)
+    with get_executor(workers=args.jobs, dask_scheduler=args.scheduler) as ex:
+        res = track_many(paths, options=opt, format=args.format, mapping=args.mapping, executor=ex)
+    table = res.summary_table()
+    if args.summary:
+        write_table(table, args.summary)
+        print(f"wrote {len(table)} summary rows to {args.summary}")
+    if args.tracks:
+        tracks = res.to_dataframe()
+        write_table(tracks, args.tracks)
+        print(f"wrote {len(tracks)} order-track rows to {args.tracks}")
+    show = table.drop(columns=["sha256", "error"]).assign(
+        recording=[str(p).rsplit("/", 1)[-1] for p in table.recording]
+    )
+    with pd.option_context("display.width", 200, "display.max_columns", 20):
+        print(show.to_string(index=False))
+    for item in res.items:
+        if not item.ok:
+            print(f"error: {item.recording}: {item.error}", file=sys.stderr)
+    n_bad = sum(not i.ok for i in res.items)
+    print(f"{len(res.items) - n_bad} of {len(res.items)} recordings tracked ({res.executor})")
+    return 1 if n_bad else 0
 
 
 def _units_note(um: bool) -> str:

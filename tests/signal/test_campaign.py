@@ -112,3 +112,26 @@ def test_folder_rules(tmp_path):
         expand_recordings([empty])
     with pytest.raises(FileNotFoundError, match="no such recording"):
         expand_recordings([tmp_path / "nope.mcap"])
+
+
+def test_cli_campaign_summary_tracks_and_errors(campaign, tmp_path, capsys):
+    from rotorlab.cli import main
+
+    summary, tracks = tmp_path / "s.parquet", tmp_path / "t.csv"
+    rc = main(
+        ["track", str(campaign), "--no-ramps", "--summary", str(summary), "--tracks", str(tracks)]
+    )
+    out = capsys.readouterr()
+    assert rc == 1  # one recording could not be read: the campaign reports it and goes on
+    assert "3 of 4 recordings tracked" in out.out and "broken.mcap" in out.err
+    table = pd.read_parquet(summary)
+    assert list(table.status) == ["error", "ok", "ok", "ok"]
+    assert pd.read_csv(tracks).recording.nunique() == 3
+    # single-recording options are refused in campaign mode, and the reverse
+    assert main(["track", str(campaign), "--csv", str(tmp_path / "x.csv")]) == 2
+    assert "--summary and --tracks" in capsys.readouterr().err
+    assert main(["track", str(campaign / "run0.mcap"), "--summary", str(tmp_path / "y.csv")]) == 2
+    assert "apply to campaigns" in capsys.readouterr().err
+    ok = [campaign / "run0.mcap", campaign / "run1.mcap"]
+    assert main(["track", *map(str, ok), "--jobs", "2", "--no-ramps"]) == 0
+    assert "2 of 2 recordings tracked (process)" in capsys.readouterr().out
