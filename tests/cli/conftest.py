@@ -74,3 +74,35 @@ def cli():
 def cli_tty():
     """``cli_tty(*args)`` -> (code, stdout, stderr-as-seen-on-a-terminal)."""
     return _rotorlab_on_tty
+
+
+@pytest.fixture(scope="session")
+def resonant_mcap(tmp_path_factory) -> Path:
+    """A stepped run-up (2 probes, 2 kHz, 12 dwells 700-1250 rpm, 50 nm noise) whose 1X has one
+    clear, unflagged resonance near 950 rpm (single-DOF, zeta 0.05): for tests of the
+    resonance lines, independent of the bundled sample (whose 1X peaks sit next to clipped
+    dwells and are not reported)."""
+    import numpy as np
+
+    from rotorlab.io import Recording, write_recording
+
+    fs, rng = 2000.0, np.random.default_rng(7)
+    ys, zs, pulses, t0 = [], [], [], 0.0
+    for rpm in np.linspace(700.0, 1250.0, 12):
+        t = np.arange(int(4.0 * fs)) / fs
+        r = rpm / 950.0
+        x = 20e-6 * r**2 / (1 - r**2 + 2j * 0.05 * r) * np.exp(1j * rpm / 60 * 2 * np.pi * t)
+        ys.append(x.real + rng.normal(0, 5e-8, t.size))
+        zs.append((-1j * x).real + rng.normal(0, 5e-8, t.size))
+        pulses.append(t0 + np.arange(0.0, 4.0, 60.0 / rpm))
+        t0 += 4.0
+    rec = Recording.from_arrays(
+        probes={
+            "disk_y": (np.concatenate(ys), fs, 0.0, 0.2),
+            "disk_z": (np.concatenate(zs), fs, 90.0, 0.2),
+        },
+        tacho_times_s=np.concatenate(pulses),
+    )
+    path = tmp_path_factory.mktemp("resonant") / "resonant.mcap"
+    write_recording(rec, path)
+    return path

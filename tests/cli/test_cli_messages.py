@@ -174,18 +174,18 @@ def test_missing_output_folder_is_refused_not_created(cli, tmp_path, argv):
 # ------------------------------------------------------------------ units
 
 
-def test_track_units_one_system_per_output(cli):
-    p = cli("track", "recordings/sample_runup.mcap", "--json")
+def test_track_units_one_system_per_output(cli, resonant_mcap):
+    p = cli("track", resonant_mcap, "--json")
     assert p.returncode == 0
     res = json.loads(p.stdout)["resonances"]
     first = res[0]
-    m = cli("track", "recordings/sample_runup.mcap")
+    m = cli("track", resonant_mcap)
     assert m.returncode == 0
     header = next(ln for ln in m.stdout.splitlines() if ln.lstrip().startswith("speed_rpm"))
     assert "amplitude_m" in header and "_um" not in header
     line = next(ln for ln in m.stdout.splitlines() if ln.startswith("resonance speeds"))
     assert " um " not in line and f"{first['amplitude_m']:.3g} m 0-pk" in line
-    u = cli("track", "recordings/sample_runup.mcap", "--units", "um-pp")
+    u = cli("track", resonant_mcap, "--units", "um-pp")
     assert u.returncode == 0
     header = next(ln for ln in u.stdout.splitlines() if ln.lstrip().startswith("speed_rpm"))
     cols = header.split()
