@@ -66,7 +66,7 @@ def expand_recordings(paths: Iterable[str | Path]) -> list[Path]:
     out: list[Path] = []
     for p in map(Path, paths):
         if not p.exists():
-            raise FileNotFoundError(f"{p}: no such recording file or folder")
+            raise FileNotFoundError(f"{p}: no such file or folder (expected a recording)")
         if p.is_file():
             out.append(p)
             continue

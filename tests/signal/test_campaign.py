@@ -110,7 +110,7 @@ def test_folder_rules(tmp_path):
     (empty / "x.txt").write_text("")
     with pytest.raises(ValueError, match="holds no recording"):
         expand_recordings([empty])
-    with pytest.raises(FileNotFoundError, match="no such recording"):
+    with pytest.raises(FileNotFoundError, match="no such file or folder"):
         expand_recordings([tmp_path / "nope.mcap"])
 
 
