@@ -6,7 +6,8 @@ Measured tracks, model predictions and test logs all describe their features wit
 
 * **Resonance** (:func:`curve_peaks`, :func:`find_resonances`): an interior local
   maximum of the amplitude-versus-speed curve of one probe and order, computed on the
-  rows not flagged ``unstable``/``clipped``/``no_data`` (a maximum next to a flagged
+  rows not flagged ``unstable``/``clipped``/``no_data`` and not at a speed where another
+  probe is flagged ``unstable`` (a maximum next to a flagged
   speed is not reported: the curve rises into the flagged range), whose *log* prominence is at
   least ``min_ratio`` (the peak is ``min_ratio`` times higher than the higher of the two
   minima that separate it from higher peaks) and whose amplitude is at least
@@ -26,6 +27,14 @@ Measured tracks, model predictions and test logs all describe their features wit
   a run needs at least one ``unstable`` speed). Each edge lies midway between the last
   stable and the first unstable speed, with half that gap as its uncertainty; a run that
   touches the end of the grid is open there (edge = the grid end, uncertainty NaN).
+* **Which rows** (:func:`feature_rows`): a measured track with a ``segment`` column
+  (``"dwell"``/``"setpoint"``/``"ramp"``, :func:`rotorlab.signal.track.track`) is judged on
+  its settled dwells. Per probe and order, when it has at least :data:`MIN_DWELL_ROWS`
+  dwell rows (set-point rows count as dwells), only those are used; ramp rows only where
+  there are fewer (a ramp-only run-up). Ramp rows pass resonances and unstable ranges
+  too fast to settle (the rig ramps through its unstable ranges with the rotor on the
+  stopper): mixed with the dwells they fragment ranges and make spurious peaks. Tracks
+  without a ``segment`` column (models, test logs) use every row.
 """
 
 from __future__ import annotations
@@ -44,6 +53,35 @@ _NAN = float("nan")
 
 #: Flags whose rows are excluded from the resonance search by default.
 EXCLUDE_FLAGS: tuple[str, ...] = ("unstable", "clipped", "no_data")
+
+#: Dwell rows per probe and order from which a measured track is judged on dwells only.
+MIN_DWELL_ROWS = 3
+
+#: ``segment`` values that are settled dwells.
+DWELL_SEGMENTS: tuple[str, ...] = ("dwell", "setpoint")
+
+
+def feature_rows(track: OrderTrack) -> np.ndarray:
+    """(N,) bool: the rows the feature finders use (see the module docstring).
+
+    Per probe and order: the dwell rows (``segment`` in :data:`DWELL_SEGMENTS`) when there
+    are at least :data:`MIN_DWELL_ROWS` of them, otherwise every row of that probe and
+    order. Every row when the track has no ``segment`` column.
+    """
+    n = len(track)
+    seg = track.extra.get("segment") if track.extra else None
+    if seg is None:
+        return np.ones(n, dtype=bool)
+    seg = np.asarray(seg).astype(str)
+    dwell = np.isin(seg, DWELL_SEGMENTS)
+    out = np.zeros(n, dtype=bool)
+    probe, order = np.asarray(track.probe).astype(str), np.asarray(track.order)
+    for p in np.unique(probe):
+        for m in np.unique(order[probe == p]):
+            g = (probe == p) & (order == m)
+            d = g & dwell
+            out |= d if d.sum() >= MIN_DWELL_ROWS else g
+    return out
 
 
 def json_number(x: Any) -> float | None:
@@ -341,6 +379,8 @@ def find_resonances(
     directions_deg: dict[str, float] | None = None,
     min_ratio: float = 1.5,
     min_amplitude_rel: float = 0.05,
+    refine: bool = True,
+    phase_span: str = "half_power",
 ) -> list[Resonance]:
     """Resonances of an order track, per probe and order (see the module docstring).
 
@@ -356,6 +396,8 @@ def find_resonances(
         Probe name -> direction [deg] (for :attr:`Resonance.direction_deg`).
     min_ratio, min_amplitude_rel
         The peak rule's thresholds (see :func:`curve_peaks`).
+    refine, phase_span
+        See :func:`curve_resonances`.
 
     Returns
     -------
@@ -364,9 +406,14 @@ def find_resonances(
     """
     orders = [int(m) for m in orders]
     excl = list(exclude_flags)
+    track = track.subset(feature_rows(track))
     bad = np.zeros(len(track), dtype=bool)
     for w in excl:
         bad |= has_flag(track.flags, w)
+    if "unstable" in excl:
+        # instability is a state of the rotor, not of one probe: a speed where any probe is
+        # flagged unstable is left out of every curve
+        bad |= np.isin(track.speed_rpm, track.speed_rpm[has_flag(track.flags, "unstable")])
     names = sorted({str(p) for p in track.probe}) if probes is None else list(probes)
     dirs = directions_deg or {}
     out: list[Resonance] = []
@@ -388,6 +435,8 @@ def find_resonances(
                 min_ratio=min_ratio,
                 floor_m=min_amplitude_rel * (float(np.max(a)) if a.size else 0.0),
                 excluded_rpm=flagged[m],
+                refine=refine,
+                phase_span=phase_span,
             )
     out.sort(key=lambda r: (r.speed_rpm, r.probe, r.order))
     return out
@@ -462,7 +511,9 @@ def find_unstable_ranges(
     track: OrderTrack, *, growth_column: str = "growth_rate_1_per_s"
 ) -> list[UnstableRange]:
     """Unstable speed ranges of an order track (runs of ``unstable`` speeds; see the module
-    docstring). ``growth_column`` names an extra column with growth rates, if present."""
+    docstring; dwell rows only when the track has dwells, :func:`feature_rows`).
+    ``growth_column`` names an extra column with growth rates, if present."""
+    track = track.subset(feature_rows(track))
     if len(track) == 0:
         return []
     s = np.unique(track.speed_rpm[np.isfinite(track.speed_rpm)])

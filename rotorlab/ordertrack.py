@@ -164,6 +164,13 @@ class OrderTrack:
             mask &= self.order == order
         return self._take(mask)
 
+    def subset(self, mask: np.ndarray) -> OrderTrack:
+        """The rows where the (N,) bool ``mask`` is true (extra columns included)."""
+        mask = np.asarray(mask, dtype=bool)
+        if mask.shape != (len(self),):
+            raise ValueError(f"mask has shape {mask.shape}, expected ({len(self)},)")
+        return self._take(mask)
+
     def _take(self, mask: np.ndarray) -> OrderTrack:
         return OrderTrack(
             source=self.source,

@@ -272,11 +272,14 @@ def correlate(
                 key="resonances.probe",
             )
     unbalance_fit = []
+    runout_fit: list = []
     if measured is not None and fit_unbalance and pred.basis:
         from rotorlab.correlate.unbalance import fit_unbalance as fit_fn
 
         tick("unbalance fit", 0.62)
-        unbalance_fit, ufit, unotes = fit_fn(measured, pred)
+        unbalance_fit, ufit, unotes = fit_fn(
+            measured, pred, runout=slow_roll_rpm is None, runout_out=runout_fit
+        )
         notes += unotes
         if ufit:
             pred = predict(
@@ -400,6 +403,7 @@ def correlate(
         options=options,
         summary=summarize(rpairs, gpairs),
         operating_margins=margins,
+        runout_fit=runout_fit,
     )
     if log is not None:
         result.inputs["test_log_content"] = log.to_dict()

@@ -122,6 +122,21 @@ class UnbalanceFit(_DictMixin):
 
 
 @dataclass
+class RunoutFit(_DictMixin):
+    """Constant complex runout of one probe and order, fitted jointly with the unbalance.
+
+    ``amplitude_m`` 0-to-peak [m], ``phase_deg`` phase lag in the order track's convention
+    (``x = A cos(order * angle - phase)``), with the amplitude's standard error.
+    """
+
+    probe: str
+    amplitude_m: float
+    phase_deg: float
+    amplitude_std_m: float
+    order: int = 1
+
+
+@dataclass
 class SpeedScaleFit(_DictMixin):
     """Factor mapping predicted resonance speeds onto measured ones (``N_meas ~ f N_pred``).
 
@@ -203,6 +218,7 @@ class CorrelationResult:
     options: dict
     summary: dict = field(default_factory=dict)
     operating_margins: list[dict] = field(default_factory=list)
+    runout_fit: list[RunoutFit] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able dict: every number of the correlation (what metrics.json holds).

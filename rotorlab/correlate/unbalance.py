@@ -1,13 +1,35 @@
-"""Unbalance fit: the rig's unbalance from the measured 1X by linear least squares.
+"""Unbalance fit: the rig's unbalance (and the probes' 1X runout) from the measured 1X.
 
 The forced response is linear in the unbalance vector, also with periodic coefficients:
 with ``B0_p, B90_p`` the responses to a unit unbalance (1 kg m) at 0 and 90 deg in plane
-``p``, the 1X at every probe and speed is ``X = sum_p (a_p B0_p + b_p B90_p)`` with real
-``a_p = U_p cos(angle_p)``, ``b_p = U_p sin(angle_p)``. Stacking real and imaginary parts
-of every unflagged measured 1X row gives a real linear least-squares problem
-(:func:`numpy.linalg.lstsq`); standard errors from ``s^2 (A^T A)^-1`` with the residual
-variance ``s^2``. Rows without phase (``tacholess``) carry no angle: with only such rows
-the magnitude is fitted by scaling the model's unbalance (angle kept, reported as NaN).
+``p``, the 1X at probe ``q`` and speed ``Omega`` is
+
+    ``X_q(Omega) = sum_p (a_p B0_p + b_p B90_p) + r_q``
+
+with real ``a_p = U_p cos(angle_p)``, ``b_p = U_p sin(angle_p)`` and ``r_q`` the constant
+complex 1X **runout** of probe ``q`` (surface and electrical runout: what a slow-roll
+vector measures). ``r_q`` is fitted jointly unless slow-roll vectors were subtracted.
+
+Rows (the rule):
+
+* measured order-1 rows that the feature finders use (dwells when the track has dwells,
+  :func:`rotorlab.features.feature_rows`), not flagged ``unstable``/``clipped``/
+  ``no_data``/``transient``, not at a speed where another probe is flagged ``unstable``,
+  and outside the *predicted* unstable ranges (the linear forced response means nothing
+  there), at the prediction's speeds and probes;
+* residuals are **relative**, ``(X_model - X_meas) / sqrt(|X_meas|^2 + n^2)`` with the noise
+  floor ``n`` = the median ``amplitude_std_m`` of the rows (0 without that column), so that
+  the micrometre slow-roll rows and the millimetre rows near a resonance count alike;
+* the loss is **soft-L1** (:func:`scipy.optimize.least_squares`, ``f_scale`` =
+  ``robust_scale``, default 0.05 = 5 % relative error): a few rows where the model is far
+  off (an undamped model's unbounded resonances, the rotor near the stopper at an
+  unstable-range edge) cannot dominate the fit. The problem stays linear; the start is the
+  ordinary weighted least-squares solution (:func:`numpy.linalg.lstsq`).
+
+Standard errors from ``s^2 (A^T A)^-1`` of the weighted problem with the residual variance
+``s^2``. Rows without phase (``tacholess``) carry no angle: with only such rows the
+magnitude is fitted by scaling the model's unbalance (angle kept, reported as NaN; no
+runout).
 """
 
 from __future__ import annotations
@@ -18,20 +40,27 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rotorlab.correlate.metrics import CURVE_EXCLUDE
-from rotorlab.correlate.result import UnbalanceFit
-from rotorlab.features import has_flag
+from rotorlab.correlate.result import RunoutFit, UnbalanceFit
+from rotorlab.features import feature_rows, has_flag
 from rotorlab.ordertrack import OrderTrack
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotorlab.correlate.predict import Prediction
 
+#: Default soft-L1 scale of the relative residuals (5 % model error).
+ROBUST_SCALE = 0.05
+
 
 def _rows(measured: OrderTrack, prediction: Prediction):
-    """Unflagged measured 1X rows at the prediction's speeds and probes."""
-    m = measured.select(order=1)
+    """Measured 1X rows used by the fit (see the module docstring), with their indices
+    into the prediction's speeds."""
+    m = measured.subset(feature_rows(measured) & (measured.order == 1))
     bad = np.zeros(len(m), dtype=bool)
     for w in CURVE_EXCLUDE:
         bad |= has_flag(m.flags, w)
+    bad |= np.isin(m.speed_rpm, m.speed_rpm[has_flag(m.flags, "unstable")])
+    for r in prediction.unstable_ranges:
+        bad |= (m.speed_rpm >= r.lo_rpm) & (m.speed_rpm <= r.hi_rpm)
     ok = (
         ~bad & np.isfinite(m.amplitude_m) & np.isin(m.probe.astype(str), list(prediction.probe_map))
     )
@@ -43,9 +72,26 @@ def _rows(measured: OrderTrack, prediction: Prediction):
 
 
 def fit_unbalance(
-    measured: OrderTrack, prediction: Prediction
+    measured: OrderTrack,
+    prediction: Prediction,
+    *,
+    runout: bool | str = "auto",
+    robust_scale: float = ROBUST_SCALE,
+    runout_out: list[RunoutFit] | None = None,
 ) -> tuple[list[UnbalanceFit], dict[str, complex], list[str]]:
     """Fit the unbalance of every plane of ``prediction`` to the measured 1X.
+
+    Parameters
+    ----------
+    measured, prediction
+        The measured order track and the model prediction (with its unit-unbalance basis).
+    runout
+        Fit a constant complex 1X runout vector per probe jointly. ``"auto"``: unless the
+        track's ``slow_roll_rpm`` column says slow-roll vectors were subtracted.
+    robust_scale
+        Soft-L1 scale of the relative residuals (``inf``: ordinary weighted least squares).
+    runout_out
+        If given, the fitted :class:`RunoutFit` of every probe is appended to it.
 
     Returns
     -------
@@ -53,6 +99,9 @@ def fit_unbalance(
         One :class:`UnbalanceFit` per plane, the fitted ``{plane: U exp(j angle)}``
         [kg m], and notes (what was assumed, rows used).
     """
+    if runout == "auto":
+        sr = measured.extra.get("slow_roll_rpm") if measured.extra else None
+        runout = not (sr is not None and np.any(np.isfinite(np.asarray(sr, dtype=float))))
     m, k, j = _rows(measured, prediction)
     notes: list[str] = []
     planes = prediction.planes
@@ -72,12 +121,35 @@ def fit_unbalance(
                 if arr is not None:
                     col[n] = arr[jj]
             cols.append(col)
-    B = np.column_stack(cols)  # (N, 2P) complex
+    probes = sorted({str(v) for v in m.probe[k][use]}) if runout else []
+    for q in probes:
+        sel = (m.probe[k] == q).astype(float)
+        cols += [sel + 0j, 1j * sel]
+    B = np.column_stack(cols)  # (N, 2P + 2Q) complex
     xm = m.complex_amplitude()[k]
-    if use.sum() >= len(planes) * 2:
-        A = np.vstack([B[use].real, B[use].imag])
-        y = np.concatenate([xm[use].real, xm[use].imag])
+    n_par = B.shape[1]
+    if use.sum() * 2 >= n_par + 1:
+        floor = 0.0
+        if "amplitude_std_m" in m.extra:
+            sd = np.asarray(m.extra["amplitude_std_m"], dtype=float)[k][use]
+            sd = sd[np.isfinite(sd)]
+            floor = float(np.median(sd)) if sd.size else 0.0
+        scale = np.sqrt(np.abs(xm[use]) ** 2 + floor**2)
+        scale = np.where(scale > 0, scale, 1.0)
+        Bw = B[use] / scale[:, None]
+        A = np.vstack([Bw.real, Bw.imag])
+        y = np.concatenate([(xm[use] / scale).real, (xm[use] / scale).imag])
         coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+        if math.isfinite(robust_scale):
+            from scipy.optimize import least_squares
+
+            coef = least_squares(
+                lambda c: A @ c - y,
+                coef,
+                jac=lambda c: A,
+                loss="soft_l1",
+                f_scale=float(robust_scale),
+            ).x
         dof = max(A.shape[0] - A.shape[1], 1)
         s2 = float(np.sum((y - A @ coef) ** 2)) / dof
         try:
@@ -88,14 +160,7 @@ def fit_unbalance(
         for n, pl in enumerate(planes):
             a, b = coef[2 * n], coef[2 * n + 1]
             c = cov[2 * n : 2 * n + 2, 2 * n : 2 * n + 2]
-            u = math.hypot(a, b)
-            if u > 0:
-                ju = np.array([a / u, b / u])
-                ja = np.array([-b / u**2, a / u**2])
-                su = math.sqrt(max(float(ju @ c @ ju), 0.0))
-                sa = math.degrees(math.sqrt(max(float(ja @ c @ ja), 0.0)))
-            else:
-                su, sa = math.nan, math.nan
+            u, su, sa = _polar_std(a, b, c)
             out[pl.name] = complex(a, b)
             fits.append(
                 UnbalanceFit(
@@ -110,16 +175,34 @@ def fit_unbalance(
                     amplitude_only=False,
                 )
             )
+        off = 2 * len(planes)
+        txt = []
+        for n, q in enumerate(probes):
+            a, b = coef[off + 2 * n], coef[off + 2 * n + 1]
+            c = cov[off + 2 * n : off + 2 * n + 2, off + 2 * n : off + 2 * n + 2]
+            r, sr, _sa = _polar_std(a, b, c)
+            ph = (-math.degrees(math.atan2(b, a))) % 360.0  # phase lag, the track's convention
+            if runout_out is not None:
+                runout_out.append(
+                    RunoutFit(probe=q, amplitude_m=r, phase_deg=ph, amplitude_std_m=sr, order=1)
+                )
+            txt.append(f"{q} {r * 1e6:.2f} um at {ph:.1f} deg")
+        loss = f"soft-L1 loss, scale {robust_scale:g}" if math.isfinite(robust_scale) else "plain"
         notes.append(
-            f"unbalance fitted by linear least squares on {int(use.sum())} measured 1X rows "
-            f"(real and imaginary parts), {len(planes)} plane(s)"
+            f"unbalance fitted by least squares ({loss}) of the relative 1X residuals on "
+            f"{int(use.sum())} measured dwell rows outside the predicted unstable ranges, "
+            f"{len(planes)} plane(s)"
+            + (f", jointly with the 1X runout per probe: {', '.join(txt)}" if txt else "")
         )
+        if not runout:
+            notes.append("no 1X runout fitted (slow-roll vectors subtracted)")
         if (~use).any():
             notes.append(
                 f"{int((~use).sum())} 1X rows without phase (tacholess) not used in the fit"
             )
         return fits, out, notes
     # amplitude only: scale the model's unbalance
+    B = B[:, : 2 * len(planes)]
     xn = B @ np.concatenate([[nominal[p.name].real, nominal[p.name].imag] for p in planes])
     an, am = np.abs(xn), m.amplitude_m[k]
     good = an > 0
@@ -151,6 +234,18 @@ def fit_unbalance(
         "scaling the model's unbalance on amplitudes only; its angle is not identifiable"
     )
     return fits, out, notes
+
+
+def _polar_std(a: float, b: float, c: np.ndarray) -> tuple[float, float, float]:
+    """``(|a + jb|, its std, angle std [deg])`` from the 2x2 covariance ``c`` of (a, b)."""
+    u = math.hypot(a, b)
+    if u > 0:
+        ju = np.array([a / u, b / u])
+        ja = np.array([-b / u**2, a / u**2])
+        su = math.sqrt(max(float(ju @ c @ ju), 0.0))
+        sa = math.degrees(math.sqrt(max(float(ja @ c @ ja), 0.0)))
+        return u, su, sa
+    return u, math.nan, math.nan
 
 
 def subtract_slow_roll(track: OrderTrack, slow_roll_rpm: float) -> tuple[OrderTrack, str]:

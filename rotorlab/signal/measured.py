@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rotorlab.features import Resonance, curve_resonances
+from rotorlab.features import Resonance, find_resonances, find_unstable_ranges
 from rotorlab.ordertrack import PHASE_CONVENTION, OrderTrack, phase_lag_deg
 from rotorlab.signal.keyphasor import PulseRepair, SpeedTrace
 from rotorlab.signal.orbit import FullSpectrum, OrderOrbit, Waterfall
@@ -299,61 +299,39 @@ def _has(flags, word):
     return np.array([word in str(f).split(",") for f in flags], dtype=bool)
 
 
+def _as_ordertrack(arr) -> OrderTrack:
+    return OrderTrack(
+        source="measured",
+        label="",
+        speed_rpm=arr["speed_rpm"],
+        probe=arr["probe"],
+        order=arr["order"],
+        amplitude_m=arr["amplitude_m"],
+        phase_deg=arr["phase_deg"],
+        flags=arr["flags"],
+        extra={"segment": arr["segment"]},
+    )
+
+
 def _unstable_ranges(arr) -> list[tuple[float, float]]:
-    pts = (arr["segment"] == "dwell") | (arr["segment"] == "setpoint")
-    if not np.any(pts):
-        return []
-    sp = arr["speed_rpm"][pts]
-    uns = _has(arr["flags"][pts], "unstable")
-    nod = _has(arr["flags"][pts], "no_data")
-    speeds = np.unique(sp)
-    state = []
-    for s in speeds:
-        m = sp == s
-        state.append("u" if np.any(uns[m]) else ("n" if np.all(nod[m]) else "s"))
-    ranges = []
-    i = 0
-    while i < len(speeds):
-        if state[i] == "s":
-            i += 1
-            continue
-        j = i
-        while j + 1 < len(speeds) and state[j + 1] != "s":
-            j += 1
-        if "u" in state[i : j + 1]:
-            ranges.append((float(speeds[i]), float(speeds[j])))
-        i = j + 1
-    return ranges
+    """``(first, last)`` unstable speed of every unstable range found by the shared rule
+    (:func:`rotorlab.features.find_unstable_ranges`; its edges lie midway to the
+    neighbouring stable speeds, these are the outermost unstable speeds)."""
+    out = []
+    for r in find_unstable_ranges(_as_ordertrack(arr)):
+        lo = r.lo_rpm + (0.0 if r.open_lo else r.lo_uncertainty_rpm)
+        hi = r.hi_rpm - (0.0 if r.open_hi else r.hi_uncertainty_rpm)
+        out.append((float(lo), float(hi)))
+    return out
 
 
 def _resonances(arr, directions_deg: dict[str, float] | None = None) -> list[Resonance]:
-    """1X resonances by the shared rule (:func:`rotorlab.features.curve_resonances`)."""
-    out = []
-    dirs = directions_deg or {}
-    base = (arr["order"] == 1) & np.isfinite(arr["amplitude_m"])
-    bad = _has(arr["flags"], "unstable") | _has(arr["flags"], "clipped")
-    for p in sorted(set(arr["probe"][base])):
-        m = base & (arr["probe"] == p) & ~bad
-        dm = m & (arr["segment"] == "dwell")
-        use = dm if dm.sum() >= 3 else m & (arr["segment"] == "ramp")
-        if use.sum() < 3:
-            continue
-        idx = np.flatnonzero(use)
-        idx = idx[np.argsort(arr["speed_rpm"][idx], kind="stable")]
-        s, first = np.unique(arr["speed_rpm"][idx], return_index=True)
-        idx = idx[first]  # one row per speed
-        a = arr["amplitude_m"][idx]
-        out += curve_resonances(
-            s,
-            a,
-            arr["phase_deg"][idx],
-            source="measured",
-            probe=str(p),
-            order=1,
-            direction_deg=float(dirs.get(str(p), np.nan)),
-            floor_m=0.05 * float(np.max(a)),
-            refine=False,  # the dwell of the peak (correlation refines: find_resonances)
-            phase_span="neighbours",
-            excluded_rpm=arr["speed_rpm"][base & (arr["probe"] == p) & bad],
-        )
-    return out
+    """1X resonances by the shared rule (:func:`rotorlab.features.find_resonances`), at the
+    dwell of the peak (the correlation refines between dwells)."""
+    return find_resonances(
+        _as_ordertrack(arr),
+        orders=(1,),
+        directions_deg=directions_deg,
+        refine=False,
+        phase_span="neighbours",
+    )
