@@ -23,8 +23,9 @@ Measured tracks, model predictions and test logs all describe their features wit
   where the amplitude falls to ``peak / sqrt(2)`` (linear interpolation between grid
   points); API 684 amplification factor ``AF = N_c / (N_2 - N_1)``.
 * **Unstable range** (:func:`find_unstable_ranges`): a run of consecutive speeds where
-  some row is flagged ``unstable`` (``no_data`` speeds inside the run do not break it;
-  a run needs at least one ``unstable`` speed). Each edge lies midway between the last
+  some row is flagged ``unstable`` (``no_data`` speeds inside the run do not break it,
+  nor do ``sustained`` speeds between two unstable ones — a rotor whirling on its
+  stopper; a run needs at least one ``unstable`` speed). Each edge lies midway between the last
   stable and the first unstable speed, with half that gap as its uncertainty; a run that
   touches the end of the grid is open there (edge = the grid end, uncertainty NaN).
 * **Which rows** (:func:`feature_rows`): a measured track with a ``segment`` column
@@ -52,7 +53,7 @@ from rotorlab.units import RPM_TO_RAD_S
 _NAN = float("nan")
 
 #: Flags whose rows are excluded from the resonance search by default.
-EXCLUDE_FLAGS: tuple[str, ...] = ("unstable", "clipped", "no_data")
+EXCLUDE_FLAGS: tuple[str, ...] = ("unstable", "clipped", "no_data", "sustained")
 
 #: Dwell rows per probe and order from which a measured track is judged on dwells only.
 MIN_DWELL_ROWS = 3
@@ -449,6 +450,7 @@ def unstable_runs(
     no_data: np.ndarray | None = None,
     source: str = "measured",
     growth_1_per_s: np.ndarray | None = None,
+    bridge: np.ndarray | None = None,
 ) -> list[UnstableRange]:
     """Unstable ranges from per-speed states (the module's rule).
 
@@ -462,11 +464,15 @@ def unstable_runs(
         (S,) bool: no usable row at this speed (does not break a run).
     growth_1_per_s
         (S,) growth rates for :attr:`UnstableRange.max_growth_1_per_s`.
+    bridge
+        (S,) bool: speeds that do not break a run between unstable speeds but neither
+        start nor end one (flag ``sustained``: a rotor whirling on its stopper).
     """
     s = np.asarray(speed_rpm, dtype=float)
     u = np.asarray(unstable, dtype=bool)
     nd = np.zeros_like(u) if no_data is None else np.asarray(no_data, dtype=bool) & ~u
     g = None if growth_1_per_s is None else np.asarray(growth_1_per_s, dtype=float)
+    br = np.zeros_like(u) if bridge is None else np.asarray(bridge, dtype=bool) & ~u
     out = []
     i, n = 0, s.size
     while i < n:
@@ -474,7 +480,7 @@ def unstable_runs(
             i += 1
             continue
         j = i
-        while j + 1 < n and (u[j + 1] or nd[j + 1]):
+        while j + 1 < n and (u[j + 1] or nd[j + 1] or br[j + 1]):
             j += 1
         if np.any(u[i : j + 1]):
             a = i + int(np.argmax(u[i : j + 1]))  # first unstable
@@ -521,7 +527,9 @@ def find_unstable_ranges(
     ok = np.isfinite(track.speed_rpm)
     uns_row = has_flag(track.flags, "unstable") & ok
     nod_row = has_flag(track.flags, "no_data") & ok
+    sus_row = has_flag(track.flags, "sustained") & ok
     u = np.bincount(inv[uns_row], minlength=s.size) > 0
+    br = np.bincount(inv[sus_row], minlength=s.size) > 0
     n_rows = np.bincount(inv[ok], minlength=s.size)
     nd = np.bincount(inv[nod_row], minlength=s.size) == n_rows
     g = None
@@ -533,4 +541,4 @@ def find_unstable_ranges(
             vals = vals[np.isfinite(vals)]
             if vals.size:
                 g[k] = vals.max()
-    return unstable_runs(s, u, no_data=nd, source=track.source, growth_1_per_s=g)
+    return unstable_runs(s, u, no_data=nd, source=track.source, growth_1_per_s=g, bridge=br)

@@ -21,7 +21,7 @@ from rotorlab.correlate.result import CurveMetrics
 from rotorlab.features import has_flag
 from rotorlab.ordertrack import OrderTrack
 
-CURVE_EXCLUDE = ("unstable", "clipped", "no_data", "transient")
+CURVE_EXCLUDE = ("unstable", "clipped", "no_data", "transient", "sustained")
 
 
 def common_rows(

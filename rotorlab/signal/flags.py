@@ -3,7 +3,16 @@
 * ``unstable``: the non-synchronous envelope grows — the least-squares slope of
   ``log`` of the per-revolution residual RMS vs time exceeds
   ``growth_threshold_1_per_s`` — or non-synchronous content dominates (its RMS
-  exceeds ``dominance`` times the RMS of the fitted orders >= 1).
+  exceeds ``dominance`` times the RMS of the fitted orders >= 1, unless its envelope
+  rings down faster than ``ringdown_1_per_s``: a rotor just lifted off its stopper at the
+  edge of an unstable range is ``transient``). Growth is judged only when the residual
+  holds a spectral line (Welch prominence >= ``min_prominence``): a white residual
+  (probe noise, quantisation; prominence ~1-2) has no envelope to judge.
+* ``sustained``: not ``unstable``, but a non-synchronous line whose RMS is at least
+  ``sustained_ratio`` of the synchronous RMS and whose envelope neither grows nor decays
+  (|slope| <= threshold): a limit cycle, e.g. a rotor whirling on its stopper ring inside
+  an unstable range. It does not make a range by itself; between unstable dwells it
+  does not break one (:func:`rotorlab.features.unstable_runs`).
 * ``transient``: the same envelope decays faster than the threshold (a
   response still settling), or the speed is not steady across the window.
 * ``clipped``: sensor range or stopper contact — a fraction of at least
@@ -21,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-FLAG_WORDS = ("unstable", "clipped", "transient", "no_data", "tacholess")
+FLAG_WORDS = ("unstable", "clipped", "transient", "no_data", "tacholess", "sustained")
 
 
 @dataclass
@@ -43,6 +52,22 @@ class FlagOptions:
         non-synchronous RMS is at least this fraction of the synchronous RMS;
         below it the residual is rounding or quantization noise whose
         "envelope" has no meaning.
+    min_prominence
+        ... and only when the residual's dominant non-synchronous line stands out of
+        its Welch PSD by this factor (:attr:`rotorlab.signal.nonsync.NonSync.prominence`;
+        white noise gives ~1-2). With 1 um rms noise on ~1 mm signals the noise sits at
+        ``min_nonsync_ratio`` and its "envelope growth" over a dozen revolutions can
+        exceed the threshold: the prominence test keeps such noise unflagged.
+    sustained_ratio
+        Non-synchronous RMS / synchronous RMS from which a steady line is ``sustained``.
+        On the bundled virtual-rig recordings the steady dwells on the stopper inside the
+        truth's unstable ranges lie at 0.10-0.97; steady dwells outside them stay below
+        0.07 except within 10 rpm of a range edge.
+    ringdown_1_per_s
+        Decay rate [1/s] above which dominating non-synchronous content is a ring-down
+        (``transient``), not ``unstable``. On the bundled recordings the dwells within
+        10 rpm outside an unstable range that arrive from the stopper decay at 1.1-1.5
+        1/s; bouncing on the stopper inside a range shows at most 0.7 1/s.
     """
 
     growth_threshold_1_per_s: float = 0.2
@@ -50,6 +75,9 @@ class FlagOptions:
     clip_fraction: float = 0.01
     sensor_range_m: tuple[float, float] | None = None
     min_nonsync_ratio: float = 1e-3
+    min_prominence: float = 10.0
+    sustained_ratio: float = 0.1
+    ringdown_1_per_s: float = 1.0
 
 
 def growth_rate(t_s: np.ndarray, envelope: np.ndarray) -> float:
@@ -89,16 +117,23 @@ def point_flags(
     options: FlagOptions,
     tacholess: bool = False,
     steady: bool = True,
+    nonsync_prominence: float = float("nan"),
 ) -> list[str]:
-    """Flag words of one (window, probe) from its evidence."""
+    """Flag words of one (window, probe) from its evidence (``nonsync_prominence`` NaN:
+    unknown, the line test is skipped)."""
     words = []
     g = growth_1_per_s
-    if nonsync_rms_m < options.min_nonsync_ratio * sync_rms_m:
+    line = not nonsync_prominence < options.min_prominence  # NaN: no evidence against
+    if nonsync_rms_m < options.min_nonsync_ratio * sync_rms_m or not line:
         g = float("nan")
-    if (np.isfinite(g) and g > options.growth_threshold_1_per_s) or (
-        nonsync_rms_m > options.dominance * sync_rms_m
+    thr = options.growth_threshold_1_per_s
+    decaying = np.isfinite(g) and g < -options.ringdown_1_per_s
+    if (np.isfinite(g) and g > thr) or (
+        nonsync_rms_m > options.dominance * sync_rms_m and not decaying
     ):
         words.append("unstable")
+    elif np.isfinite(g) and g >= -thr and nonsync_rms_m >= options.sustained_ratio * sync_rms_m:
+        words.append("sustained")
     rng = options.sensor_range_m
     if clip_frac >= options.clip_fraction or (
         rng is not None and (x_min_m <= rng[0] or x_max_m >= rng[1])

@@ -492,6 +492,7 @@ def _track_dwell(
                 options=opt.flags,
                 tacholess=tacholess,
                 steady=True,
+                nonsync_prominence=ns.prominence if np.isfinite(ns.freq_hz) else np.nan,
             )
             complex_by_probe[p] = {}
             for k in report:
