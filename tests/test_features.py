@@ -10,6 +10,7 @@ from rotorlab.features import (
     Resonance,
     UnstableRange,
     curve_resonances,
+    feature_rows,
     find_resonances,
     find_unstable_ranges,
     unstable_runs,
@@ -109,3 +110,58 @@ def test_damped_peaks_are_bounded():
     r = response_sweep(model, rpm * RPM_TO_RAD_S, load="unbalance", flag_unstable=False)
     assert r.peaks and not any(p.unbounded for p in r.peaks)
     assert all(math.isfinite(p.amplitude_m) for p in r.peaks)
+
+
+def _measured(speeds, segs, flags, amps=None, probe="disk_y"):
+    n = len(speeds)
+    return OrderTrack(
+        source="measured",
+        label="t",
+        speed_rpm=np.asarray(speeds, dtype=float),
+        probe=np.full(n, probe, dtype=object),
+        order=np.ones(n, dtype=int),
+        amplitude_m=np.full(n, 1e-4) if amps is None else np.asarray(amps, dtype=float),
+        phase_deg=np.zeros(n),
+        flags=np.asarray(flags, dtype=object),
+        extra={"segment": np.asarray(segs, dtype=object)},
+    )
+
+
+def test_dwells_decide_when_there_are_dwells():
+    # dwells every 10 rpm, unstable at 640-660; ramp rows between them through the range
+    # (fast ramp, rotor on its stopper): some flagged, some not. Dwell rule: one range,
+    # edges midway to the neighbouring stable dwells, +- half the spacing; a no_data dwell
+    # inside does not break it; ramp rows alone (< 3 dwells) are used as they are.
+    dw = np.arange(600.0, 701.0, 10.0)
+    fl = ["unstable" if 640 <= s <= 660 else "" for s in dw]
+    fl[dw.tolist().index(650.0)] = "no_data"
+    rs = np.arange(601.0, 700.0, 3.0)
+    rf = ["unstable" if int(s) % 2 else "" for s in rs]  # alternating: fragments
+    t = _measured(np.r_[dw, rs], ["dwell"] * dw.size + ["ramp"] * rs.size, fl + rf)
+    assert feature_rows(t).tolist() == [True] * dw.size + [False] * rs.size
+    (r,) = find_unstable_ranges(t)
+    assert (r.lo_rpm, r.hi_rpm, r.lo_uncertainty_rpm, r.hi_uncertainty_rpm) == (
+        635.0,
+        665.0,
+        5.0,
+        5.0,
+    )
+    ramp_only = _measured(np.r_[dw[:2], rs], ["dwell"] * 2 + ["ramp"] * rs.size, ["", ""] + rf)
+    assert feature_rows(ramp_only).all()
+    assert len(find_unstable_ranges(ramp_only)) > 5  # the ramp rows decide (fragments)
+    # resonance: a ramp peak between dwells is not a dwell peak
+    amps = np.r_[np.full(dw.size, 1e-4), np.where(np.abs(rs - 622) < 2, 5e-3, 1e-4)]
+    t2 = _measured(
+        np.r_[dw, rs], ["dwell"] * dw.size + ["ramp"] * rs.size, [""] * (dw.size + rs.size), amps
+    )
+    assert find_resonances(t2, orders=(1,)) == []
+    assert len(find_resonances(t2.subset(~feature_rows(t2)), orders=(1,))) == 1
+
+
+def test_sustained_dwells_bridge_but_do_not_make_a_range():
+    s = np.arange(800.0, 1001.0, 25.0)
+    u = np.isin(s, [825.0, 900.0])
+    br = np.isin(s, [850.0, 875.0, 925.0, 950.0])
+    (r,) = unstable_runs(s, u, bridge=br)
+    assert (r.lo_rpm, r.hi_rpm) == (812.5, 912.5)  # trailing sustained dwells do not extend
+    assert unstable_runs(s, np.zeros_like(u), bridge=br) == []

@@ -15,8 +15,12 @@ Rows (the rule):
 * measured order-1 rows that the feature finders use (dwells when the track has dwells,
   :func:`rotorlab.features.feature_rows`), not flagged ``unstable``/``clipped``/
   ``no_data``/``transient``, not at a speed where another probe is flagged ``unstable``,
-  and outside the *predicted* unstable ranges (the linear forced response means nothing
-  there), at the prediction's speeds and probes;
+  and outside the *predicted* unstable ranges widened by ``range_margin`` (5 % of the
+  edge speed by default) on both sides, at the prediction's speeds and probes. Inside a
+  range the linear forced response means nothing; the critical speeds of a rotor with a
+  non-circular shaft lie inside its ranges, and next to them an undamped or mistuned
+  model's amplification is furthest off (on the bundled aniso rig against the nominal
+  model, fitted magnitude -6.7 % without the margin, 0.0 % with 2-10 %);
 * residuals are **relative**, ``(X_model - X_meas) / sqrt(|X_meas|^2 + n^2)`` with the noise
   floor ``n`` = the median ``amplitude_std_m`` of the rows (0 without that column), so that
   the micrometre slow-roll rows and the millimetre rows near a resonance count alike;
@@ -50,8 +54,11 @@ if TYPE_CHECKING:  # pragma: no cover
 #: Default soft-L1 scale of the relative residuals (5 % model error).
 ROBUST_SCALE = 0.05
 
+#: Default margin around the predicted unstable ranges (fraction of the edge speed).
+RANGE_MARGIN = 0.05
 
-def _rows(measured: OrderTrack, prediction: Prediction):
+
+def _rows(measured: OrderTrack, prediction: Prediction, margin: float):
     """Measured 1X rows used by the fit (see the module docstring), with their indices
     into the prediction's speeds."""
     m = measured.subset(feature_rows(measured) & (measured.order == 1))
@@ -60,7 +67,8 @@ def _rows(measured: OrderTrack, prediction: Prediction):
         bad |= has_flag(m.flags, w)
     bad |= np.isin(m.speed_rpm, m.speed_rpm[has_flag(m.flags, "unstable")])
     for r in prediction.unstable_ranges:
-        bad |= (m.speed_rpm >= r.lo_rpm) & (m.speed_rpm <= r.hi_rpm)
+        lo, hi = r.lo_rpm * (1.0 - margin), r.hi_rpm * (1.0 + margin)
+        bad |= (m.speed_rpm >= lo) & (m.speed_rpm <= hi)
     ok = (
         ~bad & np.isfinite(m.amplitude_m) & np.isin(m.probe.astype(str), list(prediction.probe_map))
     )
@@ -77,6 +85,7 @@ def fit_unbalance(
     *,
     runout: bool | str = "auto",
     robust_scale: float = ROBUST_SCALE,
+    range_margin: float = RANGE_MARGIN,
     runout_out: list[RunoutFit] | None = None,
 ) -> tuple[list[UnbalanceFit], dict[str, complex], list[str]]:
     """Fit the unbalance of every plane of ``prediction`` to the measured 1X.
@@ -90,6 +99,8 @@ def fit_unbalance(
         track's ``slow_roll_rpm`` column says slow-roll vectors were subtracted.
     robust_scale
         Soft-L1 scale of the relative residuals (``inf``: ordinary weighted least squares).
+    range_margin
+        Rows within this fraction of a predicted unstable range's edges are left out too.
     runout_out
         If given, the fitted :class:`RunoutFit` of every probe is appended to it.
 
@@ -102,7 +113,7 @@ def fit_unbalance(
     if runout == "auto":
         sr = measured.extra.get("slow_roll_rpm") if measured.extra else None
         runout = not (sr is not None and np.any(np.isfinite(np.asarray(sr, dtype=float))))
-    m, k, j = _rows(measured, prediction)
+    m, k, j = _rows(measured, prediction, range_margin)
     notes: list[str] = []
     planes = prediction.planes
     nominal = prediction.nominal_unbalance()
@@ -190,7 +201,8 @@ def fit_unbalance(
         loss = f"soft-L1 loss, scale {robust_scale:g}" if math.isfinite(robust_scale) else "plain"
         notes.append(
             f"unbalance fitted by least squares ({loss}) of the relative 1X residuals on "
-            f"{int(use.sum())} measured dwell rows outside the predicted unstable ranges, "
+            f"{int(use.sum())} measured dwell rows more than {100 * range_margin:g} % outside "
+            "the predicted unstable ranges, "
             f"{len(planes)} plane(s)"
             + (f", jointly with the 1X runout per probe: {', '.join(txt)}" if txt else "")
         )

@@ -16,15 +16,13 @@ import rotorlab
 from rotorlab.correlate import predict
 from rotorlab.correlate.pairing import pair_resonances
 from rotorlab.correlate.scale import speed_scale
-from rotorlab.signal.flags import FlagOptions
 from rotorlab.signal.track import TrackOptions
 
 from .conftest import ANGLE_TRUE_DEG, K_Y_NOMINAL, K_Y_TRUE, U_NOMINAL, U_TRUE
 
-# 1 um rms noise on ~1 mm signals is right at the tracker's default non-synchronous ratio
-# threshold (1e-3), where the envelope "growth" of pure noise over 12 revolutions can exceed
-# 0.2 1/s: judge growth only above 0.5 % (the recording has no non-synchronous vibration)
-OPTIONS = TrackOptions(ramps=False, flags=FlagOptions(min_nonsync_ratio=5e-3))
+# default flag options: the 1 um rms white noise on ~1 mm signals has no spectral line,
+# so its envelope "growth" is not judged (rotorlab.signal.flags, min_prominence)
+OPTIONS = TrackOptions(ramps=False)
 
 
 @pytest.fixture(scope="module")
@@ -112,3 +110,12 @@ def test_curve_metrics_and_json(result):
     assert set(df["source"]) == {"measured", "model"}
     margins = d["operating_margins"]
     assert margins and all(m["side"] == "below" for m in margins)
+
+
+@pytest.mark.slow
+def test_white_noise_is_not_flagged_unstable(result):
+    # the recording is a steady-state response plus white noise: nothing grows
+    from rotorlab.features import has_flag
+
+    assert not has_flag(result.measured.flags, "unstable").any()
+    assert result.measured_ranges == []
