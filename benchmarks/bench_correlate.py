@@ -3,7 +3,7 @@ updating and report, each as a ratio to the ingest time measured in the same run
 
 The README command is
 
-    rotorlab correlate --recording recordings/sample_runup.mcap \
+    rotorlab correlate --recording recordings/thesis_rig_aniso.mcap \
         --model analysis/models/laval2dof_aniso.toml --report report
 
 Stages (public API, libraries imported before timing):
@@ -35,7 +35,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-RECORDING = ROOT / "recordings" / "sample_runup.mcap"
+RECORDING = ROOT / "recordings" / "thesis_rig_aniso.mcap"
 MODEL = ROOT / "analysis" / "models" / "laval2dof_aniso.toml"
 UPDATE_KEYS = ["bearings.k_y_N_per_m", "shaft.I_eta_m4", "shaft.I_zeta_m4"]
 

@@ -297,6 +297,11 @@ def correlate(
             notes.append(
                 "predicted 1X uses the fitted unbalance (the 2X gravity response needs no fit)"
             )
+            if runout_fit:
+                from rotorlab.correlate.unbalance import add_runout
+
+                pred.track = add_runout(pred.track, runout_fit)
+                notes.append("predicted 1X includes the fitted 1X runout (what the probes read)")
     # features
     if log is not None:
         m_res, m_rng = list(log.resonances), list(log.unstable_ranges)

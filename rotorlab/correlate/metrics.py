@@ -1,7 +1,9 @@
 """Curve metrics of measured vs predicted order tracks on the common speed grid.
 
-Per probe and order, over the measured rows without the flags ``unstable``, ``clipped``,
-``no_data``, ``transient`` and with a finite, positive amplitude on both sides:
+Per probe and order, over the measured rows the feature finders use (dwells when the
+track has dwells, :func:`rotorlab.features.feature_rows`) without the flags ``unstable``,
+``clipped``, ``no_data``, ``transient``, ``sustained``, not at a speed where another probe
+is ``unstable``, and with a finite, positive amplitude on both sides:
 
 * ``log_amplitude_rms``: RMS of ``log10(A_meas / A_pred)`` [decades];
 * ``phase_rms_deg``: RMS of the phase-lag difference wrapped to (-180, 180] [deg]
@@ -18,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from rotorlab.correlate.result import CurveMetrics
-from rotorlab.features import has_flag
+from rotorlab.features import feature_rows, has_flag
 from rotorlab.ordertrack import OrderTrack
 
 CURVE_EXCLUDE = ("unstable", "clipped", "no_data", "transient", "sustained")
@@ -30,9 +32,11 @@ def common_rows(
     """``(speeds_rpm, A_meas, X_meas, X_pred)`` of one probe and order on the common grid
     (measured rows, unflagged, matched to predicted rows at the same speed; rows without
     phase give NaN ``X_meas``)."""
+    measured = measured.subset(feature_rows(measured))
+    unstable_rpm = measured.speed_rpm[has_flag(measured.flags, "unstable")]
     m = measured.select(probe=probe, order=order)
     p = predicted.select(probe=probe, order=order)
-    bad = np.zeros(len(m), dtype=bool)
+    bad = np.isin(m.speed_rpm, unstable_rpm)  # the rotor is unstable there (any probe)
     for w in CURVE_EXCLUDE:
         bad |= has_flag(m.flags, w)
     ok = ~bad & np.isfinite(m.amplitude_m) & (m.amplitude_m > 0) & np.isfinite(m.speed_rpm)

@@ -260,6 +260,30 @@ def _polar_std(a: float, b: float, c: np.ndarray) -> tuple[float, float, float]:
     return u, math.nan, math.nan
 
 
+def add_runout(track: OrderTrack, runout: list[RunoutFit]) -> OrderTrack:
+    """``track`` with the fitted runout vectors added to its rows of their probe and order
+    (what the probe of a predicted track would read)."""
+    x = track.complex_amplitude()
+    amp, ph = track.amplitude_m.copy(), track.phase_deg.copy()
+    for r in runout:
+        sel = (track.probe == r.probe) & (track.order == r.order) & np.isfinite(x)
+        y = x[sel] + r.amplitude_m * np.exp(-1j * math.radians(r.phase_deg))
+        amp[sel] = np.abs(y)
+        ph[sel] = np.mod(-np.degrees(np.angle(y)), 360.0)
+    return OrderTrack(
+        source=track.source,
+        label=track.label,
+        speed_rpm=track.speed_rpm,
+        probe=track.probe,
+        order=track.order,
+        amplitude_m=amp,
+        phase_deg=ph,
+        flags=track.flags,
+        extra=dict(track.extra),
+        phase_convention=track.phase_convention,
+    )
+
+
 def subtract_slow_roll(track: OrderTrack, slow_roll_rpm: float) -> tuple[OrderTrack, str]:
     """Subtract, per probe and order (>= 1), the complex vector of the row nearest to
     ``slow_roll_rpm`` from every row with phase (the runout seen at slow roll)."""

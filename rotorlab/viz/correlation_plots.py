@@ -38,9 +38,10 @@ FLAG_MARKERS: dict[str, tuple[str, str]] = {
     "unstable": ("^", "unstable"),
     "clipped": ("x", "clipped"),
     "transient": ("s", "transient"),
+    "sustained": ("v", "sustained nonsync (on the stopper)"),
     "tacholess": ("D", "tacholess (no phase)"),
 }
-_FLAG_ORDER = ("unstable", "clipped", "transient", "tacholess")
+_FLAG_ORDER = ("unstable", "clipped", "sustained", "transient", "tacholess")
 #: µm pk-pk per metre 0-pk.
 UM_PKPK = 2e6
 PHASE_LABEL = "phase lag [deg]\n(keyphasor to + peak, lag down)"
