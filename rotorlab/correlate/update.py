@@ -176,13 +176,16 @@ class _Evaluator:
         pred = predict(model, like=self.like, loads=self.loads, **self.kw)
         ufit, fits = None, []
         if self.measured is not None and "unbalance" in self.loads and pred.basis:
-            from rotorlab.correlate.unbalance import fit_unbalance
+            from rotorlab.correlate.unbalance import add_runout, fit_unbalance
 
-            fits, ufit, _n = fit_unbalance(self.measured, pred)
+            runout: list = []
+            fits, ufit, _n = fit_unbalance(self.measured, pred, runout_out=runout)
             if ufit:
                 pred = predict(
                     model, like=self.like, loads=self.loads, unbalance=ufit, reuse=pred, **self.kw
                 )
+                if runout:  # what the probes read: the curves compare like with like
+                    pred.track = add_runout(pred.track, runout)
         rp = pair_resonances(
             self.m_res,
             pred.resonances,

@@ -106,20 +106,24 @@ def test_track_and_correlation_see_the_same_features(aniso, rigid):
         assert m1 == t1
 
 
-def test_unbalance_and_runout_against_the_truth(aniso):
-    # nominal model (undamped, k_y 4 % soft): the fit uses dwells outside the predicted
-    # unstable ranges with relative residuals and a soft-L1 loss. Accepted: 5 % / 5 deg
-    # of the truth (measured: 1.068e-4 kg m at 312.0 deg vs 1.10e-4 at 310)
-    truth, dirs = _truth("aniso")
+@pytest.mark.parametrize("name", ["aniso", "rigid"])
+def test_unbalance_and_runout_against_the_truth(name, aniso, rigid):
+    # nominal models (undamped; aniso k_y 4 % soft, rigid bearings 2 MN/m): the fit uses
+    # dwells 5 % outside the predicted unstable ranges with relative residuals and a
+    # soft-L1 loss. Accepted: 5 % / 5 deg of the truth (measured: aniso 1.100e-4 kg m at
+    # 310.4 deg vs 1.10e-4 at 310; rigid 1.270e-4 at 34.8 deg vs 1.30e-4 at 35)
+    res = {"aniso": aniso, "rigid": rigid}[name]
+    truth, dirs = _truth(name)
     t = truth["truth_model"]
-    (f,) = aniso.unbalance_fit
+    (f,) = res.unbalance_fit
     assert f.magnitude_kg_m == pytest.approx(t["unbalance"], rel=0.05)
     dang = (f.angle_deg - t["unbalance_phase_deg"] + 180.0) % 360.0 - 180.0
     assert abs(dang) < 5.0
-    # the 1X runout, fitted jointly: truth 18 um at 75 deg from the rotor reference; a
-    # probe at direction th sees it with phase lag th - 75 deg (rotorlab.rig.sensors)
+    # the 1X runout, fitted jointly (truth aniso 18 um at 75 deg, rigid 12 um at 120 deg
+    # from the rotor reference): a probe at direction th sees it with phase lag th - angle
+    # (rotorlab.rig.sensors.runout_signal, positive rotation)
     (ro,) = [r for r in truth["runout"] if r["order"] == 1]
-    fits = {r.probe: r for r in aniso.runout_fit}
+    fits = {r.probe: r for r in res.runout_fit}
     assert set(fits) == set(dirs)
     for p, r in fits.items():
         assert r.amplitude_m == pytest.approx(ro["amplitude_m"], abs=1e-6)  # within 1 um
