@@ -273,7 +273,7 @@ def curve_table(result: Any) -> Table:
 def unbalance_table(result: Any) -> Table:
     t = Table(
         id="unbalance-fit",
-        title="Unbalance fit (complex linear least squares of the 1X response)",
+        title="Unbalance fit (robust least squares of the relative 1X residuals)",
         columns=[
             "plane",
             "fitted [kg m]",
@@ -291,7 +291,12 @@ def unbalance_table(result: Any) -> Table:
             if result.measured_kind == "testlog"
             else "no unbalance fit (no usable 1X points; see warnings)"
         ),
-        note="angles in the model's rotor angle convention (unbalance phase δ).",
+        note="angles in the model's rotor angle convention (unbalance phase δ)."
+        + "".join(
+            f" 1X runout fitted jointly, {r.probe}: {2e6 * r.amplitude_m:.1f} µm pk-pk "
+            f"(± {2e6 * r.amplitude_std_m:.1f}), phase lag {r.phase_deg:.1f} deg."
+            for r in getattr(result, "runout_fit", [])
+        ),
     )
     for u in result.unbalance_fit:
         ratio = (
