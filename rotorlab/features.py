@@ -6,7 +6,8 @@ Measured tracks, model predictions and test logs all describe their features wit
 
 * **Resonance** (:func:`curve_peaks`, :func:`find_resonances`): an interior local
   maximum of the amplitude-versus-speed curve of one probe and order, computed on the
-  rows not flagged ``unstable``/``clipped``/``no_data`` (a maximum next to a flagged
+  rows not flagged ``unstable``/``clipped``/``no_data`` and not at a speed where another
+  probe is flagged ``unstable`` (a maximum next to a flagged
   speed is not reported: the curve rises into the flagged range), whose *log* prominence is at
   least ``min_ratio`` (the peak is ``min_ratio`` times higher than the higher of the two
   minima that separate it from higher peaks) and whose amplitude is at least
@@ -22,10 +23,19 @@ Measured tracks, model predictions and test logs all describe their features wit
   where the amplitude falls to ``peak / sqrt(2)`` (linear interpolation between grid
   points); API 684 amplification factor ``AF = N_c / (N_2 - N_1)``.
 * **Unstable range** (:func:`find_unstable_ranges`): a run of consecutive speeds where
-  some row is flagged ``unstable`` (``no_data`` speeds inside the run do not break it;
-  a run needs at least one ``unstable`` speed). Each edge lies midway between the last
+  some row is flagged ``unstable`` (``no_data`` speeds inside the run do not break it,
+  nor do ``sustained`` speeds between two unstable ones — a rotor whirling on its
+  stopper; a run needs at least one ``unstable`` speed). Each edge lies midway between the last
   stable and the first unstable speed, with half that gap as its uncertainty; a run that
   touches the end of the grid is open there (edge = the grid end, uncertainty NaN).
+* **Which rows** (:func:`feature_rows`): a measured track with a ``segment`` column
+  (``"dwell"``/``"setpoint"``/``"ramp"``, :func:`rotorlab.signal.track.track`) is judged on
+  its settled dwells. Per probe and order, when it has at least :data:`MIN_DWELL_ROWS`
+  dwell rows (set-point rows count as dwells), only those are used; ramp rows only where
+  there are fewer (a ramp-only run-up). Ramp rows pass resonances and unstable ranges
+  too fast to settle (the rig ramps through its unstable ranges with the rotor on the
+  stopper): mixed with the dwells they fragment ranges and make spurious peaks. Tracks
+  without a ``segment`` column (models, test logs) use every row.
 """
 
 from __future__ import annotations
@@ -43,7 +53,36 @@ from rotorlab.units import RPM_TO_RAD_S
 _NAN = float("nan")
 
 #: Flags whose rows are excluded from the resonance search by default.
-EXCLUDE_FLAGS: tuple[str, ...] = ("unstable", "clipped", "no_data")
+EXCLUDE_FLAGS: tuple[str, ...] = ("unstable", "clipped", "no_data", "sustained")
+
+#: Dwell rows per probe and order from which a measured track is judged on dwells only.
+MIN_DWELL_ROWS = 3
+
+#: ``segment`` values that are settled dwells.
+DWELL_SEGMENTS: tuple[str, ...] = ("dwell", "setpoint")
+
+
+def feature_rows(track: OrderTrack) -> np.ndarray:
+    """(N,) bool: the rows the feature finders use (see the module docstring).
+
+    Per probe and order: the dwell rows (``segment`` in :data:`DWELL_SEGMENTS`) when there
+    are at least :data:`MIN_DWELL_ROWS` of them, otherwise every row of that probe and
+    order. Every row when the track has no ``segment`` column.
+    """
+    n = len(track)
+    seg = track.extra.get("segment") if track.extra else None
+    if seg is None:
+        return np.ones(n, dtype=bool)
+    seg = np.asarray(seg).astype(str)
+    dwell = np.isin(seg, DWELL_SEGMENTS)
+    out = np.zeros(n, dtype=bool)
+    probe, order = np.asarray(track.probe).astype(str), np.asarray(track.order)
+    for p in np.unique(probe):
+        for m in np.unique(order[probe == p]):
+            g = (probe == p) & (order == m)
+            d = g & dwell
+            out |= d if d.sum() >= MIN_DWELL_ROWS else g
+    return out
 
 
 def json_number(x: Any) -> float | None:
@@ -341,6 +380,8 @@ def find_resonances(
     directions_deg: dict[str, float] | None = None,
     min_ratio: float = 1.5,
     min_amplitude_rel: float = 0.05,
+    refine: bool = True,
+    phase_span: str = "half_power",
 ) -> list[Resonance]:
     """Resonances of an order track, per probe and order (see the module docstring).
 
@@ -356,6 +397,8 @@ def find_resonances(
         Probe name -> direction [deg] (for :attr:`Resonance.direction_deg`).
     min_ratio, min_amplitude_rel
         The peak rule's thresholds (see :func:`curve_peaks`).
+    refine, phase_span
+        See :func:`curve_resonances`.
 
     Returns
     -------
@@ -364,9 +407,14 @@ def find_resonances(
     """
     orders = [int(m) for m in orders]
     excl = list(exclude_flags)
+    track = track.subset(feature_rows(track))
     bad = np.zeros(len(track), dtype=bool)
     for w in excl:
         bad |= has_flag(track.flags, w)
+    if "unstable" in excl:
+        # instability is a state of the rotor, not of one probe: a speed where any probe is
+        # flagged unstable is left out of every curve
+        bad |= np.isin(track.speed_rpm, track.speed_rpm[has_flag(track.flags, "unstable")])
     names = sorted({str(p) for p in track.probe}) if probes is None else list(probes)
     dirs = directions_deg or {}
     out: list[Resonance] = []
@@ -388,6 +436,8 @@ def find_resonances(
                 min_ratio=min_ratio,
                 floor_m=min_amplitude_rel * (float(np.max(a)) if a.size else 0.0),
                 excluded_rpm=flagged[m],
+                refine=refine,
+                phase_span=phase_span,
             )
     out.sort(key=lambda r: (r.speed_rpm, r.probe, r.order))
     return out
@@ -400,6 +450,7 @@ def unstable_runs(
     no_data: np.ndarray | None = None,
     source: str = "measured",
     growth_1_per_s: np.ndarray | None = None,
+    bridge: np.ndarray | None = None,
 ) -> list[UnstableRange]:
     """Unstable ranges from per-speed states (the module's rule).
 
@@ -413,11 +464,15 @@ def unstable_runs(
         (S,) bool: no usable row at this speed (does not break a run).
     growth_1_per_s
         (S,) growth rates for :attr:`UnstableRange.max_growth_1_per_s`.
+    bridge
+        (S,) bool: speeds that do not break a run between unstable speeds but neither
+        start nor end one (flag ``sustained``: a rotor whirling on its stopper).
     """
     s = np.asarray(speed_rpm, dtype=float)
     u = np.asarray(unstable, dtype=bool)
     nd = np.zeros_like(u) if no_data is None else np.asarray(no_data, dtype=bool) & ~u
     g = None if growth_1_per_s is None else np.asarray(growth_1_per_s, dtype=float)
+    br = np.zeros_like(u) if bridge is None else np.asarray(bridge, dtype=bool) & ~u
     out = []
     i, n = 0, s.size
     while i < n:
@@ -425,7 +480,7 @@ def unstable_runs(
             i += 1
             continue
         j = i
-        while j + 1 < n and (u[j + 1] or nd[j + 1]):
+        while j + 1 < n and (u[j + 1] or nd[j + 1] or br[j + 1]):
             j += 1
         if np.any(u[i : j + 1]):
             a = i + int(np.argmax(u[i : j + 1]))  # first unstable
@@ -462,7 +517,9 @@ def find_unstable_ranges(
     track: OrderTrack, *, growth_column: str = "growth_rate_1_per_s"
 ) -> list[UnstableRange]:
     """Unstable speed ranges of an order track (runs of ``unstable`` speeds; see the module
-    docstring). ``growth_column`` names an extra column with growth rates, if present."""
+    docstring; dwell rows only when the track has dwells, :func:`feature_rows`).
+    ``growth_column`` names an extra column with growth rates, if present."""
+    track = track.subset(feature_rows(track))
     if len(track) == 0:
         return []
     s = np.unique(track.speed_rpm[np.isfinite(track.speed_rpm)])
@@ -470,7 +527,9 @@ def find_unstable_ranges(
     ok = np.isfinite(track.speed_rpm)
     uns_row = has_flag(track.flags, "unstable") & ok
     nod_row = has_flag(track.flags, "no_data") & ok
+    sus_row = has_flag(track.flags, "sustained") & ok
     u = np.bincount(inv[uns_row], minlength=s.size) > 0
+    br = np.bincount(inv[sus_row], minlength=s.size) > 0
     n_rows = np.bincount(inv[ok], minlength=s.size)
     nd = np.bincount(inv[nod_row], minlength=s.size) == n_rows
     g = None
@@ -482,4 +541,4 @@ def find_unstable_ranges(
             vals = vals[np.isfinite(vals)]
             if vals.size:
                 g[k] = vals.max()
-    return unstable_runs(s, u, no_data=nd, source=track.source, growth_1_per_s=g)
+    return unstable_runs(s, u, no_data=nd, source=track.source, growth_1_per_s=g, bridge=br)
