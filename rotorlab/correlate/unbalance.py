@@ -38,6 +38,7 @@ runout).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import TYPE_CHECKING
 
@@ -46,7 +47,7 @@ import numpy as np
 from rotorlab.correlate.metrics import CURVE_EXCLUDE
 from rotorlab.correlate.result import RunoutFit, UnbalanceFit
 from rotorlab.features import feature_rows, has_flag
-from rotorlab.ordertrack import OrderTrack
+from rotorlab.ordertrack import OrderTrack, phase_lag_deg
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotorlab.correlate.predict import Prediction
@@ -264,31 +265,28 @@ def add_runout(track: OrderTrack, runout: list[RunoutFit]) -> OrderTrack:
     """``track`` with the fitted runout vectors added to its rows of their probe and order
     (what the probe of a predicted track would read)."""
     x = track.complex_amplitude()
-    amp, ph = track.amplitude_m.copy(), track.phase_deg.copy()
+    sel = np.zeros(len(track), dtype=bool)
     for r in runout:
-        sel = (track.probe == r.probe) & (track.order == r.order) & np.isfinite(x)
-        y = x[sel] + r.amplitude_m * np.exp(-1j * math.radians(r.phase_deg))
-        amp[sel] = np.abs(y)
-        ph[sel] = np.mod(-np.degrees(np.angle(y)), 360.0)
-    return OrderTrack(
-        source=track.source,
-        label=track.label,
-        speed_rpm=track.speed_rpm,
-        probe=track.probe,
-        order=track.order,
-        amplitude_m=amp,
-        phase_deg=ph,
-        flags=track.flags,
-        extra=dict(track.extra),
-        phase_convention=track.phase_convention,
-    )
+        rows = (track.probe == r.probe) & (track.order == r.order) & np.isfinite(x)
+        x[rows] = x[rows] + r.amplitude_m * np.exp(-1j * math.radians(r.phase_deg))
+        sel |= rows
+    return _with_vectors(track, x, sel)
+
+
+def _with_vectors(track: OrderTrack, x: np.ndarray, sel: np.ndarray) -> OrderTrack:
+    """``track`` with the rows ``sel`` set to the complex amplitudes ``x[sel]`` (phase lag)."""
+    amp, ph = track.amplitude_m.copy(), track.phase_deg.copy()
+    amp[sel] = np.abs(x[sel])
+    ph[sel] = phase_lag_deg(x[sel])
+    return dataclasses.replace(track, amplitude_m=amp, phase_deg=ph, extra=dict(track.extra))
 
 
 def subtract_slow_roll(track: OrderTrack, slow_roll_rpm: float) -> tuple[OrderTrack, str]:
     """Subtract, per probe and order (>= 1), the complex vector of the row nearest to
     ``slow_roll_rpm`` from every row with phase (the runout seen at slow roll)."""
     x = track.complex_amplitude()
-    amp, ph = track.amplitude_m.copy(), track.phase_deg.copy()
+    y = x.copy()
+    done = np.zeros(len(track), dtype=bool)
     used = []
     for p in sorted({str(v) for v in track.probe}):
         for m in sorted({int(v) for v in track.order if v >= 1}):
@@ -298,20 +296,9 @@ def subtract_slow_roll(track: OrderTrack, slow_roll_rpm: float) -> tuple[OrderTr
             if sel.size == 0:
                 continue
             i0 = sel[np.argmin(np.abs(track.speed_rpm[sel] - slow_roll_rpm))]
-            y = x[sel] - x[i0]
-            amp[sel] = np.abs(y)
-            ph[sel] = np.mod(-np.degrees(np.angle(y)), 360.0)
+            y[sel] = x[sel] - x[i0]
+            done[sel] = True
             used.append(float(track.speed_rpm[i0]))
-    out = OrderTrack(
-        source=track.source,
-        label=track.label,
-        speed_rpm=track.speed_rpm,
-        probe=track.probe,
-        order=track.order,
-        amplitude_m=amp,
-        phase_deg=ph,
-        flags=track.flags,
-        extra=dict(track.extra),
-    )
+    out = _with_vectors(track, y, done)
     at = f"{min(used):g}" if used else "none"
     return out, f"slow-roll vectors at {at} rpm (nearest to {slow_roll_rpm:g} rpm) subtracted"
