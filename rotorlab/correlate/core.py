@@ -3,6 +3,7 @@ acceptance rules and optional model updating. See docs/correlation.md."""
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 from collections.abc import Callable
@@ -240,17 +241,17 @@ def correlate(
             )
     like = log if log is not None else measured
     tick("prediction", 0.2)
-    pred = predict(
+    predict_like = functools.partial(
+        predict,
         model_obj,
         like=like,
         probe_info=probe_info or None,
         stiffness=stiffness,
         method=method,
         harmonics=harmonics,
-        campbell=campbell,
         speeds_rpm=speeds_rpm,
-        progress=lambda s, f: tick(s, 0.2 + 0.4 * f),
     )
+    pred = predict_like(campbell=campbell, progress=lambda s, f: tick(s, 0.2 + 0.4 * f))
     warnings += pred.warnings
     notes += pred.notes
     if log is not None:
@@ -282,18 +283,7 @@ def correlate(
         )
         notes += unotes
         if ufit:
-            pred = predict(
-                model_obj,
-                like=like,
-                probe_info=probe_info or None,
-                stiffness=stiffness,
-                method=method,
-                harmonics=harmonics,
-                campbell=False,
-                speeds_rpm=speeds_rpm,
-                unbalance=ufit,
-                reuse=pred,
-            )
+            pred = predict_like(campbell=False, unbalance=ufit, reuse=pred)
             notes.append(
                 "predicted 1X uses the fitted unbalance (the 2X gravity response needs no fit)"
             )
