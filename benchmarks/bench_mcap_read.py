@@ -29,14 +29,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from rotorlab.io import mcap_schema as ms  # noqa: E402
 from rotorlab.io import read_recording, write_recording  # noqa: E402
-from rotorlab.io.recording import (  # noqa: E402
-    ProbeInfo,
-    Recording,
-    RecordingBackend,
-    RecordingMetadata,
-)
+from rotorlab.io.backend import ProbeInfo, RecordingBackend, RecordingMetadata  # noqa: E402
+from rotorlab.io.mcap import schema as ms  # noqa: E402
+from rotorlab.io.recording import Recording  # noqa: E402
 
 
 class SyntheticBackend(RecordingBackend):

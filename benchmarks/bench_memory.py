@@ -30,7 +30,7 @@ CHILD = r"""
 import json, resource, sys, time, tracemalloc
 sys.path.insert(0, {root!r})
 from rotorlab.io import read_recording
-import rotorlab.io.mcap_reader, rotorlab.io.summary, mcap.reader, zstandard  # imports not traced
+import rotorlab.io.mcap.reader, rotorlab.io.summary, mcap.reader, zstandard  # imports not traced
 tracemalloc.start()
 t = time.perf_counter()
 with read_recording({path!r}) as rec:

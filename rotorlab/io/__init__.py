@@ -12,17 +12,16 @@ from pathlib import Path
 from typing import Any
 
 from rotorlab.errors import MappingError, RecordingError
-from rotorlab.io.recording import (
-    Block,
-    ProbeInfo,
-    Recording,
-    RecordingBackend,
-    RecordingMetadata,
-    Segment,
-    Signal,
-)
+from rotorlab.io.backend import ProbeInfo, RecordingBackend, RecordingMetadata, Segment
+from rotorlab.io.recording import Block, Recording, Signal
 from rotorlab.io.registry import formats, get_format, guess_format, register_format
 
+# The format packages register themselves on import (MCAP first: the default listed first).
+# isort: off
+import rotorlab.io.mcap  # noqa: E402, F401
+import rotorlab.io.matlab  # noqa: E402, F401
+
+# isort: on
 __all__ = [
     "Block",
     "MappingError",

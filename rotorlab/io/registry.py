@@ -10,7 +10,9 @@ and a writer function::
 
     write(recording: Recording, path: Path, **options) -> None   # writes atomically
 
-Formats not built in can be added at run time with :func:`register_format`.
+The built-in formats register themselves in their packages' ``__init__``
+(:mod:`rotorlab.io.mcap`, :mod:`rotorlab.io.matlab`), which import nothing else; formats
+not built in can be added at run time with :func:`register_format`.
 """
 
 from __future__ import annotations
@@ -166,39 +168,3 @@ def guess_format(path: str | Path, *, for_writing: bool = False) -> FormatSpec:
 def _resolve(target: str) -> Callable[..., Any]:
     module, _, attr = target.partition(":")
     return getattr(importlib.import_module(module), attr)
-
-
-# Built-in formats. MATLAB entries point at H5's modules (rotorlab/io/mat_*.py).
-register_format(
-    "mcap",
-    reader="rotorlab.io.mcap_reader:open_backend",
-    writer="rotorlab.io.mcap_writer:write_recording",
-    suffixes=(".mcap",),
-    description="MCAP, rotorlab profile v1 (protobuf or JSON; foreign layouts via --map)",
-)
-register_format(
-    "mat",
-    reader="rotorlab.io.mat_v5:open_backend",
-    writer="rotorlab.io.mat_writer:write_recording",
-    suffixes=(".mat",),
-    description="MATLAB .mat (v4/v5 via scipy.io, v7.3 via h5py; version from the header)",
-)
-register_format(
-    "mat-folder",
-    reader="rotorlab.io.mat_folder:open_backend",
-    writer="rotorlab.io.mat_writer:write_mat_folder",
-    directory=True,
-    description="folder of one-file-per-dwell MATLAB .mat files",
-)
-register_format(
-    "mat-v5",
-    reader="rotorlab.io.mat_v5:open_backend_v5",
-    writer="rotorlab.io.mat_writer:write_recording",
-    description="MATLAB v4/v5/v7 .mat forced through scipy.io (no header detection)",
-)
-register_format(
-    "mat-v73",
-    reader="rotorlab.io.mat_v73:open_backend_v73",
-    writer="rotorlab.io.mat_writer:write_recording_v73",
-    description="MATLAB v7.3 (HDF5) .mat through h5py",
-)

@@ -146,14 +146,8 @@ def simulate(
         In memory (also written to ``out`` when given); ``recording.simulation`` holds
         the :class:`SimulationInfo`.
     """
-    from rotorlab.io.recording import (
-        NS_PER_S,
-        ArrayBackend,
-        ProbeInfo,
-        Recording,
-        RecordingMetadata,
-        Segment,
-    )
+    from rotorlab.io.backend import NS_PER_S, ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+    from rotorlab.io.recording import Recording
     from rotorlab.rig.integrate import Chunk, Contact, LinearRig, choose_scheme, integrate
 
     t_wall = time.perf_counter()
@@ -367,7 +361,8 @@ def dwell_view(recording, *, keyphasor: bool = True):
     thesis rig saved the two laser signals only; rotorlab then tracks each dwell from
     its set-point and the 1X line).
     """
-    from rotorlab.io.recording import NS_PER_S, ArrayBackend, ProbeInfo, Recording, Segment
+    from rotorlab.io.backend import NS_PER_S, ArrayBackend, ProbeInfo, Segment
+    from rotorlab.io.recording import Recording
 
     meta = recording.metadata
     wins = [w for w in meta.extra.get("rig", {}).get("windows", []) if w["kind"] == "dwell"]

@@ -65,7 +65,7 @@ def _raw_mcap(path: Path, channels, *, tacho=None, compression="zstd", schema_da
     """
     from mcap.writer import CompressionType, Writer
 
-    from rotorlab.io import mcap_schema as ms
+    from rotorlab.io.mcap import schema as ms
 
     comp = {"zstd": CompressionType.ZSTD, "none": CompressionType.NONE}[compression]
     with open(path, "wb") as f:
@@ -136,7 +136,7 @@ def make_bad_mcap(out: Path) -> list[Path]:
     tmp = out / ".good.mcap"
     _good(tmp)
     data = tmp.read_bytes()
-    from rotorlab.io.mcap_file import McapFile
+    from rotorlab.io.mcap.file import McapFile
 
     f = McapFile(tmp)
     cut = [c for c in f.chunks[3:] if c.length > 4000][0]
@@ -177,7 +177,7 @@ def make_bad_mcap(out: Path) -> list[Path]:
     from google.protobuf import descriptor_pb2
 
     fds = descriptor_pb2.FileDescriptorSet()
-    fds.ParseFromString(__import__("rotorlab.io.mcap_schema", fromlist=["x"]).file_descriptor_set())
+    fds.ParseFromString(__import__("rotorlab.io.mcap.schema", fromlist=["x"]).file_descriptor_set())
     fds.file[0].message_type[0].field[2].type = descriptor_pb2.FieldDescriptorProto.TYPE_FLOAT
     _raw_mcap(
         p("mcap_bad_fields.mcap"),

@@ -64,7 +64,7 @@ def save_v5(path: Path, content: dict, *, compress: bool = True) -> Path:
 def save_v73(path: Path, content: dict) -> Path:
     """A MATLAB 7.3 file of ``content`` through rotorlab's v7.3 writer, fixed header text."""
     from rotorlab.io import Recording
-    from rotorlab.io.mat_writer import write_mat
+    from rotorlab.io.matlab.writer import write_mat
 
     rec = Recording.from_arrays(
         probes={

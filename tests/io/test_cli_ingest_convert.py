@@ -92,7 +92,7 @@ def test_convert_mcap_mat_mcap_is_bit_exact(stepped, tmp_path, capsys):
 def test_convert_gapped_mcap_to_dwell_folder_and_back(tmp_path, capsys):
     """Two dwells with a 1.5 s pause: MCAP -> .mat folder -> MCAP keeps samples and segments."""
     from rotorlab.io import Recording, Segment
-    from rotorlab.io.recording import ArrayBackend, ProbeInfo
+    from rotorlab.io.backend import ArrayBackend, ProbeInfo
 
     fs, n, t0 = 1000.0, 4000, 1_700_000_000_000_000_000
     rng = np.random.default_rng(5)

@@ -7,9 +7,9 @@ import pytest
 
 from rotorlab.errors import MappingError
 from rotorlab.io import Recording
-from rotorlab.io.mat_layout import MatProbeMap
-from rotorlab.io.mcap_mapping import _MAT_KEYS, _PROBE_KEYS, load_mapping
-from rotorlab.io.recording import ArrayBackend, ProbeInfo, Segment
+from rotorlab.io.backend import ArrayBackend, ProbeInfo, Segment
+from rotorlab.io.matlab.layout import MatProbeMap
+from rotorlab.io.mcap.mapping import _MAT_KEYS, _PROBE_KEYS, load_mapping
 
 SHARED = """
 [probes.disk_y]

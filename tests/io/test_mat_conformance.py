@@ -1,7 +1,7 @@
 """Conformance of the dwell-folder format (``mat-folder``), reusing the shared checks.
 
 tests/io/test_conformance.py runs every format with a registered writer; ``mat-folder`` is
-written by :func:`rotorlab.io.mat_writer.write_mat_folder`, so it is checked here with the
+written by :func:`rotorlab.io.matlab.writer.write_mat_folder`, so it is checked here with the
 same :func:`check_recording` / :func:`check_lazy_matches_eager`.
 """
 
@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from rotorlab.io import Recording, read_recording
-from rotorlab.io.mat_writer import write_mat_folder
-from rotorlab.io.recording import ArrayBackend, Segment
+from rotorlab.io.backend import ArrayBackend, Segment
+from rotorlab.io.matlab.writer import write_mat_folder
 
 _spec = importlib.util.spec_from_file_location(
     "conformance", Path(__file__).with_name("test_conformance.py")

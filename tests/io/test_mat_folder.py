@@ -5,7 +5,7 @@ import pytest
 import scipy.io
 
 from rotorlab.io import Recording, read_recording
-from rotorlab.io.mat_writer import write_mat
+from rotorlab.io.matlab.writer import write_mat
 
 FS = 1000.0
 NS = 1_000_000_000
@@ -189,8 +189,8 @@ def test_folder_converts_to_mcap_with_segments(tmp_path):
 def test_stepped_recording_to_dwell_folder_and_back_is_lossless(tmp_path, version):
     """Three dwells with pauses; keyphasor and speed run on through the pauses (like an MCAP
     logger). Written as one file per dwell and read back: every sample, pulse and speed value."""
-    from rotorlab.io.mat_writer import write_mat_folder
-    from rotorlab.io.recording import ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+    from rotorlab.io.backend import ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+    from rotorlab.io.matlab.writer import write_mat_folder
 
     t0 = 1_765_000_000 * NS
     segs = [

@@ -7,8 +7,8 @@ import scipy.io
 
 from rotorlab.errors import MappingError
 from rotorlab.io import read_recording
-from rotorlab.io.mat_common import open_store
-from rotorlab.io.mcap_mapping import load_mapping
+from rotorlab.io.matlab.backend import open_store
+from rotorlab.io.mcap.mapping import load_mapping
 
 FS = 2000.0
 

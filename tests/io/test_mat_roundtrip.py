@@ -8,9 +8,9 @@ import pytest
 import scipy.io
 
 from rotorlab.io import Recording, read_recording, write_recording
-from rotorlab.io.mat_backend import open_mat
-from rotorlab.io.mat_writer import write_mat
-from rotorlab.io.recording import ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+from rotorlab.io.backend import ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+from rotorlab.io.matlab.backend import open_mat
+from rotorlab.io.matlab.writer import write_mat
 
 FS = 5000.0
 NS = 1_000_000_000

@@ -9,7 +9,7 @@ import pytest
 
 from rotorlab.errors import MappingError
 from rotorlab.io import Recording, read_recording, write_recording
-from rotorlab.io import mcap_schema as ms
+from rotorlab.io.mcap import schema as ms
 
 FS = 5000.0
 
@@ -193,7 +193,7 @@ def test_foreign_layout_needs_mapping_and_mapping_reads_it(tmp_path):
 def test_mapping_file_errors_name_the_key(tmp_path):
     m = tmp_path / "map.toml"
     m.write_text('[probes.disk_y]\ntopic = "/a"\nfield = "v"\nunit = "inch"\ndirection_deg = 0\n')
-    from rotorlab.io.mcap_mapping import load_mapping
+    from rotorlab.io.mcap.mapping import load_mapping
 
     with pytest.raises(
         MappingError, match=r"map.toml \[probes.disk_y.unit\].*'inch'.*expected one of"

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from rotorlab.io import mcap_schema as ms
+from rotorlab.io.mcap import schema as ms
 
 
 def test_fast_and_fallback_paths_decode_the_same_bits():

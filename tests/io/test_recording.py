@@ -5,7 +5,7 @@ import pytest
 
 from rotorlab.errors import RecordingError
 from rotorlab.io import Recording, RecordingMetadata, Segment
-from rotorlab.io.recording import ArrayBackend, ProbeInfo
+from rotorlab.io.backend import ArrayBackend, ProbeInfo
 
 FS = 1000.0
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from rotorlab.io import Recording, RecordingMetadata, Segment
-from rotorlab.io.recording import ArrayBackend, ProbeInfo
+from rotorlab.io.backend import ArrayBackend, ProbeInfo
 from rotorlab.signal.keyphasor import clean_pulses
 from rotorlab.signal.track import track
 
@@ -149,7 +149,7 @@ def test_dwell_with_too_few_revolutions_is_no_data_and_run_goes_on(tmp_path):
 
 def test_cli_track_paused_mcap(tmp_path, capsys):
     from rotorlab.cli import main
-    from rotorlab.io.mcap_writer import write_recording
+    from rotorlab.io.mcap.writer import write_recording
 
     path = write_recording(
         _paused_recording(RPMS, PAUSES, short=(2, 1200)), tmp_path / "paused.mcap"

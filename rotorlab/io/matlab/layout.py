@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from rotorlab.errors import MappingError, RecordingError
-from rotorlab.io.mat_common import MatStore, describe_variables
+from rotorlab.io.matlab.stores import MatStore, describe_variables
 from rotorlab.units import LENGTH_UNITS, SPEED_UNITS
 
 #: Value of the ``rotorlab_layout`` marker variable written by rotorlab.

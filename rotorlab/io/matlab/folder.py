@@ -20,7 +20,7 @@ boundaries (:class:`~rotorlab.io.recording.Segment`), never joined by invented s
 Each file is read as by the single-file reader (rotorlab's layout or the same explicit
 mapping for every file); all files must have the same probes, units and sample rates.
 Keyphasor pulses of all files are concatenated; per-file speed channels are joined when they
-continue each other in time (as :func:`rotorlab.io.mat_writer.write_mat_folder` writes them).
+continue each other in time (as :func:`rotorlab.io.matlab.writer.write_mat_folder` writes them).
 """
 
 from __future__ import annotations
@@ -34,16 +34,20 @@ from typing import Any
 import numpy as np
 
 from rotorlab.errors import MappingError, RecordingError
-from rotorlab.io.mat_backend import MatFileBackend, check_monotonic, mapping_from_any
-from rotorlab.io.mat_common import open_store
-from rotorlab.io.mat_layout import resolve_layout
-from rotorlab.io.recording import (
+from rotorlab.io.backend import (
     ProbeInfo,
     RecordingBackend,
     RecordingMetadata,
     Segment,
     window_sorted,
 )
+from rotorlab.io.matlab.backend import (
+    MatFileBackend,
+    check_monotonic,
+    mapping_from_any,
+    open_store,
+)
+from rotorlab.io.matlab.layout import resolve_layout
 
 NS_PER_S = 1_000_000_000
 _ORDERS = ("speed", "time", "name")

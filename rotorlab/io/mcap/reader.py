@@ -9,7 +9,7 @@ encoding allows (protobuf) and is reported in the warnings.
 
 Afterwards a window of one probe decompresses only the chunks holding its messages
 (chunks are CRC-checked) and decodes the packed protobuf samples with
-:func:`numpy.frombuffer` (see :mod:`rotorlab.io.mcap_schema`).
+:func:`numpy.frombuffer` (see :mod:`rotorlab.io.mcap.schema`).
 """
 
 from __future__ import annotations
@@ -24,16 +24,16 @@ from typing import Any
 import numpy as np
 
 from rotorlab.errors import MappingError, RecordingError
-from rotorlab.io import mcap_schema as ms
-from rotorlab.io.mcap_file import McapFile
-from rotorlab.io.mcap_mapping import TIME_UNITS_NS, ChannelMap, McapMapping, load_mapping
-from rotorlab.io.recording import (
+from rotorlab.io.backend import (
     ProbeInfo,
     RecordingBackend,
     RecordingMetadata,
     Segment,
     window_sorted,
 )
+from rotorlab.io.mcap import schema as ms
+from rotorlab.io.mcap.file import McapFile
+from rotorlab.io.mcap.mapping import TIME_UNITS_NS, ChannelMap, McapMapping, load_mapping
 
 PROBE_PREFIX = "/probe/"
 INDEX_RECORD = "rotorlab.index"
@@ -80,7 +80,7 @@ def open_backend(
     path
         ``.mcap`` file; never modified.
     mapping
-        Foreign-layout mapping (TOML path, dict or :class:`~rotorlab.io.mcap_mapping.McapMapping`).
+        Foreign-layout mapping (TOML path, dict or :class:`~rotorlab.io.mcap.mapping.McapMapping`).
     recover
         Salvage the complete chunks of a truncated file instead of failing.
     validate_crcs
@@ -363,7 +363,7 @@ class McapBackend(RecordingBackend):
         f = self.file
         cid_key = {cid: key for key, (_k, cid, _c) in roles.items()}
         rows: dict[str, list] = {key: [] for key in roles}
-        from rotorlab.io.mcap_file import OP_MESSAGE
+        from rotorlab.io.mcap.file import OP_MESSAGE
 
         def handle(k, off, cid, lt, data, idx):
             key = cid_key[cid]
@@ -522,7 +522,7 @@ class McapBackend(RecordingBackend):
             else self._mapped_decoder(cid, cmap, "tacho")
         )
         f = self.file
-        from rotorlab.io.mcap_file import OP_MESSAGE
+        from rotorlab.io.mcap.file import OP_MESSAGE
 
         parts = []
         locs = []

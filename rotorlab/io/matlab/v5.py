@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from rotorlab.errors import RecordingError
-from rotorlab.io.mat_common import (
+from rotorlab.io.matlab.stores import (
     MatHeader,
     MatStore,
     MatVarInfo,
@@ -183,39 +183,3 @@ class V5Store(MatStore):
 
     def close(self) -> None:
         self._cache.clear()
-
-
-def open_backend(
-    path: str | Path,
-    *,
-    mapping=None,
-    recover: bool = False,
-    version: str | None = None,
-    **options,
-):
-    """Registry entry of format ``"mat"``: open any .mat file, version from the header.
-
-    Parameters
-    ----------
-    path
-        The .mat file (never modified).
-    mapping
-        Explicit variable mapping (TOML path, dict or MatMapping) or ``None`` for rotorlab's
-        export layout.
-    recover
-        Accepted for registry compatibility; a damaged .mat file is always an error.
-    version
-        Force a reader: ``"5"`` (scipy; also reads v4) or ``"7.3"`` (h5py). Default: detect.
-    **options
-        Unknown options are an error.
-    """
-    from rotorlab.io.mat_backend import open_mat_backend
-
-    if options:
-        raise TypeError(f"unknown .mat reader options {sorted(options)}")
-    return open_mat_backend(path, version=version, mapping=mapping)
-
-
-def open_backend_v5(path: str | Path, *, mapping=None, recover: bool = False, **options):
-    """Registry entry of format ``"mat-v5"``: force the scipy (v4/v5/v7) reader."""
-    return open_backend(path, mapping=mapping, recover=recover, version="5", **options)

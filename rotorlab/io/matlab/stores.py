@@ -2,8 +2,9 @@
 
 A *store* (:class:`MatStore`) gives uniform, read-only access to the variables of one .mat file,
 whatever its version: names, shapes and classes without loading data, struct fields, scalars,
-strings and windows of vectors. :mod:`rotorlab.io.mat_v5` implements it with :mod:`scipy.io`
-(v4 and v5/v7 files), :mod:`rotorlab.io.mat_v73` with :mod:`h5py` (v7.3 files, which are HDF5).
+strings and windows of vectors. :mod:`rotorlab.io.matlab.v5` implements it with :mod:`scipy.io`
+(v4 and v5/v7 files), :mod:`rotorlab.io.matlab.v73` with :mod:`h5py` (v7.3 files, which are HDF5);
+:func:`rotorlab.io.matlab.backend.open_store` picks one by the header's version.
 Nested struct fields are addressed with dotted paths, e.g. ``"probes.y.direction_deg"``.
 
 This module imports only numpy and the standard library; scipy and h5py are imported by the
@@ -334,47 +335,3 @@ class MatStore(ABC):
 def describe_variables(infos: list[MatVarInfo]) -> str:
     """``"y (10x1 double), units (1x1 struct)"``, or ``"(none)"``."""
     return ", ".join(i.describe() for i in infos) if infos else "(none)"
-
-
-def open_store(
-    path: str | Path, *, version: str | None = None, header: MatHeader | None = None
-) -> MatStore:
-    """Open a .mat file with the store matching its version.
-
-    Parameters
-    ----------
-    path
-        The .mat file.
-    version
-        Force ``"5"`` (scipy path, also v4) or ``"7.3"`` (h5py path); default: from the header.
-        Forcing the v5 path on a v7.3 file is an error that says to use the v7.3 reader.
-    header
-        An already-read header (saves reading it again).
-    """
-    path = Path(path)
-    header = header or read_mat_header(path)
-    want = version or header.version
-    if want in (MAT_V4, MAT_V5):
-        if header.version == MAT_V73:
-            raise RecordingError(
-                f"this is a MATLAB 7.3 file (HDF5; header text {header.text!r}), which the "
-                "v5 reader (scipy.io.loadmat) cannot read; expected a v4/v5/v7 MAT-file. "
-                "Use the v7.3 reader: format='mat' (auto-detect) or format='mat-v73'",
-                path=path,
-                offset=0,
-            )
-        from rotorlab.io.mat_v5 import V5Store
-
-        return V5Store(path, header)
-    if want == MAT_V73:
-        if header.version != MAT_V73:
-            raise RecordingError(
-                f"this is a MATLAB v{header.version} file (header text {header.text!r}), not "
-                "HDF5; expected a MATLAB 7.3 file. Use format='mat' (auto-detect) or 'mat-v5'",
-                path=path,
-                offset=0,
-            )
-        from rotorlab.io.mat_v73 import V73Store
-
-        return V73Store(path, header)
-    raise ValueError(f"unknown .mat version {want!r}; expected '4', '5' or '7.3'")

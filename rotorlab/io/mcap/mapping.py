@@ -59,7 +59,7 @@ _PROBE_KEYS = {
     "sensor",
 }
 #: Keys of the shared mapping TOML that only the .mat readers use (accepted and ignored
-#: here; rotorlab.io.mat_layout.MatProbeMap fields and ``unit_key``).
+#: here; rotorlab.io.matlab.layout.MatProbeMap fields and ``unit_key``).
 _MAT_KEYS = {"variable", "sample_rate_variable", "unit_key", "unit_variable", "t0_s", "t0_variable"}
 
 

@@ -1,5 +1,10 @@
 """The recording backend for one .mat file (v4, v5/v7 or v7.3), in rotorlab's layout or mapped.
 
+This is the one place that chooses a store by version (:func:`open_store`): the v5 store
+(:mod:`rotorlab.io.matlab.v5`) and the v7.3 store (:mod:`rotorlab.io.matlab.v73`) each read
+only their own version. The registry entry points of formats ``"mat"``, ``"mat-v5"`` and
+``"mat-v73"`` are :func:`open_backend`, :func:`open_backend_v5` and :func:`open_backend_v73`.
+
 Open with :func:`open_mat` (or through :func:`rotorlab.io.read_recording`, format ``"mat"``,
 ``"mat-v5"`` or ``"mat-v73"``). Opening reads only the header, the variable list and the small
 variables (units, sample rate, probe metadata, keyphasor times); probe samples are read on
@@ -16,15 +21,15 @@ from typing import Any
 import numpy as np
 
 from rotorlab.errors import RecordingError
-from rotorlab.io.mat_common import MatStore, open_store
-from rotorlab.io.mat_layout import MatLayout, MatMapping, resolve_layout, tacho_to_ns
-from rotorlab.io.recording import (
+from rotorlab.io.backend import (
     ProbeInfo,
     RecordingBackend,
     RecordingMetadata,
     Segment,
     window_sorted,
 )
+from rotorlab.io.matlab.layout import MatLayout, MatMapping, resolve_layout, tacho_to_ns
+from rotorlab.io.matlab.stores import MAT_V4, MAT_V5, MAT_V73, MatHeader, MatStore, read_mat_header
 
 NS_PER_S = 1_000_000_000
 
@@ -70,6 +75,50 @@ def mapping_from_any(mapping: Any, *, where: str | None = None) -> MatMapping | 
     if callable(to_dict):
         return MatMapping.from_dict(to_dict(), where=where)
     raise TypeError(f"mapping must be a dict, a TOML path or a MatMapping, not {type(mapping)}")
+
+
+def open_store(
+    path: str | Path, *, version: str | None = None, header: MatHeader | None = None
+) -> MatStore:
+    """Open a .mat file with the store matching its version.
+
+    Parameters
+    ----------
+    path
+        The .mat file.
+    version
+        Force ``"5"`` (scipy path, also v4) or ``"7.3"`` (h5py path); default: from the header.
+        Forcing the v5 path on a v7.3 file is an error that says to use the v7.3 reader.
+    header
+        An already-read header (saves reading it again).
+    """
+    path = Path(path)
+    header = header or read_mat_header(path)
+    want = version or header.version
+    if want in (MAT_V4, MAT_V5):
+        if header.version == MAT_V73:
+            raise RecordingError(
+                f"this is a MATLAB 7.3 file (HDF5; header text {header.text!r}), which the "
+                "v5 reader (scipy.io.loadmat) cannot read; expected a v4/v5/v7 MAT-file. "
+                "Use the v7.3 reader: format='mat' (auto-detect) or format='mat-v73'",
+                path=path,
+                offset=0,
+            )
+        from rotorlab.io.matlab.v5 import V5Store
+
+        return V5Store(path, header)
+    if want == MAT_V73:
+        if header.version != MAT_V73:
+            raise RecordingError(
+                f"this is a MATLAB v{header.version} file (header text {header.text!r}), not "
+                "HDF5; expected a MATLAB 7.3 file. Use format='mat' (auto-detect) or 'mat-v5'",
+                path=path,
+                offset=0,
+            )
+        from rotorlab.io.matlab.v73 import V73Store
+
+        return V73Store(path, header)
+    raise ValueError(f"unknown .mat version {want!r}; expected '4', '5' or '7.3'")
 
 
 class MatFileBackend(RecordingBackend):
@@ -262,3 +311,42 @@ def open_mat(path: str | Path, *, version: str | None = None, mapping: Any = Non
     except BaseException:
         backend.close()
         raise
+
+
+def open_backend(
+    path: str | Path,
+    *,
+    mapping=None,
+    recover: bool = False,
+    version: str | None = None,
+    **options,
+):
+    """Registry entry of format ``"mat"``: open any .mat file, version from the header.
+
+    Parameters
+    ----------
+    path
+        The .mat file (never modified).
+    mapping
+        Explicit variable mapping (TOML path, dict or MatMapping) or ``None`` for rotorlab's
+        export layout.
+    recover
+        Accepted for registry compatibility; a damaged .mat file is always an error.
+    version
+        Force a reader: ``"5"`` (scipy; also reads v4) or ``"7.3"`` (h5py). Default: detect.
+    **options
+        Unknown options are an error.
+    """
+    if options:
+        raise TypeError(f"unknown .mat reader options {sorted(options)}")
+    return open_mat_backend(path, version=version, mapping=mapping)
+
+
+def open_backend_v5(path: str | Path, *, mapping=None, recover: bool = False, **options):
+    """Registry entry of format ``"mat-v5"``: force the scipy (v4/v5/v7) reader."""
+    return open_backend(path, mapping=mapping, recover=recover, version="5", **options)
+
+
+def open_backend_v73(path: str | Path, *, mapping=None, recover: bool = False, **options):
+    """Registry entry of format ``"mat-v73"``: force the h5py (MATLAB 7.3) reader."""
+    return open_backend(path, mapping=mapping, recover=recover, version="7.3", **options)

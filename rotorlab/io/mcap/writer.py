@@ -23,7 +23,7 @@ import numpy as np
 
 from rotorlab.errors import RecordingError
 from rotorlab.fileutil import atomic_write
-from rotorlab.io import mcap_schema as ms
+from rotorlab.io.mcap import schema as ms
 
 if TYPE_CHECKING:
     from rotorlab.io.recording import Recording
@@ -146,7 +146,7 @@ def write_recording(
         sinfo = rec.speed_info
         if sinfo is not None and sinfo.n_samples:
             cid = w.register_channel("/speed", menc, sid_block, {"unit": sinfo.unit})
-            from rotorlab.io.recording import Segment
+            from rotorlab.io.backend import Segment
 
             msgs = _plan(
                 [Segment(0, sinfo.n_samples, sinfo.t0_ns)], sinfo.sample_rate_hz, message_samples

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from rotorlab.errors import RecordingError
-from rotorlab.io.mat_common import MatHeader, MatStore, MatVarInfo, read_mat_header, split_path
+from rotorlab.io.matlab.stores import MatHeader, MatStore, MatVarInfo, read_mat_header, split_path
 
 _HIDDEN = ("#refs#", "#subsystem#")
 
@@ -194,10 +194,3 @@ class V73Store(MatStore):
             self._file.close()
         except Exception:  # already closed
             pass
-
-
-def open_backend_v73(path: str | Path, *, mapping=None, recover: bool = False, **options):
-    """Registry entry of format ``"mat-v73"``: force the h5py (MATLAB 7.3) reader."""
-    from rotorlab.io.mat_v5 import open_backend
-
-    return open_backend(path, mapping=mapping, recover=recover, version="7.3", **options)

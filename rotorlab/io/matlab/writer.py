@@ -26,7 +26,7 @@ import numpy as np
 
 from rotorlab.errors import RecordingError
 from rotorlab.fileutil import atomic_path, atomic_write
-from rotorlab.io.mat_layout import LAYOUT_MARKER, RESERVED, is_valid_matlab_name
+from rotorlab.io.matlab.layout import LAYOUT_MARKER, RESERVED, is_valid_matlab_name
 
 if TYPE_CHECKING:
     from rotorlab.io.recording import Recording
@@ -310,7 +310,7 @@ def write_recording_v73(recording: Recording, path: str | Path, **options: Any) 
 def _dwell_backend(rec: Recording, k: int, pulses, speed, setpoint: float | None):
     import dataclasses
 
-    from rotorlab.io.recording import ArrayBackend, RecordingMetadata
+    from rotorlab.io.backend import ArrayBackend, RecordingMetadata
 
     probes = {}
     for name, info in rec.probes.items():
@@ -365,7 +365,7 @@ def write_mat_folder(
     import shutil
     import tempfile
 
-    from rotorlab.io.recording import ProbeInfo
+    from rotorlab.io.backend import ProbeInfo
 
     folder = Path(folder)
     if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
