@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from rotorlab.errors import MappingError, RecordingError
-from rotorlab.io.backend import ProbeInfo, RecordingBackend, RecordingMetadata, Segment
+from rotorlab.io.backend import ProbeInfo, RecordingBackend, RecordingMetadata, SampleRun
 from rotorlab.io.recording import Block, Recording, Signal
 from rotorlab.io.registry import formats, get_format, guess_format, register_format
 
@@ -30,7 +30,7 @@ __all__ = [
     "RecordingBackend",
     "RecordingError",
     "RecordingMetadata",
-    "Segment",
+    "SampleRun",
     "Signal",
     "formats",
     "get_format",

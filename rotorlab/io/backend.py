@@ -2,7 +2,7 @@
 
 A :class:`RecordingBackend` speaks the file's language: sample indices, the file's declared
 unit, the file's clock in integer nanoseconds. :class:`~rotorlab.io.recording.Recording`
-wraps one and converts to SI. The records here (:class:`ProbeInfo`, :class:`Segment`,
+wraps one and converts to SI. The records here (:class:`ProbeInfo`, :class:`SampleRun`,
 :class:`RecordingMetadata`) and :func:`window_sorted` are shared by every format;
 :class:`ArrayBackend` holds arrays in memory.
 """
@@ -24,7 +24,7 @@ __all__ = [
     "ProbeInfo",
     "RecordingBackend",
     "RecordingMetadata",
-    "Segment",
+    "SampleRun",
     "window_sorted",
 ]
 
@@ -80,17 +80,17 @@ class ProbeInfo:
 
 
 @dataclass(frozen=True)
-class Segment:
+class SampleRun:
     """A run of uniformly spaced samples of one probe.
 
     Attributes
     ----------
     start
-        Index of the segment's first sample within the probe.
+        Index of the run's first sample within the probe.
     n_samples
-        Number of samples in the segment.
+        Number of samples in the run.
     t0_ns
-        Time of the segment's first sample, integer nanoseconds, file clock.
+        Time of the run's first sample, integer nanoseconds, file clock.
     """
 
     start: int
@@ -99,7 +99,7 @@ class Segment:
 
     @property
     def stop(self) -> int:
-        """Index one past the segment's last sample."""
+        """Index one past the run's last sample."""
         return self.start + self.n_samples
 
 
@@ -193,7 +193,7 @@ class RecordingBackend(abc.ABC):
             del a
             yield {p: next(it) for p, it in its.items()}
 
-    def segments(self, probe: str) -> list[Segment] | None:
+    def segments(self, probe: str) -> list[SampleRun] | None:
         """Uniform segments of ``probe``; ``None`` means one segment from ``t0_ns``."""
         return None
 
@@ -244,7 +244,7 @@ class ArrayBackend(RecordingBackend):
         tacho_ns: np.ndarray | None = None,
         speed: tuple[ProbeInfo, np.ndarray] | None = None,
         metadata: RecordingMetadata | None = None,
-        segments: dict[str, list[Segment]] | None = None,
+        segments: dict[str, list[SampleRun]] | None = None,
     ) -> None:
         self._probes = probes
         self._tacho = None if tacho_ns is None else np.asarray(tacho_ns, dtype=np.int64)
@@ -258,7 +258,7 @@ class ArrayBackend(RecordingBackend):
     def read_samples(self, probe: str, start: int, stop: int) -> np.ndarray:
         return np.asarray(self._probes[probe][1][start:stop], dtype=np.float64)
 
-    def segments(self, probe: str) -> list[Segment] | None:
+    def segments(self, probe: str) -> list[SampleRun] | None:
         return self._segments.get(probe)
 
     def tacho_times_ns(self, t_start_ns=None, t_stop_ns=None):

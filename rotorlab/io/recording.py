@@ -11,11 +11,12 @@ time stamp of any probe, keyphasor pulse or speed sample in the file's own clock
 (often Unix epoch nanoseconds). Internally, times are kept as int64 nanoseconds so
 an hour-long recording loses no precision.
 
-Segments
---------
-A probe's samples are uniformly spaced within a :class:`Segment`. A recording made
-of several dwells stored separately (e.g. one MATLAB file per dwell, or an MCAP
-file with gaps between sample blocks) has several segments per probe; samples are
+Sample runs
+-----------
+A probe's samples are uniformly spaced within a :class:`~rotorlab.io.backend.SampleRun`
+(:meth:`Recording.segments` lists them). A recording made of several dwells stored
+separately (e.g. one MATLAB file per dwell, or an MCAP file with gaps between sample
+blocks) has several runs per probe; samples are
 never fabricated across a gap. :meth:`Recording.iter_blocks` never yields a block
 that straddles a segment boundary.
 """
@@ -38,7 +39,7 @@ from rotorlab.io.backend import (
     ProbeInfo,
     RecordingBackend,
     RecordingMetadata,
-    Segment,
+    SampleRun,
     window_sorted,
 )
 from rotorlab.units import LENGTH_UNITS, SPEED_UNITS
@@ -170,7 +171,7 @@ class Recording:
             if speed is None
             else dataclasses.replace(speed, t0_s=(speed.t0_ns - self.start_ns) / NS_PER_S)
         )
-        self._segments: dict[str, list[Segment]] = {}
+        self._segments: dict[str, list[SampleRun]] = {}
 
     # -- construction ------------------------------------------------------------
 
@@ -317,14 +318,14 @@ class Recording:
             end = max(end, (int(self._tacho_ns[-1]) - self.start_ns) / NS_PER_S)
         return end
 
-    def segments(self, probe: str) -> list[Segment]:
+    def segments(self, probe: str) -> list[SampleRun]:
         """Uniform segments of ``probe`` (one for a gap-free probe)."""
         self._check_probe(probe)
         if probe not in self._segments:
             segs = self.backend.segments(probe)
             info = self._probes[probe]
             if segs is None:
-                segs = [Segment(0, info.n_samples, info.t0_ns)]
+                segs = [SampleRun(0, info.n_samples, info.t0_ns)]
             self._segments[probe] = list(segs)
         return self._segments[probe]
 
@@ -365,6 +366,33 @@ class Recording:
         return np.empty((0, 2)) if spans is None else spans
 
     # -- reading ------------------------------------------------------------------
+
+    def sample_time(self, probe: str, index: int) -> float:
+        """Time of sample ``index`` of ``probe``, seconds relative to :attr:`start_ns`.
+
+        Parameters
+        ----------
+        probe
+            Probe name.
+        index
+            Sample index within the probe, ``0 <= index < n_samples``.
+
+        Raises
+        ------
+        RecordingError
+            If the probe is unknown or the index outside the probe's samples.
+        """
+        self._check_probe(probe)
+        n = self._probes[probe].n_samples
+        if not 0 <= index < n:
+            raise RecordingError(
+                f"sample index {index} outside 0..{n - 1} of probe {probe!r}",
+                path=self._where,
+                key=probe,
+                offset=index,
+                offset_unit="sample",
+            )
+        return float(self._signal(probe, index, index + 1, np.zeros(1)).times()[0])
 
     def index_range(
         self, probe: str, *, t_start: float | None = None, t_stop: float | None = None
@@ -443,7 +471,7 @@ class Recording:
         info = self._probes[ref]
         fs = info.sample_rate_hz
         block = max(1, int(round(block_s * (fs if fs else 1000.0))))
-        segs = self.segments(ref) if fs else [Segment(0, info.n_samples, info.t0_ns)]
+        segs = self.segments(ref) if fs else [SampleRun(0, info.n_samples, info.t0_ns)]
         for k, seg in enumerate(segs):
             lo, hi = max(a, seg.start), min(b, seg.stop)
             if lo >= hi:
@@ -640,7 +668,7 @@ def _intersect_spans(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.asarray(out, dtype=float).reshape(-1, 2)
 
 
-def _first_at_or_after(segs: list[Segment], fs: float, t_ns: int, n: int) -> int:
+def _first_at_or_after(segs: list[SampleRun], fs: float, t_ns: int, n: int) -> int:
     """First sample index whose time is >= t_ns over uniform segments."""
     for s in segs:
         end_ns = s.t0_ns + s.n_samples * NS_PER_S / fs

@@ -176,8 +176,13 @@ def _clean(obj: Any) -> Any:
     return obj
 
 
-def speed_from_pulses(times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per-revolution speed (rpm) at interval mid-times from sorted pulse times (s)."""
+def per_rev_speed_rpm(times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-revolution speed (rpm) at interval mid-times from sorted pulse times (s).
+
+    One value per pulse interval, ``60 / dt``, with no repair of dropouts; returns
+    ``(mid_times_s, rpm)``. (:func:`rotorlab.signal.keyphasor.speed_from_pulses` is the
+    order tracker's speed reference, built from repaired pulses.)
+    """
     dt = np.diff(times_s)
     return 0.5 * (times_s[1:] + times_s[:-1]), 60.0 / dt
 
@@ -326,7 +331,7 @@ def summarize(rec: Recording, *, scan: bool = False) -> RecordingSummary:
                 f"expected about {exp:.6f} s"
             )
         if pulses.size >= 2:
-            tm, rpm = speed_from_pulses(pulses)
+            tm, rpm = per_rev_speed_rpm(pulses)
             keep = np.ones(rpm.size, bool) if paused is None else ~paused
             for t, _dt, _e in dropouts:
                 keep &= ~np.isclose(tm, t + 0.5 * _dt)
@@ -409,5 +414,9 @@ def _scan_nans(rec: Recording) -> list[dict[str, Any]]:
 
 
 def _run(rec: Recording, name: str, start: int, n: int) -> dict[str, Any]:
-    sig_t = rec._signal(name, start, start + 1, np.zeros(1)).times()
-    return {"probe": name, "start_sample": start, "n_samples": n, "t_s": float(sig_t[0])}
+    return {
+        "probe": name,
+        "start_sample": start,
+        "n_samples": n,
+        "t_s": rec.sample_time(name, start),
+    }

@@ -146,7 +146,8 @@ def simulate(
         In memory (also written to ``out`` when given); ``recording.simulation`` holds
         the :class:`SimulationInfo`.
     """
-    from rotorlab.io.backend import NS_PER_S, ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+    from rotorlab.io.backend import NS_PER_S, ArrayBackend, ProbeInfo, RecordingMetadata
+    from rotorlab.io.backend import SampleRun as Segment
     from rotorlab.io.recording import Recording
     from rotorlab.rig.integrate import Chunk, Contact, LinearRig, choose_scheme, integrate
 
@@ -361,7 +362,8 @@ def dwell_view(recording, *, keyphasor: bool = True):
     thesis rig saved the two laser signals only; rotorlab then tracks each dwell from
     its set-point and the 1X line).
     """
-    from rotorlab.io.backend import NS_PER_S, ArrayBackend, ProbeInfo, Segment
+    from rotorlab.io.backend import NS_PER_S, ArrayBackend, ProbeInfo
+    from rotorlab.io.backend import SampleRun as Segment
     from rotorlab.io.recording import Recording
 
     meta = recording.metadata

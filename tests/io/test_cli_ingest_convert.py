@@ -91,12 +91,12 @@ def test_convert_mcap_mat_mcap_is_bit_exact(stepped, tmp_path, capsys):
 
 def test_convert_gapped_mcap_to_dwell_folder_and_back(tmp_path, capsys):
     """Two dwells with a 1.5 s pause: MCAP -> .mat folder -> MCAP keeps samples and segments."""
-    from rotorlab.io import Recording, Segment
+    from rotorlab.io import Recording, SampleRun
     from rotorlab.io.backend import ArrayBackend, ProbeInfo
 
     fs, n, t0 = 1000.0, 4000, 1_700_000_000_000_000_000
     rng = np.random.default_rng(5)
-    segs = [Segment(0, 2000, t0), Segment(2000, 2000, t0 + 3_500_000_000)]
+    segs = [SampleRun(0, 2000, t0), SampleRun(2000, 2000, t0 + 3_500_000_000)]
     probes = {
         name: (ProbeInfo(name, "um", d, 0.2, fs, n, t0 / 1e9, None, t0), rng.normal(size=n))
         for name, d in (("disk_y", 0.0), ("disk_z", 90.0))

@@ -7,7 +7,7 @@ import pytest
 
 from rotorlab.errors import MappingError
 from rotorlab.io import Recording
-from rotorlab.io.backend import ArrayBackend, ProbeInfo, Segment
+from rotorlab.io.backend import ArrayBackend, ProbeInfo, SampleRun
 from rotorlab.io.matlab.layout import MatProbeMap
 from rotorlab.io.mcap.mapping import _MAT_KEYS, _PROBE_KEYS, load_mapping
 
@@ -60,7 +60,7 @@ def _segmented(fs, seg_lengths, gaps_s):
     """One probe whose uniform segments are separated by gaps_s (0 = end to end)."""
     segs, start, t_ns = [], 0, 1_000_000_000
     for k, n in enumerate(seg_lengths):
-        segs.append(Segment(start, n, int(round(t_ns))))
+        segs.append(SampleRun(start, n, int(round(t_ns))))
         start += n
         t_ns += n * 1e9 / fs + (gaps_s[k] * 1e9 if k < len(gaps_s) else 0.0)
     info = ProbeInfo("y", "m", 0.0, 0.2, fs, start, 0.0, None, segs[0].t0_ns)

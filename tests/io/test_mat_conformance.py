@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from rotorlab.io import Recording, read_recording
-from rotorlab.io.backend import ArrayBackend, Segment
+from rotorlab.io.backend import ArrayBackend, SampleRun
 from rotorlab.io.matlab.writer import write_mat_folder
 
 _spec = importlib.util.spec_from_file_location(
@@ -31,8 +31,8 @@ def _stepped(reference: Recording) -> Recording:
     for name, info in reference.probes.items():
         probes[name] = (info, reference.read_raw(name))
         segments[name] = [
-            Segment(0, n // 2, info.t0_ns),
-            Segment(
+            SampleRun(0, n // 2, info.t0_ns),
+            SampleRun(
                 n // 2,
                 n - n // 2,
                 info.t0_ns + round(n // 2 / info.sample_rate_hz * NS) + 3 * NS // 2,

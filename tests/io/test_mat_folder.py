@@ -189,14 +189,14 @@ def test_folder_converts_to_mcap_with_segments(tmp_path):
 def test_stepped_recording_to_dwell_folder_and_back_is_lossless(tmp_path, version):
     """Three dwells with pauses; keyphasor and speed run on through the pauses (like an MCAP
     logger). Written as one file per dwell and read back: every sample, pulse and speed value."""
-    from rotorlab.io.backend import ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+    from rotorlab.io.backend import ArrayBackend, ProbeInfo, RecordingMetadata, SampleRun
     from rotorlab.io.matlab.writer import write_mat_folder
 
     t0 = 1_765_000_000 * NS
     segs = [
-        Segment(0, 1500, t0),
-        Segment(1500, 1500, t0 + 4 * NS),
-        Segment(3000, 1000, t0 + 9 * NS),
+        SampleRun(0, 1500, t0),
+        SampleRun(1500, 1500, t0 + 4 * NS),
+        SampleRun(3000, 1000, t0 + 9 * NS),
     ]
     rng = np.random.default_rng(3)
     y, z = rng.standard_normal(4000), rng.standard_normal(4000)

@@ -8,7 +8,7 @@ import pytest
 import scipy.io
 
 from rotorlab.io import Recording, read_recording, write_recording
-from rotorlab.io.backend import ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+from rotorlab.io.backend import ArrayBackend, ProbeInfo, RecordingMetadata, SampleRun
 from rotorlab.io.matlab.backend import open_mat
 from rotorlab.io.matlab.writer import write_mat
 
@@ -92,7 +92,7 @@ def test_segments_round_trip(tmp_path, version):
     """A recording with a gap (two dwells) keeps its segment table exactly."""
     n = 3000
     y = np.arange(n, dtype=float)
-    segs = [Segment(0, 1000, 0), Segment(1000, 2000, 7 * NS)]
+    segs = [SampleRun(0, 1000, 0), SampleRun(1000, 2000, 7 * NS)]
     info = ProbeInfo("y", "m", 0.0, 0.1, 1000.0, n, 0.0, None, 0)
     rec = Recording(ArrayBackend({"y": (info, y)}, segments={"y": segs}))
     out = write_mat(rec, tmp_path / "seg.mat", version=version)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from rotorlab.errors import RecordingError
-from rotorlab.io import Recording, RecordingMetadata, Segment
+from rotorlab.io import Recording, RecordingMetadata, SampleRun
 from rotorlab.io.backend import ArrayBackend, ProbeInfo
 
 FS = 1000.0
@@ -100,7 +100,7 @@ def test_keyphasor_dropout_and_nan_run_are_reported():
 def test_segments_window_and_gap_report():
     info = ProbeInfo("p", "m", 0.0, 0.0, FS, 200, 0.0, None, 0)
     data = np.arange(200.0)
-    segs = [Segment(0, 100, 0), Segment(100, 100, 2_000_000_000)]  # second starts at 2 s
+    segs = [SampleRun(0, 100, 0), SampleRun(100, 100, 2_000_000_000)]  # second starts at 2 s
     rec = Recording(ArrayBackend({"p": (info, data)}, segments={"p": segs}))
     assert rec.duration_s == pytest.approx(2.1)
     # window in the gap: [0.15, 2.05) -> samples 100..149 only (0.1 s of data: first seg ends at 0.1)
@@ -112,6 +112,17 @@ def test_segments_window_and_gap_report():
     assert [b.segment for b in blocks] == [0, 1] and blocks[1].t0_s == 2.0
     summ = rec.summary()
     assert summ.gaps[0]["sample"] == 100 and summ.gaps[0]["gap_s"] == pytest.approx(1.9)
+
+
+def test_sample_time_follows_the_sample_runs():
+    # FS = 1 kHz; the second run starts at 2 s, so sample 150 is at 2 s + 50 / FS.
+    info = ProbeInfo("p", "m", 0.0, 0.0, FS, 200, 0.0, None, 0)
+    segs = [SampleRun(0, 100, 0), SampleRun(100, 100, 2_000_000_000)]
+    rec = Recording(ArrayBackend({"p": (info, np.zeros(200))}, segments={"p": segs}))
+    assert rec.sample_time("p", 99) == pytest.approx(99 / FS, abs=1e-12)
+    assert rec.sample_time("p", 150) == pytest.approx(2.0 + 50 / FS, abs=1e-12)
+    with pytest.raises(RecordingError, match="sample index 200 outside 0..199"):
+        rec.sample_time("p", 200)
 
 
 def test_metadata_round_trip_dict():

@@ -179,7 +179,8 @@ def test_setpoint_segments_without_speed_reference():
     # no keyphasor, no speed channel; set-points in the metadata. The speed is refined from
     # the 1X line within +-5 % of each set-point (10 s per dwell at 2 kHz; 4x zero padding +
     # parabolic peak -> 0.05 rpm), amplitudes to 0.1 %, rows flagged tacholess.
-    from rotorlab.io.backend import ArrayBackend, ProbeInfo, RecordingMetadata, Segment
+    from rotorlab.io.backend import ArrayBackend, ProbeInfo, RecordingMetadata
+    from rotorlab.io.backend import SampleRun as Segment
 
     fs, dur = 2000.0, 10.0
     setp = [600.0, 900.0]

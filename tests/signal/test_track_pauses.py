@@ -11,7 +11,8 @@ the old speed -- the case a keyphasor cleaner would "repair" -- or a fraction.
 import numpy as np
 import pytest
 
-from rotorlab.io import Recording, RecordingMetadata, Segment
+from rotorlab.io import Recording, RecordingMetadata
+from rotorlab.io import SampleRun as Segment
 from rotorlab.io.backend import ArrayBackend, ProbeInfo
 from rotorlab.signal.keyphasor import clean_pulses
 from rotorlab.signal.track import track

@@ -25,7 +25,7 @@ from rotorlab.io.backend import (
     ProbeInfo,
     RecordingBackend,
     RecordingMetadata,
-    Segment,
+    SampleRun,
     window_sorted,
 )
 from rotorlab.io.matlab.layout import MatLayout, MatMapping, resolve_layout, tacho_to_ns
@@ -140,7 +140,7 @@ class MatFileBackend(RecordingBackend):
         self.format_name = "mat-v73" if store.version == "7.3" else "mat-v5"
         path = store.path
         self._infos: dict[str, ProbeInfo] = {}
-        self._segments: dict[str, list[Segment]] = {}
+        self._segments: dict[str, list[SampleRun]] = {}
         self._warnings: list[str] = []
         lengths: dict[str, int] = {}
         for name, spec in layout.probes.items():
@@ -175,7 +175,7 @@ class MatFileBackend(RecordingBackend):
                         key=f"probes.{name}.segment_start",
                     )
                 self._segments[name] = [
-                    Segment(a, b - a, t)
+                    SampleRun(a, b - a, t)
                     for a, b, t in zip(spec.segment_starts, stops, spec.segment_t0_ns, strict=True)
                 ]
         if layout.source == "rotorlab" and len(set(lengths.values())) > 1:
@@ -227,7 +227,7 @@ class MatFileBackend(RecordingBackend):
         spec = self.layout.probes[probe]
         return np.asarray(self.store.read_vector(spec.variable, start, stop), dtype=np.float64)
 
-    def segments(self, probe: str) -> list[Segment] | None:
+    def segments(self, probe: str) -> list[SampleRun] | None:
         return self._segments.get(probe)
 
     def tacho_times_ns(self, t_start_ns=None, t_stop_ns=None):

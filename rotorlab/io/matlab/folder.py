@@ -2,7 +2,7 @@
 
 Rigs like the thesis' one (§4.3) save one MATLAB file per dwell speed. Each file becomes one
 *segment* of every probe: samples are concatenated in file order with explicit segment
-boundaries (:class:`~rotorlab.io.recording.Segment`), never joined by invented samples.
+boundaries (:class:`~rotorlab.io.recording.SampleRun`), never joined by invented samples.
 
 - Speed set-point of each file: from the file name by a user regex with a named group ``rpm``
   (``pattern=r"run_(?P<rpm>\\d+)rpm\\.mat"``), from a variable (``speed_variable="rpm_set"``:
@@ -38,7 +38,7 @@ from rotorlab.io.backend import (
     ProbeInfo,
     RecordingBackend,
     RecordingMetadata,
-    Segment,
+    SampleRun,
     window_sorted,
 )
 from rotorlab.io.matlab.backend import (
@@ -300,7 +300,7 @@ class MatFolderBackend(RecordingBackend):
         cursor = {name: 0 for name in ref_infos}
         end_ns = None
         tacho_parts: list[np.ndarray] = []
-        self._segments: dict[str, list[Segment]] = {name: [] for name in ref_infos}
+        self._segments: dict[str, list[SampleRun]] = {name: [] for name in ref_infos}
         for rpm, source, b in entries:
             infos = b.probe_infos()
             first_t0 = min(i.t0_ns for i in infos.values())
@@ -316,7 +316,7 @@ class MatFolderBackend(RecordingBackend):
             for name, info in infos.items():
                 starts[name] = cursor[name]
                 self._segments[name].append(
-                    Segment(cursor[name], info.n_samples, info.t0_ns + shift)
+                    SampleRun(cursor[name], info.n_samples, info.t0_ns + shift)
                 )
                 cursor[name] += info.n_samples
             file_end = max(
@@ -418,7 +418,7 @@ class MatFolderBackend(RecordingBackend):
     def probe_infos(self) -> dict[str, ProbeInfo]:
         return dict(self._infos)
 
-    def segments(self, probe: str) -> list[Segment] | None:
+    def segments(self, probe: str) -> list[SampleRun] | None:
         return list(self._segments[probe])
 
     def read_samples(self, probe: str, start: int, stop: int) -> np.ndarray:

@@ -28,7 +28,7 @@ from rotorlab.io.backend import (
     ProbeInfo,
     RecordingBackend,
     RecordingMetadata,
-    Segment,
+    SampleRun,
     window_sorted,
 )
 from rotorlab.io.mcap import schema as ms
@@ -58,7 +58,7 @@ class _Table:
     chunk: np.ndarray  # int32 chunk index (-1: outside chunks)
     off: np.ndarray  # int64 offset of the record in the chunk (or file)
     fs: float | None
-    segments: list[Segment]
+    segments: list[SampleRun]
 
     @property
     def n_samples(self) -> int:
@@ -433,7 +433,7 @@ class McapBackend(RecordingBackend):
         segs = self._check_times(topic, t0, n, start, fs)
         return _Table(topic, cid, decode, t0, n, start, chunk, off, fs, segs)
 
-    def _check_times(self, topic, t0, n, start, fs) -> list[Segment]:
+    def _check_times(self, topic, t0, n, start, fs) -> list[SampleRun]:
         rel = lambda v: (int(v) - int(t0[0])) / 1e9  # noqa: E731
         d0 = np.diff(t0)
         dup = np.flatnonzero(d0 == 0)
@@ -482,7 +482,7 @@ class McapBackend(RecordingBackend):
         cuts = np.flatnonzero(d > 0.5 * period) + 1
         bounds = np.concatenate(([0], cuts, [t0.size]))
         return [
-            Segment(int(start[a]), int(n[a:b].sum()), int(t0[a]))
+            SampleRun(int(start[a]), int(n[a:b].sum()), int(t0[a]))
             for a, b in zip(bounds[:-1], bounds[1:], strict=True)
         ]
 
@@ -587,7 +587,7 @@ class McapBackend(RecordingBackend):
             )
         return out
 
-    def segments(self, probe: str) -> list[Segment] | None:
+    def segments(self, probe: str) -> list[SampleRun] | None:
         return self._tables[probe].segments or None
 
     def read_samples(self, probe: str, start: int, stop: int) -> np.ndarray:

@@ -146,10 +146,10 @@ def write_recording(
         sinfo = rec.speed_info
         if sinfo is not None and sinfo.n_samples:
             cid = w.register_channel("/speed", menc, sid_block, {"unit": sinfo.unit})
-            from rotorlab.io.backend import Segment
+            from rotorlab.io.backend import SampleRun
 
             msgs = _plan(
-                [Segment(0, sinfo.n_samples, sinfo.t0_ns)], sinfo.sample_rate_hz, message_samples
+                [SampleRun(0, sinfo.n_samples, sinfo.t0_ns)], sinfo.sample_rate_hz, message_samples
             )
             plans.append(
                 {
