@@ -1,9 +1,13 @@
 """Summary of a :class:`~rotorlab.io.recording.Recording` (what ``rotorlab ingest`` prints).
 
 The summary reads no probe samples unless ``scan=True``: probe layout comes from
-the backend's index, speed range and dwell steps from a cheap estimate on the
+the backend's index, speed range and dwell steps from the per-revolution speed of the
 keyphasor pulse times (one int64 per revolution) or, without a keyphasor, from the
-speed channel. Problems (keyphasor dropouts, gaps, mismatched rates, NaN runs when
+speed channel. Dwells are found by :func:`rotorlab.dwell.segment_rpm`, the detector
+the order tracker uses: on a clean pulse train both report the same dwells. (The
+tracker repairs missed or doubled pulses first; the summary leaves dropout intervals
+out of the speed instead, and splits the speed at pauses of the probe samples as the
+tracker does.) Problems (keyphasor dropouts, gaps, mismatched rates, NaN runs when
 scanned) are reported as warnings with times and sample offsets.
 """
 
@@ -14,24 +18,38 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from rotorlab.dwell import Segment, segment_rpm
+
 if TYPE_CHECKING:
     from rotorlab.io.recording import Recording
 
 #: A pulse interval longer than this factor times the local median interval is a dropout.
 DROPOUT_FACTOR = 1.5
-#: Dwell detection: max relative speed spread within a dwell, and minimum dwell length.
-DWELL_REL_TOL = 0.01
-DWELL_MIN_S = 1.0
 
 
 @dataclass
 class DwellStep:
-    """A constant-speed interval found in the speed reference."""
+    """A settled constant-speed interval found in the speed reference.
+
+    Attributes
+    ----------
+    speed_rpm
+        Mean speed over the settled span [rpm].
+    t_start_s, t_stop_s
+        Settled span [s], relative to the recording start.
+    n_revolutions
+        Revolutions in the span (speed integrated over time).
+    """
 
     speed_rpm: float
     t_start_s: float
     t_stop_s: float
-    n_revolutions: int
+    n_revolutions: float
+
+    @classmethod
+    def from_segment(cls, seg: Segment) -> DwellStep:
+        """The summary's view of a dwell :class:`rotorlab.dwell.Segment`."""
+        return cls(seg.mean_rpm, seg.t_start_s, seg.t_stop_s, seg.n_revolutions)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-serialisable form."""
@@ -152,7 +170,7 @@ class RecordingSummary:
             for d in self.dwell_steps:
                 lines.append(
                     f"  {d.speed_rpm:8.1f} rpm  {d.t_start_s:9.3f}-{d.t_stop_s:9.3f} s  "
-                    f"{d.n_revolutions} rev"
+                    f"{d.n_revolutions:.0f} rev"
                 )
         lines.append(f"gaps: {len(self.gaps)}")
         if self.scanned:
@@ -185,6 +203,57 @@ def per_rev_speed_rpm(times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     dt = np.diff(times_s)
     return 0.5 * (times_s[1:] + times_s[:-1]), 60.0 / dt
+
+
+def per_rev_speed_samples(
+    times_s: np.ndarray,
+    dropouts: list[tuple[float, float, float]],
+    paused: np.ndarray | None = None,
+    *,
+    tol: float = 0.3,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-revolution speed for dwell detection, bridging missed pulses as the tracker does.
+
+    Parameters
+    ----------
+    times_s
+        Sorted keyphasor pulse times [s].
+    dropouts
+        ``(t_s, interval_s, expected_s)`` of :func:`find_dropouts`.
+    paused
+        Mask over the pulse intervals that overlap a pause of the samples
+        (:func:`pulse_intervals_in_pauses`), or ``None``.
+    tol
+        A dropout within ``tol`` of ``m >= 2`` expected intervals is ``m`` revolutions
+        with ``m - 1`` missed pulses: it becomes ``m`` equal intervals (the tracker's
+        :func:`rotorlab.signal.keyphasor.clean_pulses` inserts the missed pulses evenly).
+
+    Returns
+    -------
+    t_s, rpm, breaks_s
+        Speed samples (mid-interval times [s], rpm) and the times [s] where the speed is
+        split: intervals across a pause, and dropouts that are not a whole number of
+        revolutions (left out of the samples).
+    """
+    tm, rpm = per_rev_speed_rpm(times_s)
+    drop = np.zeros(rpm.size, bool) if paused is None else paused.copy()
+    breaks = [tm[drop]]
+    add_t, add_rpm = [], []
+    for t, dt, expected in dropouts:
+        i = int(np.searchsorted(times_s, t))
+        if drop[i]:
+            continue
+        drop[i] = True
+        m = round(dt / expected)
+        if m >= 2 and abs(dt / expected - m) <= tol:
+            add_t.append(t + (np.arange(m) + 0.5) * (dt / m))
+            add_rpm.append(np.full(m, 60.0 * m / dt))
+        else:
+            breaks.append(tm[i : i + 1])
+    t_out = np.concatenate([tm[~drop], *add_t])
+    rpm_out = np.concatenate([rpm[~drop], *add_rpm])
+    order = np.argsort(t_out, kind="stable")
+    return t_out[order], rpm_out[order], np.sort(np.concatenate(breaks))
 
 
 def find_dropouts(times_s: np.ndarray) -> list[tuple[float, float, float]]:
@@ -222,30 +291,22 @@ def pulse_intervals_in_pauses(times_s: np.ndarray, spans_s: np.ndarray) -> np.nd
     return out
 
 
-def find_dwells(t_s: np.ndarray, rpm: np.ndarray) -> list[tuple[float, float, float, int]]:
-    """Constant-speed runs: ``(mean_rpm, t_start, t_stop, n)`` of length >= DWELL_MIN_S.
+def dwell_steps(
+    t_s: np.ndarray, rpm: np.ndarray, *, breaks_s: np.ndarray | None = None
+) -> list[DwellStep]:
+    """The dwells :func:`rotorlab.dwell.segment_rpm` finds in a speed trace (default options).
 
-    A run continues while each per-revolution speed stays within DWELL_REL_TOL of the
-    run's running mean (O(n), one pass).
+    Parameters
+    ----------
+    t_s, rpm
+        Speed samples: times [s] and speeds [rpm].
+    breaks_s
+        Times [s] where the trace must be split (pauses of the samples).
     """
-    out = []
-    n = rpm.size
-    i = 0
-    vals = rpm
-    times = t_s
-    while i < n:
-        total, count = vals[i], 1
-        j = i + 1
-        while j < n and abs(vals[j] - total / count) <= DWELL_REL_TOL * max(
-            abs(total / count), 1.0
-        ):
-            total += vals[j]
-            count += 1
-            j += 1
-        if times[j - 1] - times[i] >= DWELL_MIN_S:
-            out.append((float(total / count), float(times[i]), float(times[j - 1]), j - i))
-        i = j
-    return out
+    if t_s.size == 0:
+        return []
+    segs = segment_rpm(t_s, rpm, breaks_s=breaks_s)
+    return [DwellStep.from_segment(g) for g in segs if g.kind == "dwell"]
 
 
 def nan_runs(mask: np.ndarray, offset: int = 0) -> list[tuple[int, int]]:
@@ -331,14 +392,10 @@ def summarize(rec: Recording, *, scan: bool = False) -> RecordingSummary:
                 f"expected about {exp:.6f} s"
             )
         if pulses.size >= 2:
-            tm, rpm = per_rev_speed_rpm(pulses)
-            keep = np.ones(rpm.size, bool) if paused is None else ~paused
-            for t, _dt, _e in dropouts:
-                keep &= ~np.isclose(tm, t + 0.5 * _dt)
-            tm, rpm = tm[keep], rpm[keep]
+            tm, rpm, breaks = per_rev_speed_samples(pulses, dropouts, paused)
             if rpm.size:
                 speed_range = (float(rpm.min()), float(rpm.max()))
-                dwells = [DwellStep(*d) for d in find_dwells(tm, rpm)]
+                dwells = dwell_steps(tm, rpm, breaks_s=breaks)
     else:
         warnings.append("no keyphasor (/tacho): phase cannot be referenced to the shaft mark")
     speed_channel = None
@@ -357,7 +414,8 @@ def summarize(rec: Recording, *, scan: bool = False) -> RecordingSummary:
 
             rpm = sig.samples * RAD_S_TO_RPM
             speed_range = (float(np.nanmin(rpm)), float(np.nanmax(rpm)))
-            dwells = [DwellStep(*d) for d in find_dwells(sig.times(), rpm)]
+            ok = np.isfinite(rpm)
+            dwells = dwell_steps(sig.times()[ok], rpm[ok])
     if tacho is None and speed_channel is None:
         warnings.append("no speed reference: neither keyphasor nor speed channel")
     for g in gaps:
