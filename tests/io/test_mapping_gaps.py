@@ -8,8 +8,11 @@ import pytest
 from rotorlab.errors import MappingError
 from rotorlab.io import Recording
 from rotorlab.io.backend import ArrayBackend, ProbeInfo, SampleRun
+from rotorlab.io.mapping import COMMON_KEYS, MAT_KEYS, MCAP_KEYS
 from rotorlab.io.matlab.layout import MatProbeMap
-from rotorlab.io.mcap.mapping import _MAT_KEYS, _PROBE_KEYS, load_mapping
+from rotorlab.io.mcap.mapping import load_mapping
+
+_PROBE_KEYS, _MAT_KEYS = COMMON_KEYS | MCAP_KEYS, MAT_KEYS
 
 SHARED = """
 [probes.disk_y]

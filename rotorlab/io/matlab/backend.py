@@ -14,7 +14,6 @@ first use and cached (scipy cannot read part of a v5 variable).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -53,28 +52,6 @@ def check_monotonic(times_ns: np.ndarray, *, path: Path, key: str, unit: str) ->
             offset=i,
             offset_unit="element",
         )
-
-
-def mapping_from_any(mapping: Any, *, where: str | None = None) -> MatMapping | None:
-    """Accept None, a :class:`MatMapping`, a dict, or a TOML path; return a MatMapping."""
-    if mapping is None or isinstance(mapping, MatMapping):
-        return mapping
-    if isinstance(mapping, str | Path):
-        import tomllib
-
-        path = Path(mapping)
-        with open(path, "rb") as f:
-            try:
-                data = tomllib.load(f)
-            except tomllib.TOMLDecodeError as exc:
-                raise RecordingError(f"mapping is not valid TOML: {exc}", path=path) from exc
-        return MatMapping.from_dict(data.get("mat", data), where=str(path))
-    if isinstance(mapping, Mapping):
-        return MatMapping.from_dict(mapping.get("mat", mapping), where=where)
-    to_dict = getattr(mapping, "to_dict", None)
-    if callable(to_dict):
-        return MatMapping.from_dict(to_dict(), where=where)
-    raise TypeError(f"mapping must be a dict, a TOML path or a MatMapping, not {type(mapping)}")
 
 
 def open_store(
@@ -277,7 +254,7 @@ def open_mat_backend(
     mapping
         ``None`` for rotorlab's export layout, else a :class:`MatMapping`, a dict or a TOML path.
     """
-    mat_mapping = mapping_from_any(mapping)
+    mat_mapping = MatMapping.load(mapping)
     store = open_store(path, version=version)
     try:
         layout = resolve_layout(store, mat_mapping)

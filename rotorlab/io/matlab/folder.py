@@ -41,13 +41,9 @@ from rotorlab.io.backend import (
     SampleRun,
     window_sorted,
 )
-from rotorlab.io.matlab.backend import (
-    MatFileBackend,
-    check_monotonic,
-    mapping_from_any,
-    open_store,
-)
-from rotorlab.io.matlab.layout import resolve_layout
+from rotorlab.io.mapping import read_mapping
+from rotorlab.io.matlab.backend import MatFileBackend, check_monotonic, open_store
+from rotorlab.io.matlab.layout import MatMapping, resolve_layout
 
 NS_PER_S = 1_000_000_000
 _ORDERS = ("speed", "time", "name")
@@ -69,15 +65,9 @@ class DwellFile:
 def _folder_options(mapping: Any, options: dict[str, Any]) -> dict[str, Any]:
     """Options from the mapping's ``[folder]`` table, overridden by keyword options."""
     merged: dict[str, Any] = {}
-    raw = mapping
-    if isinstance(raw, str | Path):
-        import tomllib
-
-        with open(raw, "rb") as f:
-            raw = tomllib.load(f)
-    if isinstance(raw, dict):
-        table = raw.get("mat", raw).get("folder") or raw.get("folder") or {}
-        merged.update(table)
+    src = None if isinstance(mapping, MatMapping) else read_mapping(mapping)
+    if src is not None:
+        merged.update(src.section("mat").get("folder") or src.data.get("folder") or {})
     merged.update({k: v for k, v in options.items() if v is not None})
     unknown = set(merged) - {"pattern", "speed_variable", "order", "ignore"}
     if unknown:
@@ -89,17 +79,14 @@ def _folder_options(mapping: Any, options: dict[str, Any]) -> dict[str, Any]:
     return merged
 
 
-def _strip_folder(mapping: Any) -> Any:
-    if isinstance(mapping, str | Path):
-        import tomllib
-
-        with open(mapping, "rb") as f:
-            mapping = tomllib.load(f)
-    if isinstance(mapping, dict):
-        inner = dict(mapping.get("mat", mapping))
-        inner.pop("folder", None)
-        return inner if inner.get("probes") else None
-    return mapping
+def _strip_folder(mapping: Any, *, where: str) -> MatMapping | None:
+    """The per-file variable mapping (``None``: rotorlab's layout), without ``[folder]``."""
+    if mapping is None or isinstance(mapping, MatMapping):
+        return mapping
+    src = read_mapping(mapping, where=where)
+    inner = src.section("mat")
+    inner.pop("folder", None)
+    return MatMapping.from_dict(inner, where=src.where) if inner.get("probes") else None
 
 
 def _list_files(folder: Path, ignore: list[str]) -> tuple[list[Path], list[str]]:
@@ -215,7 +202,7 @@ class MatFolderBackend(RecordingBackend):
                     path=self.folder,
                     key="folder.pattern",
                 ) from exc
-        file_mapping = mapping_from_any(_strip_folder(mapping), where=str(self.folder))
+        file_mapping = _strip_folder(mapping, where=str(self.folder))
         files, skipped = _list_files(self.folder, ignore_list)
         self._warnings = [f"skipped {name!r} (matches ignore pattern)" for name in skipped]
         self._files: list[MatFileBackend] = []

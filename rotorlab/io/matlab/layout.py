@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from rotorlab.errors import MappingError, RecordingError
+from rotorlab.io.mapping import check_channel, probe_tables, read_mapping, require
 from rotorlab.io.matlab.stores import MatStore, describe_variables
 from rotorlab.units import LENGTH_UNITS, SPEED_UNITS
 
@@ -326,10 +327,6 @@ class MatProbeMap:
     unit_variable: str | None = None
 
 
-#: Keys of the shared mapping TOML that only the MCAP reader uses (ignored here).
-_MCAP_ONLY_KEYS = frozenset({"topic", "field", "time_field", "time_unit", "sample_rate_field"})
-
-
 @dataclass(frozen=True)
 class MatMapping:
     """An explicit description of a foreign .mat layout (see docs/matlab-files.md).
@@ -361,91 +358,58 @@ class MatMapping:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], *, where: str | None = None) -> MatMapping:
-        """Build from a parsed TOML table; errors name the mapping key that is wrong."""
-        probes_raw = data.get("probes")
-        if not isinstance(probes_raw, Mapping) or not probes_raw:
-            raise MappingError(
-                "mapping has no [probes.<name>] tables; expected at least one probe with "
-                "'variable', 'unit' and 'direction_deg'",
-                path=where,
-                key="probes",
-            )
+        """Build from a parsed TOML table; errors name the mapping key that is wrong.
+
+        The checks common to the MCAP and .mat readers are :func:`rotorlab.io.mapping.
+        check_channel`'s; the .mat ones (``variable``, a sample rate or its variable)
+        are made here.
+        """
+        probes_raw = probe_tables(data, where=where, needs="'variable', 'unit' and 'direction_deg'")
         probes: dict[str, MatProbeMap] = {}
-        allowed = set(MatProbeMap.__dataclass_fields__) | {"unit_key"}
-        for name, spec in probes_raw.items():
+        fields = set(MatProbeMap.__dataclass_fields__)
+        for name, raw in probes_raw.items():
             key = f"probes.{name}"
-            if not isinstance(spec, Mapping):
-                raise MappingError("expected a table", path=where, key=key)
-            unknown = set(spec) - allowed - _MCAP_ONLY_KEYS
-            if unknown:
-                raise MappingError(
-                    f"unknown keys {sorted(unknown)}; expected some of {sorted(allowed)}",
-                    path=where,
-                    key=key,
-                )
-            for req in ("variable", "direction_deg"):
-                if req not in spec:
-                    raise MappingError(
-                        f"missing {req!r}; a .mat probe mapping needs variable, unit (or "
-                        "unit_key), direction_deg and sample_rate_hz (or sample_rate_variable)",
-                        path=where,
-                        key=f"{key}.{req}",
-                    )
-            if "unit" not in spec and "unit_key" not in spec:
-                raise MappingError(
-                    f"missing 'unit'; expected one of {sorted(LENGTH_UNITS)}, or 'unit_key' "
-                    "naming a char variable that holds it",
-                    path=where,
-                    key=f"{key}.unit",
-                )
-            if "unit" in spec and spec["unit"] not in LENGTH_UNITS:
-                raise MappingError(
-                    f"unknown unit {spec['unit']!r}; expected one of {sorted(LENGTH_UNITS)}",
-                    path=where,
-                    key=f"{key}.unit",
-                )
+            spec = check_channel(raw, key=key, where=where, kind="probe", reader="mat")
+            require(spec, "variable", "the .mat variable with the samples", key=key, where=where)
             if "sample_rate_hz" not in spec and "sample_rate_variable" not in spec:
                 raise MappingError(
                     "missing sample rate; expected sample_rate_hz (Hz) or sample_rate_variable",
                     path=where,
                     key=f"{key}.sample_rate_hz",
                 )
-            kwargs = {k: spec[k] for k in spec if k in allowed and k != "unit_key"}
+            kwargs = {k: spec[k] for k in spec if k in fields}
             kwargs.setdefault("unit", "")
             probes[str(name)] = MatProbeMap(**kwargs, unit_variable=spec.get("unit_key"))
-        tacho = dict(data.get("tacho") or {})
-        speed = dict(data.get("speed") or {})
-        if tacho and "variable" not in tacho:
-            raise MappingError(
-                "missing 'variable' (the .mat variable with the pulse times)",
-                path=where,
-                key="tacho.variable",
+        tacho: dict[str, Any] = {}
+        speed: dict[str, Any] = {}
+        if data.get("tacho"):
+            tacho = check_channel(
+                data["tacho"], key="tacho", where=where, kind="tacho", reader="mat"
             )
-        if tacho and tacho.get("unit") not in _TIME_UNITS:
-            raise MappingError(
-                f"tacho time unit {tacho.get('unit')!r} missing or unknown; expected one of "
-                f"{sorted(_TIME_UNITS)} (pulse times on the probes' clock)",
-                path=where,
-                key="tacho.unit",
+            require(
+                tacho,
+                "variable",
+                "the .mat variable with the pulse times",
+                key="tacho",
+                where=where,
             )
-        if speed and "variable" not in speed:
-            raise MappingError(
-                "missing 'variable' (the .mat variable with the speed samples)",
-                path=where,
-                key="speed.variable",
+        if data.get("speed"):
+            speed = check_channel(
+                data["speed"], key="speed", where=where, kind="speed", reader="mat"
             )
-        if speed and speed.get("unit", "rpm") not in SPEED_UNITS:
-            raise MappingError(
-                f"unknown speed unit {speed.get('unit')!r}; expected one of {sorted(SPEED_UNITS)}",
-                path=where,
-                key="speed.unit",
-            )
-        if speed and "sample_rate_hz" not in speed and "sample_rate_variable" not in speed:
-            raise MappingError(
-                "a speed channel needs 'sample_rate_hz' or 'sample_rate_variable'",
-                path=where,
+            require(
+                speed,
+                "variable",
+                "the .mat variable with the speed samples",
                 key="speed",
+                where=where,
             )
+            if "sample_rate_hz" not in speed and "sample_rate_variable" not in speed:
+                raise MappingError(
+                    "a speed channel needs 'sample_rate_hz' or 'sample_rate_variable'",
+                    path=where,
+                    key="speed",
+                )
         return cls(
             probes=probes,
             tacho_variable=tacho.get("variable"),
@@ -456,6 +420,15 @@ class MatMapping:
             speed_sample_rate_variable=speed.get("sample_rate_variable"),
             metadata=dict(data.get("metadata") or {}),
         )
+
+    @classmethod
+    def load(cls, obj: Any, *, where: str | None = None) -> MatMapping | None:
+        """From ``None``, a :class:`MatMapping`, a dict or a TOML path (its ``[mat]`` part
+        if it has one), read by :func:`rotorlab.io.mapping.read_mapping`."""
+        if obj is None or isinstance(obj, MatMapping):
+            return obj
+        src = read_mapping(obj, where=where)
+        return cls.from_dict(src.section("mat"), where=src.where)
 
 
 def _missing_mapped(store: MatStore, mapping: MatMapping) -> list[str]:

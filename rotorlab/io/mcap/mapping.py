@@ -1,10 +1,10 @@
-"""Explicit mapping of a foreign MCAP layout onto probes, keyphasor and speed.
+"""The MCAP part of the mapping TOML: foreign MCAP layouts onto probes, keyphasor and speed.
 
 Nothing is guessed: a file that is not in the rotorlab profile is read only through
 a mapping the user writes (a small TOML file, ``rotorlab ingest --map FILE``). The
-TOML is shared with the .mat readers (``variable``, ``sample_rate_variable``,
-``unit_key``, ``t0_s`` and ``t0_variable`` are theirs, ``topic`` keys are MCAP's; each
-reader ignores the other's keys, and a truly unknown key is an error with a suggestion)::
+TOML is shared with the .mat readers; :mod:`rotorlab.io.mapping` reads it and makes the
+checks common to both (keys, units, rates), this module the MCAP ones (``topic``,
+``field``, a speed channel's rate) and builds :class:`McapMapping`::
 
     [probes.disk_y]
     topic = "/laser/horizontal"   # MCAP topic
@@ -35,32 +35,13 @@ reader ignores the other's keys, and a truly unknown key is an error with a sugg
 from __future__ import annotations
 
 import math
-import tomllib
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from rotorlab.errors import MappingError
-from rotorlab.units import LENGTH_UNITS, SPEED_UNITS
+from rotorlab.io.mapping import TIME_UNITS_NS, check_channel, probe_tables, read_mapping, require
 
-TIME_UNITS_NS = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
-
-_PROBE_KEYS = {
-    "topic",
-    "field",
-    "time_field",
-    "time_unit",
-    "sample_rate_hz",
-    "sample_rate_field",
-    "unit",
-    "direction_deg",
-    "axial_position_m",
-    "sensor",
-}
-#: Keys of the shared mapping TOML that only the .mat readers use (accepted and ignored
-#: here; rotorlab.io.matlab.layout.MatProbeMap fields and ``unit_key``).
-_MAT_KEYS = {"variable", "sample_rate_variable", "unit_key", "unit_variable", "t0_s", "t0_variable"}
+__all__ = ["TIME_UNITS_NS", "ChannelMap", "McapMapping", "load_mapping"]
 
 
 @dataclass(frozen=True)
@@ -109,27 +90,12 @@ def load_mapping(obj: Any) -> McapMapping | None:
     """
     if obj is None or isinstance(obj, McapMapping):
         return obj
-    where = None
-    if isinstance(obj, str | Path):
-        where = str(obj)
-        try:
-            with open(obj, "rb") as f:
-                obj = tomllib.load(f)
-        except OSError as exc:
-            raise MappingError(f"cannot read mapping file ({exc.strerror})", path=where) from None
-        except tomllib.TOMLDecodeError as exc:
-            raise MappingError(f"mapping is not valid TOML: {exc}", path=where) from None
-    if not isinstance(obj, Mapping):
-        raise TypeError(f"mapping must be a TOML path, dict or McapMapping, not {type(obj)}")
-    data = dict(obj.get("mcap", obj))
-    probes_raw = data.get("probes")
-    if not isinstance(probes_raw, Mapping) or not probes_raw:
-        raise MappingError(
-            "mapping has no [probes.<name>] tables; expected at least one probe with "
-            "'topic', 'field', 'unit' and 'direction_deg'",
-            path=where,
-            key="probes",
-        )
+    src = read_mapping(obj)
+    where = src.where
+    data = src.section("mcap")
+    probes_raw = probe_tables(
+        data, where=where, needs="'topic', 'field', 'unit' and 'direction_deg'"
+    )
     probes = {
         name: _channel(name, spec, f"probes.{name}", where, kind="probe")
         for name, spec in probes_raw.items()
@@ -144,94 +110,28 @@ def load_mapping(obj: Any) -> McapMapping | None:
     return McapMapping(probes, tacho, speed, meta, where)
 
 
-def _channel(name: str, spec: Any, key: str, where: str | None, *, kind: str) -> ChannelMap:
-    if not isinstance(spec, Mapping):
-        raise MappingError("expected a table", path=where, key=key)
-    unknown = set(spec) - _PROBE_KEYS - _MAT_KEYS
-    if unknown:
-        import difflib
-
-        hints = []
-        for k in sorted(unknown):
-            close = difflib.get_close_matches(k, sorted(_PROBE_KEYS | _MAT_KEYS), n=1)
-            if close:
-                hints.append(f"{k!r} -> did you mean {close[0]!r}?")
+def _channel(name: str, raw: Any, key: str, where: str | None, *, kind: str) -> ChannelMap:
+    spec = check_channel(
+        raw, key=key, where=where, kind=kind, reader="mcap", time_unit_default="ns"
+    )
+    require(spec, "topic", "the MCAP topic of this channel", key=key, where=where)
+    if kind in ("probe", "speed"):
+        require(spec, "field", "the message field holding the samples", key=key, where=where)
+    if kind == "speed" and "sample_rate_hz" not in spec and "sample_rate_field" not in spec:
         raise MappingError(
-            f"unknown keys {sorted(unknown)}; expected some of {sorted(_PROBE_KEYS)} "
-            f"(or the .mat keys {sorted(_MAT_KEYS)}, ignored for MCAP)"
-            + (f"; {'; '.join(hints)}" if hints else ""),
-            path=where,
-            key=f"{key}.{sorted(unknown)[0]}",
+            "a speed channel needs 'sample_rate_hz' or 'sample_rate_field'", path=where, key=key
         )
-    if "topic" not in spec:
-        raise MappingError(
-            "missing 'topic' (the MCAP topic of this channel)", path=where, key=f"{key}.topic"
-        )
-    unit = spec.get("unit")
-    if kind == "probe":
-        if unit not in LENGTH_UNITS:
-            raise MappingError(
-                f"unit {unit!r} missing or unknown; expected one of {sorted(LENGTH_UNITS)}",
-                path=where,
-                key=f"{key}.unit",
-            )
-        if "direction_deg" not in spec:
-            raise MappingError(
-                "missing 'direction_deg' (0 = +y, 90 = +z)", path=where, key=f"{key}.direction_deg"
-            )
-        if "field" not in spec:
-            raise MappingError(
-                "missing 'field' (the message field holding the samples)",
-                path=where,
-                key=f"{key}.field",
-            )
-    elif kind == "speed":
-        unit = unit or "rpm"
-        if unit not in SPEED_UNITS:
-            raise MappingError(
-                f"speed unit {unit!r} unknown; expected one of {sorted(SPEED_UNITS)}",
-                path=where,
-                key=f"{key}.unit",
-            )
-        if "field" not in spec:
-            raise MappingError("missing 'field'", path=where, key=f"{key}.field")
-        if "sample_rate_hz" not in spec and "sample_rate_field" not in spec:
-            raise MappingError(
-                "a speed channel needs 'sample_rate_hz' or 'sample_rate_field'",
-                path=where,
-                key=key,
-            )
-    else:  # tacho: unit is the time unit of `field`
-        unit = unit or "ns"
-        if unit not in TIME_UNITS_NS:
-            raise MappingError(
-                f"tacho time unit {unit!r} unknown; expected one of {sorted(TIME_UNITS_NS)}",
-                path=where,
-                key=f"{key}.unit",
-            )
-    time_unit = spec.get("time_unit", "ns")
-    if time_unit not in TIME_UNITS_NS:
-        raise MappingError(
-            f"time_unit {time_unit!r} unknown; expected one of {sorted(TIME_UNITS_NS)}",
-            path=where,
-            key=f"{key}.time_unit",
-        )
+    default_unit = {"probe": None, "speed": "rpm", "tacho": "ns"}[kind]
     rate = spec.get("sample_rate_hz")
-    if rate is not None and (not isinstance(rate, int | float) or rate <= 0):
-        raise MappingError(
-            f"sample_rate_hz must be a positive number, got {rate!r}",
-            path=where,
-            key=f"{key}.sample_rate_hz",
-        )
     return ChannelMap(
         name=name,
         topic=str(spec["topic"]),
         field=spec.get("field"),
         time_field=spec.get("time_field"),
-        time_unit=time_unit,
+        time_unit=spec.get("time_unit", "ns"),
         sample_rate_hz=None if rate is None else float(rate),
         sample_rate_field=spec.get("sample_rate_field"),
-        unit=unit,
+        unit=spec.get("unit", default_unit),
         direction_deg=float(spec.get("direction_deg", math.nan)),
         axial_position_m=float(spec.get("axial_position_m", math.nan)),
         sensor=spec.get("sensor"),
