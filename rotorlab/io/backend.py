@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +26,10 @@ __all__ = [
     "RecordingBackend",
     "RecordingMetadata",
     "SampleRun",
+    "first_at_or_after",
+    "index_uniform",
+    "intersect_spans",
+    "s_to_ns",
     "window_sorted",
 ]
 
@@ -252,6 +257,75 @@ class ArrayBackend(RecordingBackend):
         self._meta = metadata or RecordingMetadata()
         self._segments = segments or {}
 
+    @classmethod
+    def from_arrays(
+        cls,
+        probes: Mapping[str, tuple | Mapping[str, Any]],
+        *,
+        tacho_times_s: np.ndarray | Sequence[float] | None = None,
+        speed_rpm: tuple[np.ndarray, float] | None = None,
+        metadata: RecordingMetadata | Mapping[str, Any] | None = None,
+        t0_s: float = 0.0,
+        unit: str = "m",
+    ) -> ArrayBackend:
+        """The backend of :meth:`rotorlab.io.Recording.from_arrays` (same parameters)."""
+        table: dict[str, tuple[ProbeInfo, np.ndarray]] = {}
+        for name, spec in probes.items():
+            if isinstance(spec, Mapping):
+                d = dict(spec)
+                samples = d.pop("samples")
+                fs = d.pop("sample_rate_hz")
+                direction = d.pop("direction_deg", float("nan"))
+                axial = d.pop("axial_position_m", float("nan"))
+                u = d.pop("unit", unit)
+                sensor = d.pop("sensor", None)
+                p_t0 = d.pop("t0_s", t0_s)
+                if d:
+                    raise TypeError(f"probe {name!r}: unknown keys {sorted(d)}")
+            else:
+                samples, fs, direction, axial = spec
+                u, sensor, p_t0 = unit, None, t0_s
+            arr = np.ascontiguousarray(samples, dtype=np.float64).reshape(-1)
+            t0_ns = s_to_ns(p_t0)
+            info = ProbeInfo(
+                name=name,
+                unit=u,
+                direction_deg=float(direction),
+                axial_position_m=float(axial),
+                sample_rate_hz=float(fs),
+                n_samples=int(arr.size),
+                t0_s=p_t0,
+                sensor=sensor,
+                t0_ns=t0_ns,
+            )
+            table[name] = (info, arr)
+        tacho = None
+        if tacho_times_s is not None:
+            tacho = np.round(np.asarray(tacho_times_s, dtype=np.float64) * NS_PER_S).astype(
+                np.int64
+            )
+        speed = None
+        if speed_rpm is not None:
+            vals, fs = speed_rpm
+            vals = np.ascontiguousarray(vals, dtype=np.float64).reshape(-1)
+            speed = (
+                ProbeInfo(
+                    "speed",
+                    "rpm",
+                    float("nan"),
+                    float("nan"),
+                    float(fs),
+                    vals.size,
+                    t0_s,
+                    None,
+                    s_to_ns(t0_s),
+                ),
+                vals,
+            )
+        if metadata is not None and not isinstance(metadata, RecordingMetadata):
+            metadata = RecordingMetadata.from_dict(metadata)
+        return cls(table, tacho_ns=tacho, speed=speed, metadata=metadata)
+
     def probe_infos(self) -> dict[str, ProbeInfo]:
         return {name: info for name, (info, _) in self._probes.items()}
 
@@ -288,3 +362,39 @@ def window_sorted(
 
 
 # ---------------------------------------------------------------------- recording
+
+
+def s_to_ns(t_s: float) -> int:
+    """Seconds to integer nanoseconds (rounded)."""
+    return int(round(float(t_s) * NS_PER_S))
+
+
+def index_uniform(dt_s: float, fs: float, n: int) -> int:
+    """First index k with k/fs >= dt_s (within 1e-6 sample), clipped to [0, n]."""
+    k = math.ceil(dt_s * fs - 1e-6)
+    return int(min(max(k, 0), n))
+
+
+def intersect_spans(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Intersection of two sorted lists of disjoint ``[start, stop)`` spans."""
+    out = []
+    i = j = 0
+    while i < len(a) and j < len(b):
+        lo, hi = max(a[i, 0], b[j, 0]), min(a[i, 1], b[j, 1])
+        if hi > lo:
+            out.append((lo, hi))
+        if a[i, 1] < b[j, 1]:
+            i += 1
+        else:
+            j += 1
+    return np.asarray(out, dtype=float).reshape(-1, 2)
+
+
+def first_at_or_after(segs: list[SampleRun], fs: float, t_ns: int, n: int) -> int:
+    """First sample index whose time is >= t_ns over uniform segments."""
+    for s in segs:
+        end_ns = s.t0_ns + s.n_samples * NS_PER_S / fs
+        if t_ns < end_ns - 1e-6 * NS_PER_S / fs:
+            k = math.ceil((t_ns - s.t0_ns) * fs / NS_PER_S - 1e-6)
+            return s.start + int(min(max(k, 0), s.n_samples))
+    return n

@@ -24,7 +24,6 @@ that straddles a segment boundary.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,6 +39,10 @@ from rotorlab.io.backend import (
     RecordingBackend,
     RecordingMetadata,
     SampleRun,
+    first_at_or_after,
+    index_uniform,
+    intersect_spans,
+    s_to_ns,
     window_sorted,
 )
 from rotorlab.units import LENGTH_UNITS, SPEED_UNITS
@@ -206,62 +209,16 @@ class Recording:
         unit
             Default declared unit of the samples.
         """
-        table: dict[str, tuple[ProbeInfo, np.ndarray]] = {}
-        for name, spec in probes.items():
-            if isinstance(spec, Mapping):
-                d = dict(spec)
-                samples = d.pop("samples")
-                fs = d.pop("sample_rate_hz")
-                direction = d.pop("direction_deg", float("nan"))
-                axial = d.pop("axial_position_m", float("nan"))
-                u = d.pop("unit", unit)
-                sensor = d.pop("sensor", None)
-                p_t0 = d.pop("t0_s", t0_s)
-                if d:
-                    raise TypeError(f"probe {name!r}: unknown keys {sorted(d)}")
-            else:
-                samples, fs, direction, axial = spec
-                u, sensor, p_t0 = unit, None, t0_s
-            arr = np.ascontiguousarray(samples, dtype=np.float64).reshape(-1)
-            t0_ns = _s_to_ns(p_t0)
-            info = ProbeInfo(
-                name=name,
-                unit=u,
-                direction_deg=float(direction),
-                axial_position_m=float(axial),
-                sample_rate_hz=float(fs),
-                n_samples=int(arr.size),
-                t0_s=p_t0,
-                sensor=sensor,
-                t0_ns=t0_ns,
+        return cls(
+            ArrayBackend.from_arrays(
+                probes,
+                tacho_times_s=tacho_times_s,
+                speed_rpm=speed_rpm,
+                metadata=metadata,
+                t0_s=t0_s,
+                unit=unit,
             )
-            table[name] = (info, arr)
-        tacho = None
-        if tacho_times_s is not None:
-            tacho = np.round(np.asarray(tacho_times_s, dtype=np.float64) * NS_PER_S).astype(
-                np.int64
-            )
-        speed = None
-        if speed_rpm is not None:
-            vals, fs = speed_rpm
-            vals = np.ascontiguousarray(vals, dtype=np.float64).reshape(-1)
-            speed = (
-                ProbeInfo(
-                    "speed",
-                    "rpm",
-                    float("nan"),
-                    float("nan"),
-                    float(fs),
-                    vals.size,
-                    t0_s,
-                    None,
-                    _s_to_ns(t0_s),
-                ),
-                vals,
-            )
-        if metadata is not None and not isinstance(metadata, RecordingMetadata):
-            metadata = RecordingMetadata.from_dict(metadata)
-        return cls(ArrayBackend(table, tacho_ns=tacho, speed=speed, metadata=metadata))
+        )
 
     # -- properties ---------------------------------------------------------------
 
@@ -362,7 +319,7 @@ class Recording:
                     else:
                         rows.append([a, b])
                 own = np.asarray(rows, dtype=float).reshape(-1, 2)
-            spans = own if spans is None else _intersect_spans(spans, own)
+            spans = own if spans is None else intersect_spans(spans, own)
         return np.empty((0, 2)) if spans is None else spans
 
     # -- reading ------------------------------------------------------------------
@@ -403,8 +360,8 @@ class Recording:
         n = info.n_samples
         if t_start is None and t_stop is None:
             return 0, n
-        a_ns = None if t_start is None else self.start_ns + _s_to_ns(t_start)
-        b_ns = None if t_stop is None else self.start_ns + _s_to_ns(t_stop)
+        a_ns = None if t_start is None else self.start_ns + s_to_ns(t_start)
+        b_ns = None if t_stop is None else self.start_ns + s_to_ns(t_stop)
         if info.sample_rate_hz is None:
             times = self.backend.read_times_ns(probe, 0, n)
             a = 0 if a_ns is None else int(np.searchsorted(times, a_ns, "left"))
@@ -413,8 +370,8 @@ class Recording:
         fs = info.sample_rate_hz
         a, b = n, n
         segs = self.segments(probe)
-        a = 0 if a_ns is None else _first_at_or_after(segs, fs, a_ns, n)
-        b = n if b_ns is None else _first_at_or_after(segs, fs, b_ns, n)
+        a = 0 if a_ns is None else first_at_or_after(segs, fs, a_ns, n)
+        b = n if b_ns is None else first_at_or_after(segs, fs, b_ns, n)
         return a, max(a, b)
 
     def read_raw(self, probe: str, *, start: int = 0, stop: int | None = None) -> np.ndarray:
@@ -495,8 +452,8 @@ class Recording:
         """Keyphasor pulse times in ``[t_start, t_stop)``, seconds relative; ``None`` if absent."""
         if self._tacho_ns is None:
             return None
-        a = None if t_start is None else self.start_ns + _s_to_ns(t_start)
-        b = None if t_stop is None else self.start_ns + _s_to_ns(t_stop)
+        a = None if t_start is None else self.start_ns + s_to_ns(t_start)
+        b = None if t_stop is None else self.start_ns + s_to_ns(t_stop)
         sel = window_sorted(self._tacho_ns, a, b)
         return (sel - self.start_ns).astype(np.float64) / NS_PER_S
 
@@ -511,8 +468,8 @@ class Recording:
             return None
         fs = info.sample_rate_hz
         n = info.n_samples
-        a = 0 if t_start is None else _index_uniform(t_start - info.t0_s, fs, n)
-        b = n if t_stop is None else _index_uniform(t_stop - info.t0_s, fs, n)
+        a = 0 if t_start is None else index_uniform(t_start - info.t0_s, fs, n)
+        b = n if t_stop is None else index_uniform(t_stop - info.t0_s, fs, n)
         raw = self.backend.read_speed(a, max(a, b))
         return Signal(info.name, info.t0_s + a / fs, fs, raw * self._speed_factor, unit="rad/s")
 
@@ -641,38 +598,3 @@ class Recording:
                     key=p,
                 )
         return ref
-
-
-def _s_to_ns(t_s: float) -> int:
-    return int(round(float(t_s) * NS_PER_S))
-
-
-def _index_uniform(dt_s: float, fs: float, n: int) -> int:
-    """First index k with k/fs >= dt_s (within 1e-6 sample), clipped to [0, n]."""
-    k = math.ceil(dt_s * fs - 1e-6)
-    return int(min(max(k, 0), n))
-
-
-def _intersect_spans(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Intersection of two sorted lists of disjoint ``[start, stop)`` spans."""
-    out = []
-    i = j = 0
-    while i < len(a) and j < len(b):
-        lo, hi = max(a[i, 0], b[j, 0]), min(a[i, 1], b[j, 1])
-        if hi > lo:
-            out.append((lo, hi))
-        if a[i, 1] < b[j, 1]:
-            i += 1
-        else:
-            j += 1
-    return np.asarray(out, dtype=float).reshape(-1, 2)
-
-
-def _first_at_or_after(segs: list[SampleRun], fs: float, t_ns: int, n: int) -> int:
-    """First sample index whose time is >= t_ns over uniform segments."""
-    for s in segs:
-        end_ns = s.t0_ns + s.n_samples * NS_PER_S / fs
-        if t_ns < end_ns - 1e-6 * NS_PER_S / fs:
-            k = math.ceil((t_ns - s.t0_ns) * fs / NS_PER_S - 1e-6)
-            return s.start + int(min(max(k, 0), s.n_samples))
-    return n
