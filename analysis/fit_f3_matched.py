@@ -25,8 +25,8 @@ from scipy.optimize import least_squares
 
 from rotorlab.fileutil import atomic_write
 from rotorlab.model import load_model
+from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.hill import frozen_system
-from rotorlab.solve.modal import eigen_constant
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "models" / "f3_two_disk_matched.toml"

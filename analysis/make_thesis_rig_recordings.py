@@ -98,7 +98,7 @@ def truth_rotor(name: str):
 
 def truth_ranges(rotor) -> tuple[list[tuple[float, float]], list[float]]:
     """Unstable ranges and critical speeds [rpm] of a rotor over 30-1400 rpm."""
-    from rotorlab.solve.ranges import stability
+    from rotorlab.solve.stability_ranges import stability
 
     st = stability(rotor.assemble("fixed"), np.arange(30.0, 1400.1, 5.0) * np.pi / 30.0)
     return [tuple(map(float, r)) for r in st.unstable_ranges_rpm], [

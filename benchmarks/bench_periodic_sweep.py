@@ -33,7 +33,7 @@ RPM = 2 * np.pi / 60
 
 def dense_hill_eigenvalues(system, omega: float, U: int) -> np.ndarray:
     """All eigenvalues of the full-order Hill matrix (fixed frame: no shift)."""
-    from rotorlab.solve.hill_basic import hill_eigenproblem
+    from rotorlab.solve.hill_eigenproblem import hill_eigenproblem
 
     A, B = hill_eigenproblem(system, omega, U)
     if B is not None:

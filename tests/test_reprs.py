@@ -13,7 +13,9 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def model_results():
     from rotorlab.model import load_model
-    from rotorlab.solve.sweep import campbell, response_sweep, stability
+    from rotorlab.solve.campbell_diagram import campbell
+    from rotorlab.solve.response import response_sweep
+    from rotorlab.solve.stability_ranges import stability
 
     m = load_model(ROOT / "analysis" / "models" / "laval2dof_rigid.toml")
     w = np.arange(0.0, 1500.0 + 1e-9, 100.0) * np.pi / 30  # 16 speeds

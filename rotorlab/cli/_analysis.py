@@ -144,7 +144,7 @@ def resolve(args: argparse.Namespace, model: Any) -> Any:
     """
     from rotorlab.errors import RotorlabError
     from rotorlab.model.laval import LavalRotor
-    from rotorlab.solve.sweep import resolve_system
+    from rotorlab.solve.grid import resolve_system
 
     laval = isinstance(model, LavalRotor)
     if args.stiffness is not None and not laval:

@@ -34,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rotorlab.solve.sweep import campbell
+    from rotorlab.solve.campbell_diagram import campbell
 
     if args.json and (args.csv or args.plot):
         from rotorlab.errors import RotorlabError

@@ -48,7 +48,7 @@ def _orders(text: str) -> tuple[int, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rotorlab.solve.sweep import response_sweep
+    from rotorlab.solve.response import response_sweep
 
     if args.plot:
         _analysis.check_png(args.plot)

@@ -44,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from rotorlab.cli._common import range_decimals
     from rotorlab.errors import RotorlabError
-    from rotorlab.solve.ranges import stability
+    from rotorlab.solve.stability_ranges import stability
 
     if args.rpm_tol <= 0:
         raise RotorlabError("--rpm-tol must be > 0 (rpm)", key="--rpm-tol")

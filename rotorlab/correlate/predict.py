@@ -181,7 +181,7 @@ def with_unbalance(model: Any, values: dict[int, tuple[float, float]]) -> Any:
 
 
 def _assemble(model: Any, stiffness: str | None):
-    from rotorlab.solve.sweep import resolve_system
+    from rotorlab.solve.grid import resolve_system
 
     if stiffness is not None and not _is_laval(model):
         raise CorrelationInputError(
@@ -478,7 +478,7 @@ def predict(
     """
     from rotorlab.correlate.testlog import TestLog
     from rotorlab.solve import stability as stability_fn
-    from rotorlab.solve.sweep import is_undamped
+    from rotorlab.solve.response import is_undamped
 
     def tick(stage: str, f: float) -> None:
         if progress is not None:

@@ -9,20 +9,20 @@ from __future__ import annotations
 from rotorlab._lazy import lazy_attributes
 
 _LAZY: dict[str, str] = {
-    "SpeedEigen": "rotorlab.solve.types:SpeedEigen",
-    "SpeedResponse": "rotorlab.solve.types:SpeedResponse",
-    "eigen_constant": "rotorlab.solve.modal:eigen_constant",
+    "SpeedEigen": "rotorlab.solve.speed_results:SpeedEigen",
+    "SpeedResponse": "rotorlab.solve.speed_results:SpeedResponse",
+    "eigen_constant": "rotorlab.solve.constant:eigen_constant",
     "response_constant": "rotorlab.solve.forced:response_constant",
-    "campbell": "rotorlab.solve.sweep:campbell",
-    "stability": "rotorlab.solve.ranges:stability",
-    "response_sweep": "rotorlab.solve.sweep:response_sweep",
-    "critical_speeds": "rotorlab.solve.ranges:critical_speeds",
+    "campbell": "rotorlab.solve.campbell_diagram:campbell",
+    "stability": "rotorlab.solve.stability_ranges:stability",
+    "response_sweep": "rotorlab.solve.response:response_sweep",
+    "critical_speeds": "rotorlab.solve.stability_ranges:critical_speeds",
     "CampbellResult": "rotorlab.solve.results:CampbellResult",
     "StabilityResult": "rotorlab.solve.results:StabilityResult",
     "ResponseResult": "rotorlab.solve.results:ResponseResult",
     "ResonancePeak": "rotorlab.solve.results:ResonancePeak",
-    "LavalParameters": "rotorlab.solve.laval_closed:LavalParameters",
-    "laval_system": "rotorlab.solve.laval_closed:laval_system",
+    "LavalParameters": "rotorlab.model.laval_closed:LavalParameters",
+    "laval_system": "rotorlab.model.laval_closed:laval_system",
 }
 
 __all__ = sorted(_LAZY)

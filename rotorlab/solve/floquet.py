@@ -34,7 +34,7 @@ from scipy.optimize import linear_sum_assignment
 
 from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicForce, PeriodicSystem
-from rotorlab.solve.types import SpeedEigen
+from rotorlab.solve.speed_results import SpeedEigen
 
 _S15 = math.sqrt(15.0)
 _G6 = (0.5 - _S15 / 10.0, 0.5 + _S15 / 10.0)

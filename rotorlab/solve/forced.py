@@ -10,7 +10,7 @@ This is thesis eq. (6.68) for unbalance and eq. (6.75) for gravity in the
 rotating frame (unbalance: n = 0, a static deflection of the rotating shaft;
 gravity: n = +-1), and their fixed-frame counterparts for circular rotors
 (unbalance n = +-1, gravity n = 0). The fixed-frame probe orders follow from
-:func:`rotorlab.solve.types.probe_orders_from_harmonics`.
+:func:`rotorlab.solve.speed_results.probe_orders_from_harmonics`.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ import scipy.linalg
 
 from rotorlab.errors import SolverError
 from rotorlab.model.system import PeriodicSystem
-from rotorlab.solve.modal import constant_matrices
-from rotorlab.solve.types import SpeedResponse, probe_orders_from_harmonics
+from rotorlab.solve.constant import constant_matrices
+from rotorlab.solve.speed_results import SpeedResponse, probe_orders_from_harmonics
 
 LOADS = ("unbalance", "gravity", "both")
 

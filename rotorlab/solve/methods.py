@@ -1,4 +1,4 @@
-"""Registry of per-speed solver methods (see :mod:`rotorlab.solve.types`).
+"""Registry of per-speed solver methods (see :mod:`rotorlab.solve.speed_results`).
 
 Modules are imported lazily on first use so that ``import rotorlab.solve`` stays cheap.
 """
@@ -10,7 +10,7 @@ from collections.abc import Callable
 
 #: eigen method name -> "module:function"
 EIGEN_METHODS: dict[str, str] = {
-    "constant": "rotorlab.solve.modal:eigen_constant",
+    "constant": "rotorlab.solve.constant:eigen_constant",
     "hill": "rotorlab.solve.hill:eigen_hill",
     "floquet": "rotorlab.solve.floquet:eigen_floquet",
 }

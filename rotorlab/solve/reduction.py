@@ -24,7 +24,7 @@ import scipy.linalg as sla
 
 from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicForce, PeriodicMatrix, PeriodicSystem, ProbeMap
-from rotorlab.solve.types import SpeedEigen
+from rotorlab.solve.speed_results import SpeedEigen
 
 
 @dataclass(frozen=True)
@@ -198,7 +198,7 @@ def eigen_reduced_hill(
 ) -> SpeedEigen:
     """Hill's method on the modally reduced system, in standard eigenvalue form.
 
-    The Hill matrices come from :func:`rotorlab.solve.hill_basic.hill_eigenproblem`
+    The Hill matrices come from :func:`rotorlab.solve.hill_eigenproblem.hill_eigenproblem`
     on the reduced system; a periodic mass matrix (rotary inertia of a non-circular
     shaft in the fixed frame) gives a generalised problem ``A X = lambda P X`` that is
     turned into the standard one ``P^-1 A`` (``P`` is block Toeplitz of ``[[I, 0],
@@ -206,7 +206,7 @@ def eigen_reduced_hill(
     Basic eigenvalues are the copies whose eigenvector has its largest displacement
     energy in the harmonic block u = 0 (``selection="dominant"``, vectorised; robust for
     the heavily overdamped bearing modes of FE rotors, whose copies cluster), or those
-    of :func:`rotorlab.solve.hill_basic.select_basic` (``selection="select_basic"``).
+    of :func:`rotorlab.solve.hill_eigenproblem.select_basic` (``selection="select_basic"``).
 
     Parameters
     ----------
@@ -242,7 +242,7 @@ def eigen_reduced_hill(
         Fixed-frame basic eigenvalues (``modes`` None), ``info`` with ``harmonics``,
         ``converged``, ``n_modes``, ``cutoff_rad_s``.
     """
-    from rotorlab.solve.hill_basic import hill_eigenproblem, select_basic
+    from rotorlab.solve.hill_eigenproblem import hill_eigenproblem, select_basic
 
     red = cached_reduction(system, n_modes)
     rs = red.system

@@ -52,7 +52,7 @@ class CampbellResult:
     defined
         Optional (S, B) bool: where the point is one frequency line a probe would see
         (Hill: its harmonic holds at least half of the mode's displacement energy, a
-        sideband at least 1 %; see :func:`rotorlab.solve.sweep.campbell`). Plots and the
+        sideband at least 1 %; see :func:`rotorlab.solve.campbell_diagram.campbell`). Plots and the
         text table show only these; the data keep every point. ``None``: all.
     method, frame, model
         Eigen method, system frame and model name.

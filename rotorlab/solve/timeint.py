@@ -28,7 +28,7 @@ import numpy as np
 from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicForce, PeriodicSystem
 from rotorlab.solve.floquet import SCHEMES, choose_scheme, cumulative, first_order
-from rotorlab.solve.types import SpeedResponse, probe_orders_from_harmonics
+from rotorlab.solve.speed_results import SpeedResponse, probe_orders_from_harmonics
 
 
 def system_load(system: PeriodicSystem, load: str) -> PeriodicForce:

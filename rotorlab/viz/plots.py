@@ -19,7 +19,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from rotorlab.model.system import PeriodicSystem
     from rotorlab.solve.results import CampbellResult, ResponseResult, StabilityResult
-    from rotorlab.solve.types import SpeedEigen
+    from rotorlab.solve.speed_results import SpeedEigen
 
 _WHIRL_STYLE = {"forward": "-", "backward": "--", "planar": ":", "sideband": ":", "": "-"}
 
@@ -74,7 +74,7 @@ def unstable_ranges_rpm(
     growth_tol
         Growth rate [1/s] above which a speed counts as unstable (Campbell results
         only). Default: ``result.info["growth_tol"]`` if set, else the rule of
-        :func:`rotorlab.solve.ranges.stability`, ``1e-9 * max |Lambda|`` over the grid.
+        :func:`rotorlab.solve.stability_ranges.stability`, ``1e-9 * max |Lambda|`` over the grid.
 
     Returns
     -------

@@ -64,7 +64,7 @@ def test_worker_warnings_reach_the_parent(cli):
 def test_library_still_raises_the_warnings():
     from rotorlab.errors import ConvergenceWarning
     from rotorlab.model import load_model
-    from rotorlab.solve.sweep import stability
+    from rotorlab.solve.stability_ranges import stability
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -186,28 +186,28 @@ def test_tongue_search_costs_a_small_multiple_of_the_sweep():
     """
     from rotorlab.errors import ConvergenceWarning
     from rotorlab.model import load_model
-    from rotorlab.solve import hill
-    from rotorlab.solve.sweep import eigen_grid, resolve_system
+    from rotorlab.solve import tongues
+    from rotorlab.solve.grid import eigen_grid, resolve_system
 
     system = resolve_system(load_model(ROOT / ANISO2))
     w = np.arange(25.0, 1500.0 + 1e-9, 25.0) * np.pi / 30
     eigs = eigen_grid("hill", system, {"harmonics": "auto"}, w, None)
     calls = [0]
-    real = hill.eigen_hill
+    real = tongues.eigen_hill
 
     def counted(*a, **k):
         calls[0] += 1
         return real(*a, **k)
 
-    hill.eigen_hill = counted
+    tongues.eigen_hill = counted
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            out = hill.narrow_unstable_ranges(
+            out = tongues.narrow_unstable_ranges(
                 system, w, eigs, growth_tol=1e-7, xtol=1e-5, harmonics="auto", budget=3.0
             )
     finally:
-        hill.eigen_hill = real
+        tongues.eigen_hill = real
     rpm = [(lo * 30 / np.pi, hi * 30 / np.pi) for lo, hi in out]
     assert any(lo == pytest.approx(391.814, abs=5e-3) and 0 < hi - lo < 0.01 for lo, hi in rpm)
     assert calls[0] < 800  # 2920 without the budget

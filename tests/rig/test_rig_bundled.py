@@ -23,7 +23,7 @@ from rotorlab.cli import main
 from rotorlab.io import read_recording
 from rotorlab.model.laval import LavalRotor
 from rotorlab.signal.track import track
-from rotorlab.solve.ranges import stability
+from rotorlab.solve.stability_ranges import stability
 
 REC = Path(__file__).resolve().parents[2] / "recordings"
 EDGE_RPM = 12.0

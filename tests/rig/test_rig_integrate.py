@@ -107,7 +107,7 @@ def test_tracked_ramp_through_resonance_converges():
 
 def test_no_unstable_range_at_this_damping():
     """The ramp test's rotor (d = 20 N s/m) is stable over the ramp: a resonance, not an instability."""
-    from rotorlab.solve.ranges import stability
+    from rotorlab.solve.stability_ranges import stability
 
     st = stability(_rotor(20.0).assemble("fixed"), np.arange(400.0, 1101.0, 10.0) * RPM)
     assert st.unstable_ranges_rpm == []

@@ -179,10 +179,10 @@ def test_exact_converged_model_ranges_cross_checked_by_floquet():
 
 def test_narrow_tongues_of_the_exact_model_found_from_a_coarse_grid():
     # The undamped exact model has growth identically 0 around its narrow tongues, so a grid
-    # scan cannot see them; the multiplier-gap search (rotorlab.solve.hill.narrow_unstable_ranges)
+    # scan cannot see them; the multiplier-gap search (rotorlab.solve.tongues.narrow_unstable_ranges)
     # finds them from a 10 rpm grid. Each must be narrower than 0.5 rpm and be confirmed by the
     # independent Floquet monodromy at its midpoint (growth > 0, agreement 1e-6 1/s).
-    from rotorlab.solve.hill import narrow_unstable_ranges
+    from rotorlab.solve.tongues import narrow_unstable_ranges
 
     sysm = laval_periodic_system(F1, frame="fixed", stiffness="exact")
     found = narrow_unstable_ranges(sysm, np.arange(300.0, 480.0, 10.0) * RPM, growth_tol=GROWTH_TOL)

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from rotorlab.model import load_model
+from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.floquet import eigen_floquet
 from rotorlab.solve.hill import frozen_system, growth_rate
-from rotorlab.solve.modal import eigen_constant
 
 MODEL = Path(__file__).resolve().parents[2] / "analysis" / "models" / "f3_two_disk_matched.toml"
 RPM = 2 * np.pi / 60
@@ -88,7 +88,7 @@ def test_narrow_ranges_found_on_a_10_rpm_grid(system):
     # Hill scan (measured <= 0.04 rpm: the 6-mode reduction's error plus the edge tolerance).
     # Cost (measured, loaded 2-core machine): 320-420 rpm, 11 grid speeds -> ~390 eigen
     # solves, ~45 s; without tongues 11 solves.
-    from rotorlab.solve.ranges import stability
+    from rotorlab.solve.stability_ranges import stability
 
     found = []
     for lo, hi in ((320.0, 420.0), (1100.0, 1130.0)):

@@ -14,10 +14,10 @@ from scipy.optimize import brentq, minimize_scalar
 
 from rotorlab.errors import ConvergenceWarning
 from rotorlab.model import load_model
+from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.floquet import eigen_floquet
 from rotorlab.solve.forced import response_constant
 from rotorlab.solve.hill import eigen_hill
-from rotorlab.solve.modal import eigen_constant
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
 RPM = 2 * np.pi / 60

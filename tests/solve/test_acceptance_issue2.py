@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 
 from rotorlab.model import load_model
-from rotorlab.solve.laval_closed import LavalParameters
-from rotorlab.solve.modal import eigen_constant
-from rotorlab.solve.sweep import response_sweep, stability
+from rotorlab.model.laval_closed import LavalParameters
+from rotorlab.solve.constant import eigen_constant
+from rotorlab.solve.response import response_sweep
+from rotorlab.solve.stability_ranges import stability
 from rotorlab.units import RPM_TO_RAD_S
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"

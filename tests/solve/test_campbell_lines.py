@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from rotorlab.model import load_model
-from rotorlab.solve.sweep import campbell
+from rotorlab.solve.campbell_diagram import campbell
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
 RPM = np.pi / 30

@@ -9,7 +9,7 @@ from rotorlab.model import load_model
 from rotorlab.model.system import PeriodicMatrix, PeriodicSystem
 from rotorlab.solve.floquet import _match_error, eigen_floquet
 from rotorlab.solve.hill import eigen_hill
-from rotorlab.solve.hill_basic import hill_eigenproblem
+from rotorlab.solve.hill_eigenproblem import hill_eigenproblem
 from rotorlab.solve.reduction import eigen_reduced_hill, reduce_system
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"

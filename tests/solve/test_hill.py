@@ -370,7 +370,7 @@ def test_multiplier_gap_finds_the_undamped_higher_mathieu_tongues():
     # O(eps^3), O(eps^4) narrow (far below the 0.5 rad/s grid step) and the growth is exactly 0
     # around them, so a grid scan sees nothing. The gap search must return both, each
     # confirmed by Floquet at its midpoint (growth > 0, agreement 1e-6 1/s).
-    from rotorlab.solve.hill import multiplier_gap, narrow_unstable_ranges
+    from rotorlab.solve.tongues import multiplier_gap, narrow_unstable_ranges
 
     sysm = _mathieu(omega0=10.0, eps=0.2, zeta=0.0)
     grid = np.arange(2.0, 4.6, 0.5)

@@ -10,9 +10,9 @@ import scipy.linalg
 
 from rotorlab.model import load_model
 from rotorlab.model.system import PeriodicMatrix, PeriodicSystem
+from rotorlab.solve.grid import eigen_grid
 from rotorlab.solve.hill import eigen_hill
-from rotorlab.solve.hill_basic import hill_eig, hill_eigenproblem
-from rotorlab.solve.sweep import eigen_grid
+from rotorlab.solve.hill_eigenproblem import hill_eig, hill_eigenproblem
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
 RPM = np.pi / 30.0
@@ -109,7 +109,7 @@ def test_chunked_sweep_and_parallel_edges_equal_the_serial_result():
     # (each chunk starts cold) and the edge searches run through the executor must give the
     # serial ranges to the edge tolerance (rpm_tol 0.05 rpm; brentq brackets are identical,
     # so in practice to ~1e-9 rpm) and the same grid growth rates (1e-9 1/s).
-    from rotorlab.solve.ranges import stability
+    from rotorlab.solve.stability_ranges import stability
 
     model = load_model(MODELS / "laval2dof_aniso.toml")
     w = np.arange(560.0, 1000.0, 20.0) * RPM
@@ -128,7 +128,7 @@ def test_periodic_fe_campbell_shows_table_7_2_low_modes():
     # converged Hill = Floquet gives 54.558/68.167/78.441/92.049 (H3b's FE acceptance test).
     # 54.56 and 78.44 are the 2 Omega images of 92.05 and 68.17 ("sideband" rows): they must
     # sum with their parent to 2 Omega (1e-9 rad/s: the same eigenvalue shifted by j 2 Omega).
-    from rotorlab.solve.sweep import campbell
+    from rotorlab.solve.campbell_diagram import campbell
 
     model = load_model(MODELS / "laval_aniso.toml")
     w = np.array([680.0, 690.0, 700.0]) * RPM

@@ -10,8 +10,8 @@ import scipy.optimize
 
 from rotorlab.model.laval_periodic import LavalParameters, laval_periodic_system
 from rotorlab.model.system import PeriodicMatrix, PeriodicSystem
+from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.hill import eigen_hill
-from rotorlab.solve.modal import eigen_constant
 
 E, L = 2.1e11, 0.446
 RIGID = LavalParameters(

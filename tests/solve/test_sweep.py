@@ -6,8 +6,11 @@ import numpy as np
 import pytest
 
 from rotorlab.errors import SolverError
-from rotorlab.solve.laval_closed import LavalParameters, laval_system
-from rotorlab.solve.sweep import campbell, response_sweep, stability, track_branches
+from rotorlab.model.laval_closed import LavalParameters, laval_system
+from rotorlab.solve.campbell_diagram import campbell
+from rotorlab.solve.grid import track_branches
+from rotorlab.solve.response import response_sweep
+from rotorlab.solve.stability_ranges import stability
 from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
 
 F1 = dict(youngs_modulus=2.1e11, i_eta=1.4082e-10, i_zeta=1.9576e-10, length=0.446, mass=2.125)

@@ -7,9 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rotorlab.solve.laval_closed import LavalParameters, laval_system
-from rotorlab.solve.modal import eigen_constant
-from rotorlab.solve.sweep import campbell, response_sweep
+from rotorlab.model.laval_closed import LavalParameters, laval_system
+from rotorlab.solve.campbell_diagram import campbell
+from rotorlab.solve.constant import eigen_constant
+from rotorlab.solve.response import response_sweep
 from rotorlab.units import RPM_TO_RAD_S
 
 F1 = dict(
@@ -132,7 +133,7 @@ def test_mode_shape(system, tmp_path):
 
 
 def test_import_does_not_load_matplotlib():
-    code = "import sys, rotorlab.viz.plots, rotorlab.solve.sweep; assert 'matplotlib' not in sys.modules"
+    code = "import sys, rotorlab.viz.plots, rotorlab.solve.campbell_diagram, rotorlab.solve.response; assert 'matplotlib' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
@@ -145,7 +146,7 @@ STEP_RPM = 10.0
 @pytest.fixture(scope="module")
 def laval2dof():
     from rotorlab.model import load_model
-    from rotorlab.solve.sweep import resolve_system
+    from rotorlab.solve.grid import resolve_system
 
     system = resolve_system(load_model(MODELS / "laval2dof_rigid.toml"))
     w = np.arange(0.0, 1500.0 + 0.5 * STEP_RPM, STEP_RPM) * RPM_TO_RAD_S
@@ -161,7 +162,7 @@ def _spans(ax):
 
 
 def test_unstable_spans_match_refined_stability_edges(laval2dof, tmp_path):
-    from rotorlab.solve.sweep import stability
+    from rotorlab.solve.stability_ranges import stability
     from rotorlab.viz.plots import plot_campbell, plot_damping, save_campbell, unstable_ranges_rpm
 
     system, w, res = laval2dof

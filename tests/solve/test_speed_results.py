@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from rotorlab.model.system import PeriodicMatrix, PeriodicSystem, ProbeMap
-from rotorlab.solve.types import probe_orders_from_harmonics
+from rotorlab.solve.speed_results import probe_orders_from_harmonics
 
 
 def _sys(frame, sign=1):

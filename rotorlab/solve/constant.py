@@ -43,7 +43,7 @@ import scipy.linalg
 
 from rotorlab.errors import SolverError
 from rotorlab.model.system import PeriodicSystem
-from rotorlab.solve.types import SpeedEigen
+from rotorlab.solve.speed_results import SpeedEigen
 
 _KNOWN_OPTIONS = {"harmonics", "tie_tol"}
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from rotorlab.model import load_model
+from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.forced import response_constant
-from rotorlab.solve.modal import eigen_constant
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from rotorlab.errors import SolverError
+from rotorlab.model.laval_closed import LavalParameters, laval_system
 from rotorlab.model.system import PeriodicMatrix, PeriodicSystem, ProbeMap
-from rotorlab.solve.laval_closed import LavalParameters, laval_system
-from rotorlab.solve.modal import eigen_constant
+from rotorlab.solve.constant import eigen_constant
 from rotorlab.units import RPM_TO_RAD_S
 
 F1 = dict(youngs_modulus=2.1e11, i_eta=1.4082e-10, i_zeta=1.9576e-10, length=0.446, mass=2.125)

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from rotorlab.solve.laval_closed import LavalParameters, laval_system
+from rotorlab.model.laval_closed import LavalParameters, laval_system
 from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
 
 # Table F.1 / F.2: E, I_eta, I_zeta, L, disk mass (the closed forms use 2.125 kg)

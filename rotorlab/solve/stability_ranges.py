@@ -1,12 +1,11 @@
 """Stability over speed: unstable ranges with root-refined edges, per-mode ranges,
-undamped critical speeds. Built on the per-speed eigen methods through the
-helpers of :mod:`rotorlab.solve.sweep` (re-exported there as
-``rotorlab.solve.sweep.stability``).
+undamped critical speeds. Built on the per-speed eigen methods through the speed
+grid of :mod:`rotorlab.solve.grid`.
 
 * Range edges by :func:`scipy.optimize.brentq` on the growth rate.
 * Narrow ranges hidden between grid points: at local maxima of the growth rate
   with :func:`scipy.optimize.minimize_scalar`; Hill parametric tongues of undamped
-  systems optionally via :func:`rotorlab.solve.hill.narrow_unstable_ranges`.
+  systems optionally via :func:`rotorlab.solve.tongues.narrow_unstable_ranges`.
 """
 
 from __future__ import annotations
@@ -20,18 +19,18 @@ import scipy.optimize
 
 from rotorlab.errors import SolverError
 from rotorlab.model.system import PeriodicSystem
-from rotorlab.solve.results import StabilityResult
-from rotorlab.solve.sweep import (
-    _eigen_at,
-    _map,
-    _method_opts,
-    _speeds,
-    _warm,
+from rotorlab.solve.grid import (
     choose_method,
+    eigen_at,
     eigen_grid,
+    executor_map,
+    method_options,
     resolve_system,
+    speed_grid,
+    warm_starts,
 )
-from rotorlab.solve.types import SpeedEigen
+from rotorlab.solve.results import StabilityResult
+from rotorlab.solve.speed_results import SpeedEigen
 from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
 
 
@@ -109,9 +108,9 @@ class _Evaluator:
             return hit
         self.evaluations += 1
         opts = self.opts
-        if _warm(self.method, opts):
+        if warm_starts(self.method, opts):
             opts = {**opts, "start_harmonics": self._start(om)}
-        e = _eigen_at(self.method, self.system, opts, om)
+        e = eigen_at(self.method, self.system, opts, om)
         self.cache[om] = e
         return e
 
@@ -126,14 +125,14 @@ def _edge_root(
 ) -> float:
     """Root of ``max_growth - thr`` in ``[a, b]`` (known end values; picklable for executors)."""
     a, b, ga, gb, start = item
-    o = {**opts, "start_harmonics": start} if _warm(method, opts) else opts
+    o = {**opts, "start_harmonics": start} if warm_starts(method, opts) else opts
 
     def f(om: float) -> float:
         if om == a:
             return ga
         if om == b:
             return gb
-        return float(_eigen_at(method, system, o, om).max_growth) - thr
+        return float(eigen_at(method, system, o, om).max_growth) - thr
 
     return float(scipy.optimize.brentq(f, a, b, xtol=xtol))
 
@@ -336,7 +335,7 @@ def stability(
     Parameters
     ----------
     system_or_model, speeds_rad_s, method, harmonics, executor, frame, stiffness, **opts
-        As for :func:`campbell`.
+        As for :func:`rotorlab.solve.campbell_diagram.campbell`.
     rpm_tol
         Tolerance of the range edges [rpm].
     growth_tol
@@ -345,7 +344,7 @@ def stability(
         systems stays far below it).
     tongues
         Methods ``"hill"`` and ``"floquet"``: also search narrow parametric-resonance
-        tongues between grid points with :func:`rotorlab.solve.hill.narrow_unstable_ranges`
+        tongues between grid points with :func:`rotorlab.solve.tongues.narrow_unstable_ranges`
         (Floquet-multiplier collisions; it refines the grid so that no multiplier turns
         by more than pi/4 between speeds: about as many extra eigen solves again as the
         grid for a reduced model, more for FE models with high natural frequencies; use
@@ -353,7 +352,7 @@ def stability(
         result's ``min_width_rpm`` is ~2e-4 rpm instead of the grid step.
     tongue_budget
         Cost limit of the tongue search as a multiple of the grid sweep (``budget`` of
-        :func:`~rotorlab.solve.hill.narrow_unstable_ranges`; it searches from the top
+        :func:`~rotorlab.solve.tongues.narrow_unstable_ranges`; it searches from the top
         speed down and warns below which speed it stopped); None (default): unlimited
         but for the refinement cap (the CLI's ``--tongue-budget`` defaults to 3).
     by_mode_ranges
@@ -382,10 +381,10 @@ def stability(
     finer grid, or ``tongues=True``. ``min_width_rpm`` / ``min_width_basis`` of the
     result say which width the search guarantees to find.
     """
-    w = _speeds(speeds_rad_s)
+    w = speed_grid(speeds_rad_s)
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
     name = choose_method(system, method)
-    mopts = _method_opts(name, harmonics, opts)
+    mopts = method_options(harmonics, opts)
     eigs: list[SpeedEigen] = eigen_grid(name, system, mopts, w, executor, progress)
     fn = _Evaluator(name, system, mopts, w, eigs)
     g = np.array([e.max_growth for e in eigs])
@@ -414,7 +413,9 @@ def stability(
     if executor is None or len(items) < 2:
         roots = [float(scipy.optimize.brentq(growth, a, b, xtol=xtol)) for a, b, *_ in items]
     else:
-        roots = _map(executor, functools.partial(_edge_root, name, system, mopts, thr, xtol), items)
+        roots = executor_map(
+            executor, functools.partial(_edge_root, name, system, mopts, thr, xtol), items
+        )
     edge_at = dict(zip(changes, roots, strict=True))
     ranges, open_ends = _ranges_from_mask(w, unstable, lambda i: edge_at[i])
     # narrow ranges between grid points: where the growth curve has (or, by its curvature,
@@ -441,7 +442,7 @@ def stability(
             raise SolverError(
                 f"tongues=True needs method 'hill' or 'floquet', not {name!r}", key="tongues"
             )
-        from rotorlab.solve.hill import narrow_unstable_ranges
+        from rotorlab.solve.tongues import narrow_unstable_ranges
 
         pos = w > 0
         extra = narrow_unstable_ranges(

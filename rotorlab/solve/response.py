@@ -1,0 +1,206 @@
+"""Forced response versus speed: order amplitudes at every probe, resonance peaks
+refined with :func:`scipy.optimize.minimize_scalar`, speeds flagged where free
+vibrations grow.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import scipy.optimize
+
+from rotorlab.errors import SolverError
+from rotorlab.features import Resonance, curve_peaks, half_power_band
+from rotorlab.model.system import PeriodicSystem
+from rotorlab.solve.grid import (
+    choose_method,
+    eigen_grid,
+    executor_map,
+    method_options,
+    resolve_system,
+    response_at,
+    speed_grid,
+)
+from rotorlab.solve.results import ResponseResult
+from rotorlab.solve.speed_results import SpeedResponse
+from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
+
+
+def _amplitude_at(
+    method: str,
+    system: PeriodicSystem,
+    load: str,
+    opts: dict[str, Any],
+    probe: str,
+    order: int,
+    omega: float,
+) -> float:
+    try:
+        r = response_at(method, system, load, opts, omega)
+    except SolverError:
+        return 1e300  # exactly singular: an undamped resonance
+    x = r.probe_orders.get(probe, {}).get(order, 0.0)
+    return float(abs(x))
+
+
+def response_sweep(
+    system_or_model: Any,
+    speeds_rad_s: Sequence[float] | np.ndarray,
+    *,
+    load: str = "unbalance",
+    method: str = "auto",
+    harmonics: Any = "auto",
+    executor: Any = None,
+    frame: str = "auto",
+    stiffness: str | None = None,
+    refine_peaks: bool = True,
+    flag_unstable: bool = True,
+    rpm_tol: float = 0.01,
+    peak_rel_min: float = 1e-3,
+    progress: Callable[[int], None] | None = None,
+    **opts: Any,
+) -> ResponseResult:
+    """Steady-state response versus speed at every probe and order.
+
+    Parameters
+    ----------
+    system_or_model, speeds_rad_s, method, harmonics, executor, frame, stiffness, **opts
+        As for :func:`rotorlab.solve.campbell_diagram.campbell`; ``method`` names a response method
+        (``"constant"``, ``"hill"``, ``"timeint"``).
+    load
+        ``"unbalance"``, ``"gravity"`` or ``"both"``.
+    refine_peaks
+        Refine each grid-local maximum of ``|X_m|`` with bounded
+        :func:`scipy.optimize.minimize_scalar` to ``rpm_tol`` [rpm].
+    peak_rel_min
+        Peaks smaller than this fraction of the largest amplitude seen at the
+        same probe (any order, on the grid) are dropped (the weak higher orders
+        of periodic systems peak at every resonance).
+    flag_unstable
+        Also run the eigen method (same ``method`` name when it has one, else
+        ``"auto"``) and flag speeds whose free vibrations grow.
+    progress
+        Called with the number of speed evaluations done as they finish: ``len(speeds)``
+        responses, then (``flag_unstable``) ``len(speeds)`` eigen-analyses.
+
+    Returns
+    -------
+    ResponseResult
+    """
+    w = speed_grid(speeds_rad_s)
+    system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
+    name = choose_method(system, method)
+    mopts = method_options(harmonics, opts)
+    responses: list[SpeedResponse] = executor_map(
+        executor, functools.partial(response_at, name, system, load, mopts), w, progress
+    )
+    probe_orders: dict[str, dict[int, np.ndarray]] = {}
+    for p in system.probes:
+        orders = sorted({m for r in responses for m in r.probe_orders.get(p.name, {})})
+        probe_orders[p.name] = {
+            m: np.array([complex(r.probe_orders.get(p.name, {}).get(m, 0.0)) for r in responses])
+            for m in orders
+        }
+    unstable = np.zeros(w.size, dtype=bool)
+    growth_tol = None
+    if flag_unstable:
+        from rotorlab.solve.methods import EIGEN_METHODS
+
+        ename = name if name in EIGEN_METHODS else choose_method(system, "auto")
+        eopts = method_options(harmonics, opts)
+        eigs = eigen_grid(ename, system, eopts, w, executor, progress)
+        scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
+        growth_tol = 1e-9 * max(scale, 1.0)
+        unstable = np.array([e.max_growth > growth_tol for e in eigs])
+    peaks = _response_peaks(
+        name, system, load, mopts, w, probe_orders, unstable, refine_peaks, rpm_tol, peak_rel_min
+    )
+    return ResponseResult(
+        speeds_rad_s=w,
+        load=load,
+        probe_orders=probe_orders,
+        unstable=unstable,
+        peaks=peaks,
+        method=name,
+        frame=system.frame,
+        model=system.name,
+        info={"growth_tol": growth_tol, "harmonics": harmonics},
+    )
+
+
+def is_undamped(system: PeriodicSystem, *, rtol: float = 1e-12) -> bool:
+    """True when the system dissipates no energy: every term of its velocity matrix is
+    skew-symmetric (gyroscopic/Coriolis only), so resonance peaks are unbounded."""
+    terms = system.C.terms
+    scale = max((float(np.max(np.abs(a))) for a in terms.values()), default=0.0)
+    scale = max(scale, max(float(np.max(np.abs(a))) for a in system.K.terms.values()) * 1e-12)
+    return all(float(np.max(np.abs(a + a.T))) <= rtol * max(scale, 1e-300) for a in terms.values())
+
+
+def _response_peaks(
+    name: str,
+    system: PeriodicSystem,
+    load: str,
+    mopts: dict[str, Any],
+    w: np.ndarray,
+    probe_orders: dict[str, dict[int, np.ndarray]],
+    unstable: np.ndarray,
+    refine: bool,
+    rpm_tol: float,
+    peak_rel_min: float,
+) -> list[Resonance]:
+    """Resonances of every probe order by the rule of :mod:`rotorlab.features`, refined with bounded Brent; unbounded (amplitude inf) when undamped."""
+    undamped = is_undamped(system)
+    dirs = {p.name: float(p.direction_deg) for p in system.probes}
+    rpm = w * RAD_S_TO_RPM
+    keep = np.ones(w.size, dtype=bool)  # every grid point (the Hill steady state exists
+    # also where free vibrations grow; callers drop peaks inside unstable ranges)
+    xtol = float(rpm_tol) * RPM_TO_RAD_S
+    out: list[Resonance] = []
+    for p, orders in probe_orders.items():
+        top = max(
+            (float(np.max(np.abs(x[keep]))) for x in orders.values() if keep.any()), default=0.0
+        )
+        for m, x in orders.items():
+            amp = np.abs(x)[keep]
+            ws, rs = w[keep], rpm[keep]
+            if not np.any(amp > 0) or np.max(amp) < peak_rel_min * top:
+                continue
+            for i in curve_peaks(rs, amp):
+                speed, a_pk = float(ws[i]), float(amp[i])
+                if refine:
+                    f = functools.partial(_amplitude_at, name, system, load, mopts, p, m)
+                    res = scipy.optimize.minimize_scalar(
+                        lambda om, f=f: -f(om),
+                        bounds=(float(ws[i - 1]), float(ws[i + 1])),
+                        method="bounded",
+                        options={"xatol": xtol},
+                    )
+                    speed, a_pk = float(res.x), float(-res.fun)
+                if a_pk < peak_rel_min * top:  # refined: an undamped peak grows without bound
+                    continue
+                band = None if undamped else half_power_band(rs, amp, int(i), peak_m=a_pk)
+                s_rpm = speed * RAD_S_TO_RPM
+                out.append(
+                    Resonance(
+                        source="model",
+                        probe=p,
+                        direction_deg=dirs.get(p, float("nan")),
+                        order=int(m),
+                        speed_rpm=s_rpm,
+                        amplitude_m=float("inf") if undamped else a_pk,
+                        band_rpm=band,
+                        uncertainty_rpm=float(rpm_tol)
+                        if refine
+                        else 0.25 * float(rs[i + 1] - rs[i - 1]),
+                        amplification_factor=float("inf")
+                        if undamped
+                        else (float("nan") if band is None else s_rpm / (band[1] - band[0])),
+                        unbounded=undamped,
+                    )
+                )
+    out.sort(key=lambda pk: (pk.speed_rpm, pk.probe, pk.order))
+    return out
