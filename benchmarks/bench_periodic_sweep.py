@@ -27,8 +27,10 @@ from pathlib import Path
 
 import numpy as np
 
+from rotorlab.units import RPM_TO_RAD_S
+
 MODEL = Path(__file__).resolve().parents[1] / "analysis" / "models" / "f2_uniform_visco.toml"
-RPM = 2 * np.pi / 60
+RPM = RPM_TO_RAD_S  # rad/s per rpm
 
 
 def dense_hill_eigenvalues(system, omega: float, U: int) -> np.ndarray:

@@ -25,13 +25,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from rotorlab.model.system import PeriodicSystem
+
 
 @dataclass(frozen=True)
-class LavalParameters:
-    """Natural frequencies of the non-rotating Laval rotor (thesis eq. 4.1, 4.5).
+class LavalClosedForm:
+    """The Laval rotor of the closed forms: natural frequencies of the non-rotating rotor
+    (thesis eq. 4.1, 4.5), non-circularity and damping ratio, with the closed-form results
+    as methods. (The SI parameters of the periodic 2-DOF model of
+    :func:`rotorlab.model.laval_periodic.laval_periodic_system` are
+    :class:`rotorlab.model.laval_periodic.LavalParameters`.)
 
     Attributes
     ----------
@@ -57,7 +65,7 @@ class LavalParameters:
     @classmethod
     def from_stiffness(
         cls, k_eta: float, k_zeta: float, mass: float, *, damping: float = 0.0
-    ) -> LavalParameters:
+    ) -> LavalClosedForm:
         """Build from the shaft stiffnesses [N/m], mass [kg] and disk damping [N*s/m]."""
         if k_eta <= 0 or k_zeta <= 0 or mass <= 0:
             raise ValueError("k_eta, k_zeta and mass must be positive")
@@ -77,7 +85,7 @@ class LavalParameters:
         length: float,
         mass: float,
         damping: float = 0.0,
-    ) -> LavalParameters:
+    ) -> LavalClosedForm:
         """Simply supported massless shaft with a central disk: ``k = 48 E I / L**3``.
 
         Bending *along* eta is resisted by the second moment about zeta, so
@@ -205,14 +213,14 @@ class LavalParameters:
 
 
 def laval_system(
-    params: LavalParameters,
+    params: LavalClosedForm,
     *,
     eccentricity: float = 0.0,
     unbalance_phase: float = 0.0,
     g: float = 0.0,
     rotation_sign: int = 1,
     name: str = "laval2dof-closed",
-):
+) -> PeriodicSystem:
     """The rotating-frame equations of eq. (4.16) as a :class:`PeriodicSystem`.
 
     Two DOFs (eta, zeta) of the disk, constant coefficients, the rotation sense

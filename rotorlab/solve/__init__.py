@@ -21,7 +21,7 @@ _LAZY: dict[str, str] = {
     "StabilityResult": "rotorlab.solve.results:StabilityResult",
     "ResponseResult": "rotorlab.solve.results:ResponseResult",
     "ResonancePeak": "rotorlab.solve.results:ResonancePeak",
-    "LavalParameters": "rotorlab.model.laval_closed:LavalParameters",
+    "LavalClosedForm": "rotorlab.model.laval_closed:LavalClosedForm",
     "laval_system": "rotorlab.model.laval_closed:laval_system",
 }
 

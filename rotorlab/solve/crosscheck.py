@@ -17,8 +17,7 @@ from scipy.optimize import linear_sum_assignment
 
 from rotorlab.errors import SolverError
 from rotorlab.model.system import PeriodicSystem
-
-RPM = 60.0 / (2.0 * np.pi)
+from rotorlab.units import RAD_S_TO_RPM
 
 
 def _set_distance(a: np.ndarray, b: np.ndarray) -> float:
@@ -74,7 +73,7 @@ class StabilityCrossCheck:
 
         return pd.DataFrame(
             {
-                "speed_rpm": self.speeds_rad_s * RPM,
+                "speed_rpm": self.speeds_rad_s * RAD_S_TO_RPM,
                 "growth_hill_1_per_s": self.growth_hill,
                 "growth_floquet_1_per_s": self.growth_floquet,
                 "growth_difference_1_per_s": self.growth_difference,
@@ -150,7 +149,7 @@ def crosscheck_stability(
         excess = np.abs(res.growth_difference) - res.growth_tolerance
         i = int(np.argmax(excess))
         raise SolverError(
-            f"Hill and Floquet disagree at {speeds[i] * RPM:.3f} rpm: growth rate "
+            f"Hill and Floquet disagree at {speeds[i] * RAD_S_TO_RPM:.3f} rpm: growth rate "
             f"{res.growth_hill[i]:.9g} vs {res.growth_floquet[i]:.9g} 1/s (difference "
             f"{res.growth_difference[i]:.3g}, tolerance {res.growth_tolerance[i]:.3g}; "
             f"{int(np.sum(~res.ok))} of {speeds.size} speeds out of tolerance, Hill U={res.harmonics[i]})",
@@ -185,7 +184,7 @@ class ResponseCrossCheck:
 
         return pd.DataFrame(
             {
-                "speed_rpm": self.speeds_rad_s * RPM,
+                "speed_rpm": self.speeds_rad_s * RAD_S_TO_RPM,
                 "load": self.load,
                 "relative_difference": self.difference,
                 "rtol": self.rtol,
@@ -272,7 +271,7 @@ def crosscheck_response(
     if raise_on_mismatch and not np.all(res.ok):
         i = int(np.argmax(res.difference))
         raise SolverError(
-            f"Hill and time-integration {load} responses disagree at {speeds[i] * RPM:.3f} rpm: "
+            f"Hill and time-integration {load} responses disagree at {speeds[i] * RAD_S_TO_RPM:.3f} rpm: "
             f"relative difference {res.difference[i]:.3g} > {rtol:g} "
             f"({int(np.sum(~res.ok))} of {speeds.size} speeds out of tolerance)",
             key=system.name or None,

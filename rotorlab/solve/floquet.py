@@ -307,7 +307,9 @@ def cumulative(step_mats: np.ndarray) -> np.ndarray:
     return phi
 
 
-def _match_error(a: np.ndarray, b: np.ndarray) -> float:
+def match_error(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest distance between the values of ``a`` and ``b`` paired one to one
+    (:func:`scipy.optimize.linear_sum_assignment` on ``|a_i - b_j|``)."""
     cost = np.abs(a[:, None] - b[None, :])
     r, c = linear_sum_assignment(cost)
     return float(np.max(cost[r, c], initial=0.0))
@@ -404,7 +406,7 @@ def monodromy(
         phi2 = cumulative(step_fn(fo, T, n2))
         rho2 = np.linalg.eigvals(phi2[-1])
         # Richardson: error(n2) ~ change / (2^order - 1)
-        err = _match_error(rho, rho2) / (2.0**order - 1.0)
+        err = match_error(rho, rho2) / (2.0**order - 1.0)
         n, phi, rho = n2, phi2, rho2
         if err <= tol:
             return (

@@ -24,6 +24,7 @@ from rotorlab.errors import SolverError
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.constant import constant_matrices
 from rotorlab.solve.speed_results import SpeedResponse, probe_orders_from_harmonics
+from rotorlab.units import RAD_S_TO_RPM
 
 LOADS = ("unbalance", "gravity", "both")
 
@@ -104,7 +105,7 @@ def response_constant(
         except (scipy.linalg.LinAlgError, ValueError) as exc:
             raise SolverError(
                 f"dynamic stiffness singular for order {n} at Omega = {omega:g} rad/s "
-                f"({omega * 60 / (2 * np.pi):.4g} rpm): undamped resonance ({exc})"
+                f"({omega * RAD_S_TO_RPM:.4g} rpm): undamped resonance ({exc})"
             ) from None
         cond = max(cond, float(np.linalg.cond(Z)))
         dof[n] = q

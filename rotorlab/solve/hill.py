@@ -29,6 +29,7 @@ from rotorlab.solve.hill_eigenproblem import (
     toeplitz_blocks,
 )
 from rotorlab.solve.speed_results import SpeedEigen, SpeedResponse, probe_orders_from_harmonics
+from rotorlab.units import RAD_S_TO_RPM
 
 Criterion = Literal["basic", "max_real"]
 
@@ -319,7 +320,7 @@ def eigen_hill(
                 warnings.warn(
                     ConvergenceWarning(
                         f"Hill truncation not converged at U={U} (relative change {err:.2e} > {tol:.1e}) "
-                        f"at {omega * 60 / (2 * np.pi):.3f} rpm",
+                        f"at {omega * RAD_S_TO_RPM:.3f} rpm",
                         what=f"Hill truncation not converged (relative change > {tol:.1e} at U={U})",
                         speed_rad_s=omega,
                     ),
@@ -378,7 +379,7 @@ def eigen_hill(
     )
 
 
-def growth_rate(system: PeriodicSystem, omega: float, **options) -> float:
+def max_growth_rate(system: PeriodicSystem, omega: float, **options) -> float:
     """``eigen_hill(system, omega, **options).max_growth`` (for root finding / charts)."""
     return eigen_hill(system, omega, **options).max_growth
 

@@ -25,6 +25,7 @@ import scipy.linalg as sla
 from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicForce, PeriodicMatrix, PeriodicSystem, ProbeMap
 from rotorlab.solve.speed_results import SpeedEigen
+from rotorlab.units import RAD_S_TO_RPM
 
 
 @dataclass(frozen=True)
@@ -295,7 +296,7 @@ def eigen_reduced_hill(
         if not converged:
             warnings.warn(
                 ConvergenceWarning(
-                    f"reduced Hill not converged at U={U} (change {err:.2e} > {tol:.1e}) at omega={omega:.6g} rad/s ({omega * 30 / np.pi:.3f} rpm)",
+                    f"reduced Hill not converged at U={U} (change {err:.2e} > {tol:.1e}) at omega={omega:.6g} rad/s ({omega * RAD_S_TO_RPM:.3f} rpm)",
                     what=f"reduced Hill not converged (change > {tol:.1e} at U={U})",
                     speed_rad_s=omega,
                 ),

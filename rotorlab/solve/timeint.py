@@ -29,6 +29,7 @@ from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicForce, PeriodicSystem
 from rotorlab.solve.floquet import SCHEMES, choose_scheme, cumulative, first_order
 from rotorlab.solve.speed_results import SpeedResponse, probe_orders_from_harmonics
+from rotorlab.units import RAD_S_TO_RPM
 
 
 def system_load(system: PeriodicSystem, load: str) -> PeriodicForce:
@@ -183,7 +184,7 @@ def response_timeint(
             if n2s > max_steps:
                 warnings.warn(
                     ConvergenceWarning(
-                        f"time-integration response at omega={omega:.6g} rad/s ({omega * 30 / np.pi:.3f} rpm) "
+                        f"time-integration response at omega={omega:.6g} rad/s ({omega * RAD_S_TO_RPM:.3f} rpm) "
                         f"not converged to "
                         f"{rtol:g} with {n} steps (last change {change:.3g})",
                         what=f"time-integration response not converged to {rtol:g} with {n} steps",

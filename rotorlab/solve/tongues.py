@@ -21,6 +21,7 @@ from rotorlab.errors import ConvergenceWarning
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.hill import eigen_hill
 from rotorlab.solve.speed_results import SpeedEigen
+from rotorlab.units import RAD_S_TO_RPM
 
 
 def multiplier_gap(eig: SpeedEigen) -> float:
@@ -280,7 +281,7 @@ def narrow_unstable_ranges(
             stacklevel=2,
         )
     if stopped_at is not None:
-        rpm = stopped_at * 30.0 / np.pi
+        rpm = stopped_at * RAD_S_TO_RPM
         warnings.warn(
             ConvergenceWarning(
                 f"tongue search stopped at its cost limit ({budget:g} x the sweep): "

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from rotorlab.model.laval_closed import LavalParameters, laval_system
+from rotorlab.model.laval_closed import LavalClosedForm, laval_system
 from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
 
 # Table F.1 / F.2: E, I_eta, I_zeta, L, disk mass (the closed forms use 2.125 kg)
@@ -15,7 +15,7 @@ F1 = dict(youngs_modulus=2.1e11, i_eta=1.4082e-10, i_zeta=1.9576e-10, length=0.4
 
 @pytest.fixture
 def laval():
-    return LavalParameters.from_beam(**F1)
+    return LavalClosedForm.from_beam(**F1)
 
 
 def test_table_f3_natural_frequencies(laval):
@@ -28,7 +28,7 @@ def test_table_f3_natural_frequencies(laval):
 
 def test_unstable_range_and_gravity_resonance(laval):
     lo, hi = laval.unstable_range()
-    # issue 2 acceptance: 828.6-977.0 rpm, 446.8 rpm (1 decimal printed: +-0.05 rpm)
+    # thesis: 828.6-977.0 rpm, 446.8 rpm (1 decimal printed: +-0.05 rpm)
     assert lo * RAD_S_TO_RPM == pytest.approx(828.6, abs=0.05)
     assert hi * RAD_S_TO_RPM == pytest.approx(977.0, abs=0.05)
     assert laval.gravity_resonance() * RAD_S_TO_RPM == pytest.approx(446.8, abs=0.05)
@@ -54,14 +54,14 @@ def test_unstable_range_and_gravity_resonance(laval):
 )
 def test_table_7_1_analytical(laval, rpm, first, second):
     f = laval.natural_frequencies_rotating(rpm * RPM_TO_RAD_S)
-    # printed with 2 decimals; 0.01 rad/s is the acceptance tolerance of issue 2
+    # printed with 2 decimals; so 0.01 rad/s
     assert f == pytest.approx([first, second], abs=0.01)
 
 
 def test_damped_polynomial_matches_matrix_eigenvalues():
     # eq. 4.18 is det of eq. 4.17: its roots must equal the eigenvalues of the
     # first-order form of eq. 4.16, computed independently with numpy.
-    p = LavalParameters.from_beam(**F1, damping=3.0)
+    p = LavalClosedForm.from_beam(**F1, damping=3.0)
     for W in (0.0, 40.0, 90.0, 130.0):
         K = p._rot_stiffness(W)
         C = p._rot_damping(W)
@@ -74,7 +74,7 @@ def test_damped_polynomial_matches_matrix_eigenvalues():
 
 
 def test_damped_unstable_range_is_where_constant_term_negative():
-    p = LavalParameters.from_beam(**F1, damping=2.0)
+    p = LavalClosedForm.from_beam(**F1, damping=2.0)
     lo, hi = p.unstable_range()
     const = lambda W: p.characteristic_polynomial(W)[-1]  # noqa: E731
     # eq. 4.19: the constant term vanishes at the edges (relative to w^4) ...
@@ -84,11 +84,11 @@ def test_damped_unstable_range_is_where_constant_term_negative():
     assert max(p.eigenvalues_rotating(0.5 * (lo + hi)).real) > 0
     assert max(p.eigenvalues_rotating(0.99 * lo).real) < 0
     # damping narrows the range (fig. 4.9)
-    lo0, hi0 = LavalParameters.from_beam(**F1).unstable_range()
+    lo0, hi0 = LavalClosedForm.from_beam(**F1).unstable_range()
     assert lo0 < lo < hi < hi0
     # enough damping removes it: (1 - 2D^2)^2 < 1 - mu^2
     D = math.sqrt((1 - math.sqrt(1 - p.mu**2)) / 2) * 1.01
-    strong = LavalParameters.from_beam(**F1, damping=D * 2 * p.mass * p.omega_av)
+    strong = LavalClosedForm.from_beam(**F1, damping=D * 2 * p.mass * p.omega_av)
     assert strong.unstable_range() is None
 
 

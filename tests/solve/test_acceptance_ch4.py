@@ -25,8 +25,9 @@ import scipy.signal
 from rotorlab.model import load_model
 from rotorlab.model.laval_periodic import LavalParameters, laval_periodic_system
 from rotorlab.solve.hill import eigen_hill, response_hill
+from rotorlab.units import RPM_TO_RAD_S
 
-RPM = math.pi / 30.0
+RPM = RPM_TO_RAD_S  # rad/s per rpm
 E, L = 2.1e11, 0.446
 F1 = LavalParameters(
     mass_kg=2.125,
@@ -112,7 +113,7 @@ def test_six_unstable_ranges_linearized_U1_plain_criterion(linearized):
     # Thesis §4.2.2: 326-331, 387-391, 447-450, 608-711, 748-829, 875-946 rpm. Tolerance 1 rpm
     # (the thesis prints whole rpm). The last edge computes to ~948.4 rpm; the printed 946
     # contradicts the thesis' own 948 rpm unbalance resonance at that edge, so it is checked
-    # against 948 (see the issue text).
+    # against 948.
     got = _ranges(linearized, np.arange(250.0, 1100.0, 1.0), harmonics=1, criterion="max_real")
     thesis = [(326, 331), (387, 391), (447, 450), (608, 711), (748, 829), (875, 948)]
     print(

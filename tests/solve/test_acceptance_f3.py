@@ -13,10 +13,11 @@ import pytest
 from rotorlab.model import load_model
 from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.floquet import eigen_floquet
-from rotorlab.solve.hill import frozen_system, growth_rate
+from rotorlab.solve.hill import frozen_system, max_growth_rate
+from rotorlab.units import RPM_TO_RAD_S
 
 MODEL = Path(__file__).resolve().parents[2] / "analysis" / "models" / "f3_two_disk_matched.toml"
-RPM = 2 * np.pi / 60
+RPM = RPM_TO_RAD_S  # rad/s per rpm
 TABLE_F13_RAD_S = [35.42, 41.59, 117.50, 150.50]
 # Thesis section 7.3: six unstable ranges [rpm]
 THESIS = [(339, 343), (364, 370), (389, 396), (1124, 1134), (1269, 1283), (1415, 1434)]
@@ -65,7 +66,7 @@ def test_six_unstable_ranges_floquet_hill_and_thesis(system):
     # rate as Floquet to 1e-3 relative (measured 1.4e-4, the 8-mode reduction's error)
     for lo, hi in (COMPUTED[0], COMPUTED[2], COMPUTED[3]):
         mid = 0.5 * (lo + hi)
-        assert growth_rate(system, mid * RPM) == pytest.approx(_floquet(system, mid), rel=1e-3)
+        assert max_growth_rate(system, mid * RPM) == pytest.approx(_floquet(system, mid), rel=1e-3)
     # against the thesis: every edge within 3.5 % (measured residuals -1.6, -1.9, +0.8, +0.3,
     # +3.0, +2.4, -1.2, -1.4, +0.8, +0.6, +2.2, +2.1 %); a bound on what this fitted model
     # gives, not a physics tolerance: the outer range of each triple lies further out than in

@@ -1,6 +1,6 @@
 """Acceptance: FE rotors with periodic coefficients against the thesis (chapter 7, Appendix F).
 
-Model files: analysis/models/ (H1). Numbers measured with these tests are collected in
+Model files: analysis/models/. Numbers measured with these tests are collected in
 docs/thesis-discrepancies.md.
 """
 
@@ -18,9 +18,10 @@ from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.floquet import eigen_floquet
 from rotorlab.solve.forced import response_constant
 from rotorlab.solve.hill import eigen_hill
+from rotorlab.units import RPM_TO_RAD_S
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
-RPM = 2 * np.pi / 60
+RPM = RPM_TO_RAD_S  # rad/s per rpm
 
 
 def _model(name, **changes):

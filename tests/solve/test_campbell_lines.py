@@ -14,9 +14,10 @@ import numpy as np
 
 from rotorlab.model import load_model
 from rotorlab.solve.campbell_diagram import campbell
+from rotorlab.units import RPM_TO_RAD_S
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
-RPM = np.pi / 30
+RPM = RPM_TO_RAD_S  # rad/s per rpm
 SLOPE_MAX = 6.0
 
 

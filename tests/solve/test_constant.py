@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from rotorlab.errors import SolverError
-from rotorlab.model.laval_closed import LavalParameters, laval_system
+from rotorlab.model.laval_closed import LavalClosedForm, laval_system
 from rotorlab.model.system import PeriodicMatrix, PeriodicSystem, ProbeMap
 from rotorlab.solve.constant import eigen_constant
 from rotorlab.units import RPM_TO_RAD_S
@@ -33,7 +33,7 @@ def _fixed_isotropic(m, k, d, s):
 @pytest.mark.parametrize("s", [1, -1])
 @pytest.mark.parametrize("damping", [0.0, 4.0])
 def test_rotating_frame_eigenvalues_match_closed_form(s, damping):
-    p = LavalParameters.from_beam(**F1, damping=damping)
+    p = LavalClosedForm.from_beam(**F1, damping=damping)
     sys = laval_system(p, rotation_sign=s)
     for rpm in (0, 300, 700, 900, 1100, 1500):
         W = rpm * RPM_TO_RAD_S
@@ -55,7 +55,7 @@ def test_fixed_frame_mapping_against_fixed_frame_system(s, damping):
     # A circular Laval rotor is constant in BOTH frames: the rotating-frame
     # eigenvalues mapped to the fixed frame must equal the fixed-frame ones.
     m, k = 2.0, 2.0e4
-    p = LavalParameters.from_stiffness(k, k, m, damping=damping)
+    p = LavalClosedForm.from_stiffness(k, k, m, damping=damping)
     rot = laval_system(p, rotation_sign=s)
     fix = _fixed_isotropic(m, k, damping, s)
     for W in (0.0, 20.0, 80.0, 150.0, 300.0):
@@ -85,7 +85,7 @@ def test_fixed_frequency_and_whirl_from_the_actual_orbit(s, rpm):
     # Independent check of frequency AND whirl label: build the motion in the
     # rotating frame, rotate it into the fixed frame with the frame relation of
     # system.py, and measure its mean angular rate by unwrapping its angle.
-    p = LavalParameters.from_beam(**F1)
+    p = LavalClosedForm.from_beam(**F1)
     sys = laval_system(p, rotation_sign=s)
     W = rpm * RPM_TO_RAD_S
     e = eigen_constant(sys, W)
@@ -104,7 +104,7 @@ def test_unstable_range_fixed_frame_frequency_equals_speed(s):
     # thesis fig. 4.5 right / eq. 4.6: over the unstable range the fixed-frame
     # frequency of the growing mode equals the shaft speed (shown at +Omega for
     # either rotation sense)
-    p = LavalParameters.from_beam(**F1)
+    p = LavalClosedForm.from_beam(**F1)
     W = 900 * RPM_TO_RAD_S
     e = eigen_constant(laval_system(p, rotation_sign=s), W)
     i = int(np.argmax(e.eigenvalues.real))
@@ -130,6 +130,6 @@ def test_periodic_system_is_refused():
 
 
 def test_unknown_option_is_refused():
-    sys = laval_system(LavalParameters.from_beam(**F1))
+    sys = laval_system(LavalClosedForm.from_beam(**F1))
     with pytest.raises(SolverError, match="unknown option"):
         eigen_constant(sys, 10.0, shift=3)

@@ -1,7 +1,7 @@
 """A circular FE rotor (F.1 shaft made round, rigid bearings) is constant in BOTH frames:
 eigenvalues, whirl labels and forced responses computed in the rotating frame and mapped
 to the fixed frame must equal the fixed-frame ones. Independent of the hand-built 2-DOF
-checks: gyroscopic disk, 24 DOFs, H1's frame conversion."""
+checks: gyroscopic disk, 24 DOFs, the model's frame conversion."""
 
 import dataclasses
 from pathlib import Path

@@ -64,8 +64,7 @@ def test_disagreement_is_reported_not_hidden():
 
 @pytest.mark.parametrize("load", ["unbalance", "gravity", "both"])
 def test_hill_forced_response_equals_time_integration(load):
-    # stable speeds below, between-ish and above the resonances; 1e-6 relative (issue
-    # acceptance) with Hill's truncation tolerance at 1e-8
+    # stable speeds below, between-ish and above the resonances; 1e-6 relative with Hill's truncation tolerance at 1e-8
     speeds = [25.0, 45.0, 70.0, 120.0]
     res = crosscheck_response(laval4(), speeds, load=load, rtol=1e-6)
     assert np.all(res.stable)

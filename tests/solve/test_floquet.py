@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 
 from rotorlab.errors import SolverError
 from rotorlab.model.system import PeriodicMatrix, PeriodicSystem
-from rotorlab.solve.floquet import _match_error, eigen_floquet, first_order, monodromy
+from rotorlab.solve.floquet import eigen_floquet, first_order, match_error, monodromy
 
 
 def mathieu(w0=1.0, eps=0.1, zeta=0.0):
@@ -89,7 +89,7 @@ def test_monodromy_matches_independent_dop853(system, omega):
     # well-conditioned 2..8-state problems agree to ~1e-11, so 1e-9 leaves margin
     rho = np.linalg.eigvals(monodromy(system, omega)[0])
     rho_ref = np.linalg.eigvals(ivp_monodromy(system, omega))
-    assert _match_error(rho, rho_ref) < 1e-9
+    assert match_error(rho, rho_ref) < 1e-9
 
 
 def test_magnus_is_sixth_order():
@@ -97,7 +97,7 @@ def test_magnus_is_sixth_order():
     system, omega = laval4(), 60.0
     ref = np.linalg.eigvals(monodromy(system, omega, steps=1024)[0])
     errs = [
-        _match_error(np.linalg.eigvals(monodromy(system, omega, steps=n)[0]), ref)
+        match_error(np.linalg.eigvals(monodromy(system, omega, steps=n)[0]), ref)
         for n in (32, 64, 128)
     ]
     assert errs[0] / errs[1] > 40 and errs[1] / errs[2] > 40
@@ -152,7 +152,7 @@ def test_fixed_frame_periodic_equals_rotating_frame_constant(omega):
     lam_rot = sla.eigvals(A) + 1j * omega
     assert fixed.max_growth == pytest.approx(rot.max_growth, abs=1e-8)
     assert rot.max_growth == pytest.approx(np.max(lam_rot.real), abs=1e-8)
-    assert _match_error(np.sort_complex(rot.eigenvalues), np.sort_complex(lam_rot)) < 1e-8 * omega
+    assert match_error(np.sort_complex(rot.eigenvalues), np.sort_complex(lam_rot)) < 1e-8 * omega
     # fixed-frame exponents are the rotating ones shifted by a multiple of j 2 Omega
     for lam in fixed.eigenvalues:
         d = lam - lam_rot
@@ -184,12 +184,12 @@ def test_harmonic_branch_recovers_eigenvalues_beyond_principal_strip():
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
     exact = np.sort_complex(sla.eigvals(A))
     e = eigen_floquet(system, 5.0)
-    assert _match_error(np.sort_complex(e.eigenvalues), exact) < 1e-8 * np.max(np.abs(exact))
+    assert match_error(np.sort_complex(e.eigenvalues), exact) < 1e-8 * np.max(np.abs(exact))
     p = eigen_floquet(system, 5.0, branch="principal")
     assert np.max(np.abs(p.eigenvalues.imag)) <= 5.0 + 1e-9
     # a hint selects the branch nearest to it
     h = eigen_floquet(system, 5.0, branch="principal", hint=exact + 0.3)
-    assert _match_error(np.sort_complex(h.eigenvalues), exact) < 1e-8 * np.max(np.abs(exact))
+    assert match_error(np.sort_complex(h.eigenvalues), exact) < 1e-8 * np.max(np.abs(exact))
 
 
 def test_zero_speed_and_bad_input():

@@ -7,7 +7,7 @@ import pytest
 
 from rotorlab.model import load_model
 from rotorlab.model.system import PeriodicMatrix, PeriodicSystem
-from rotorlab.solve.floquet import _match_error, eigen_floquet
+from rotorlab.solve.floquet import eigen_floquet, match_error
 from rotorlab.solve.hill import eigen_hill
 from rotorlab.solve.hill_eigenproblem import hill_eigenproblem
 from rotorlab.solve.reduction import eigen_reduced_hill, reduce_system
@@ -36,7 +36,7 @@ def test_full_basis_reduction_is_exact(omega):
     system = laval4()
     full = eigen_floquet(system, omega)
     red = eigen_floquet(system, omega, reduce_modes=4)
-    assert _match_error(full.info["multipliers"], red.info["multipliers"]) < 1e-9
+    assert match_error(full.info["multipliers"], red.info["multipliers"]) < 1e-9
     h = eigen_hill(system, omega)
     r = eigen_reduced_hill(system, omega, n_modes=4)
     assert r.max_growth == pytest.approx(h.max_growth, abs=1e-6 * omega)
@@ -49,7 +49,7 @@ def test_real_form_is_similar_to_complex_hill():
     om = 700 * np.pi / 30
     a = eigen_reduced_hill(system, om, n_modes=6, harmonics=2, real_form=True)
     b = eigen_reduced_hill(system, om, n_modes=6, harmonics=2, real_form=False)
-    assert _match_error(a.eigenvalues, b.eigenvalues) < 1e-9 * np.max(np.abs(b.eigenvalues))
+    assert match_error(a.eigenvalues, b.eigenvalues) < 1e-9 * np.max(np.abs(b.eigenvalues))
 
 
 def test_attachment_modes_make_a_small_basis_accurate():

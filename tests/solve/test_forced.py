@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rotorlab.errors import SolverError
-from rotorlab.model.laval_closed import LavalParameters, laval_system
+from rotorlab.model.laval_closed import LavalClosedForm, laval_system
 from rotorlab.model.system import PeriodicForce, PeriodicMatrix, PeriodicSystem, ProbeMap
 from rotorlab.solve.forced import response_constant
 
@@ -31,7 +31,7 @@ def _orders_by_dft(x, n_per_rev, max_order):
 @pytest.mark.parametrize("s", [1, -1])
 @pytest.mark.parametrize("damping", [0.0, 3.0])
 def test_unbalance_matches_eq_4_9_and_time_signal(s, damping):
-    p = LavalParameters.from_beam(**F1, damping=damping)
+    p = LavalClosedForm.from_beam(**F1, damping=damping)
     delta = 0.3  # unbalance direction from eta [rad]; the thesis' beta = pi/2 - delta
     sys = laval_system(p, eccentricity=EPS, unbalance_phase=delta, rotation_sign=s)
     for W in (40.0, 80.0, 95.0, 120.0):
@@ -56,7 +56,7 @@ def test_unbalance_matches_eq_4_9_and_time_signal(s, damping):
 
 @pytest.mark.parametrize("s", [1, -1])
 def test_gravity_matches_eq_4_14_and_gives_0x_and_2x(s):
-    p = LavalParameters.from_beam(**F1)
+    p = LavalClosedForm.from_beam(**F1)
     sys = laval_system(p, g=G, rotation_sign=s)
     for W in (20.0, 40.0, 60.0):
         r = response_constant(sys, W, load="gravity")
@@ -107,7 +107,7 @@ def test_fixed_frame_circular_rotor_unbalance():
 
 
 def test_bad_load_names():
-    sys = laval_system(LavalParameters.from_beam(**F1), eccentricity=EPS)
+    sys = laval_system(LavalClosedForm.from_beam(**F1), eccentricity=EPS)
     with pytest.raises(SolverError, match="no 'gravity' load"):
         response_constant(sys, 10.0, load="gravity")
     with pytest.raises(SolverError, match="unknown load"):
@@ -115,7 +115,7 @@ def test_bad_load_names():
 
 
 def test_both_is_the_sum():
-    sys = laval_system(LavalParameters.from_beam(**F1), eccentricity=EPS, g=G)
+    sys = laval_system(LavalClosedForm.from_beam(**F1), eccentricity=EPS, g=G)
     a = response_constant(sys, 50.0, load="unbalance").probe_orders["disk_z"]
     b = response_constant(sys, 50.0, load="gravity").probe_orders["disk_z"]
     c = response_constant(sys, 50.0, load="both").probe_orders["disk_z"]

@@ -15,8 +15,9 @@ from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.laval_periodic import LavalParameters, laval_periodic_system
 from rotorlab.model.system import PeriodicForce, PeriodicMatrix, PeriodicSystem, ProbeMap
 from rotorlab.solve.hill import eigen_hill, response_hill
+from rotorlab.units import RPM_TO_RAD_S
 
-RPM = math.pi / 30.0
+RPM = RPM_TO_RAD_S  # rad/s per rpm
 E, L = 2.1e11, 0.446
 K_ETA = 48 * E * 1.9576e-10 / L**3
 K_ZETA = 48 * E * 1.4082e-10 / L**3

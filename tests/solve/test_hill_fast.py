@@ -13,9 +13,10 @@ from rotorlab.model.system import PeriodicMatrix, PeriodicSystem
 from rotorlab.solve.grid import eigen_grid
 from rotorlab.solve.hill import eigen_hill
 from rotorlab.solve.hill_eigenproblem import hill_eig, hill_eigenproblem
+from rotorlab.units import RPM_TO_RAD_S
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
-RPM = np.pi / 30.0
+RPM = RPM_TO_RAD_S  # rad/s per rpm
 
 
 def _f1_fe() -> PeriodicSystem:

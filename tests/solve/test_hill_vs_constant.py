@@ -1,4 +1,4 @@
-"""Hill at U = 0 (and U > 0) on constant systems equals H2's constant-coefficient solver."""
+"""Hill at U = 0 (and U > 0) on constant systems equals the constant-coefficient solver."""
 
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rotorlab.errors import SolverError
-from rotorlab.model.laval_closed import LavalParameters, laval_system
+from rotorlab.model.laval_closed import LavalClosedForm, laval_system
 from rotorlab.solve.campbell_diagram import campbell
 from rotorlab.solve.grid import track_branches
 from rotorlab.solve.response import response_sweep
@@ -22,7 +22,7 @@ def grid(start, stop, step):
 
 @pytest.mark.parametrize("damping", [0.0, 2.0])
 def test_stability_edges_refined_between_coarse_grid_points(damping):
-    p = LavalParameters.from_beam(**F1, damping=damping)
+    p = LavalClosedForm.from_beam(**F1, damping=damping)
     st = stability(laval_system(p), grid(0, 1500, 100), rpm_tol=0.05)
     lo, hi = (x * RAD_S_TO_RPM for x in p.unstable_range())
     assert len(st.unstable_ranges_rpm) == 1
@@ -40,10 +40,10 @@ def test_stability_edges_refined_between_coarse_grid_points(damping):
 def test_narrow_range_between_grid_points_is_found():
     # damping chosen so that the unstable range is ~6 rpm wide: a 50 rpm grid has
     # no unstable point, only a local maximum of the growth rate just below zero.
-    base = LavalParameters.from_beam(**F1)
+    base = LavalClosedForm.from_beam(**F1)
     b = np.sqrt(1 - base.mu**2) + 2e-5  # (1 - 2D^2) slightly above the vanishing point
     D = np.sqrt((1 - b) / 2)
-    p = LavalParameters.from_beam(**F1, damping=D * 2 * base.mass * base.omega_av)
+    p = LavalClosedForm.from_beam(**F1, damping=D * 2 * base.mass * base.omega_av)
     lo, hi = (x * RAD_S_TO_RPM for x in p.unstable_range())
     assert 1.0 < hi - lo < 20.0
     g = grid(0, 1500, 50) + 13 * RPM_TO_RAD_S
@@ -55,14 +55,14 @@ def test_narrow_range_between_grid_points_is_found():
 
 
 def test_range_open_at_grid_end():
-    p = LavalParameters.from_beam(**F1)
+    p = LavalClosedForm.from_beam(**F1)
     st = stability(laval_system(p), grid(850, 1200, 50))
     assert st.open_ends == [(True, False)]
     assert st.unstable_ranges_rpm[0][0] == pytest.approx(850.0)
 
 
 def test_campbell_tracks_through_crossings_and_matches_closed_form():
-    p = LavalParameters.from_beam(**F1)
+    p = LavalClosedForm.from_beam(**F1)
     w = grid(0, 1500, 25)
     c = campbell(laval_system(p), w)
     df = c.to_dataframe()
@@ -110,7 +110,7 @@ def test_tracking_follows_crossing_branches_not_sorting():
 
 
 def test_executor_gives_same_result():
-    p = LavalParameters.from_beam(**F1)
+    p = LavalClosedForm.from_beam(**F1)
     sys = laval_system(p)
     w = grid(0, 1500, 100)
     with concurrent.futures.ThreadPoolExecutor(2) as ex:
@@ -122,7 +122,7 @@ def test_executor_gives_same_result():
 
 
 def test_response_peaks_refined():
-    p = LavalParameters.from_beam(**F1, damping=0.5)
+    p = LavalClosedForm.from_beam(**F1, damping=0.5)
     sys = laval_system(p, eccentricity=1e-3, unbalance_phase=np.pi / 4, g=9.81)
     r = response_sweep(sys, grid(100, 1500, 50), load="both", rpm_tol=0.01)
     by = {(pk.probe, pk.order): [] for pk in r.peaks}
@@ -154,7 +154,7 @@ def test_response_peaks_refined():
 
 
 def test_missing_method_is_a_clear_error():
-    sys = laval_system(LavalParameters.from_beam(**F1))
+    sys = laval_system(LavalClosedForm.from_beam(**F1))
     with pytest.raises(SolverError, match="unknown eigen method"):
         stability(sys, grid(0, 100, 50), method="magic")
     with pytest.raises(SolverError, match="strictly increasing"):
@@ -163,8 +163,8 @@ def test_missing_method_is_a_clear_error():
 
 def test_hill_tongue_between_grid_points():
     # F.1 2-DOF on anisotropic bearings (exact series stiffness): an undamped parametric
-    # tongue ~0.001 rpm wide at 391.81 rpm (H3's narrow_unstable_ranges, confirmed there by an
-    # independent solve_ivp monodromy). Invisible on a 10 rpm grid; found with tongues=True.
+    # tongue ~0.001 rpm wide at 391.81 rpm (found by narrow_unstable_ranges; an independent
+    # solve_ivp monodromy confirmed it). Invisible on a 10 rpm grid; found with tongues=True.
     from pathlib import Path
 
     from rotorlab.model import load_model
@@ -179,7 +179,7 @@ def test_hill_tongue_between_grid_points():
     ((lo, hi),) = st.unstable_ranges_rpm
     assert 391.81 < lo < hi < 391.82 and hi - lo < 0.01
     with pytest.raises(SolverError, match="hill"):
-        stability(laval_system(LavalParameters.from_beam(**F1)), w, tongues=True)
+        stability(laval_system(LavalClosedForm.from_beam(**F1)), w, tongues=True)
 
 
 def test_guaranteed_min_width_is_reported():
@@ -190,7 +190,7 @@ def test_guaranteed_min_width_is_reported():
 
     from rotorlab.model import load_model
 
-    st = stability(laval_system(LavalParameters.from_beam(**F1)), grid(0, 1500, 50))
+    st = stability(laval_system(LavalClosedForm.from_beam(**F1)), grid(0, 1500, 50))
     assert st.min_width_rpm == pytest.approx(50.0) and "grid step" in st.min_width_basis
     d = st.to_dict()
     assert d["min_width_rpm"] == pytest.approx(50.0) and d["min_width_basis"]

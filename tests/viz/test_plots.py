@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rotorlab.model.laval_closed import LavalParameters, laval_system
+from rotorlab.model.laval_closed import LavalClosedForm, laval_system
 from rotorlab.solve.campbell_diagram import campbell
 from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.response import response_sweep
@@ -27,7 +27,7 @@ PNG = b"\x89PNG\r\n\x1a\n"
 @pytest.fixture(scope="module")
 def system():
     return laval_system(
-        LavalParameters.from_beam(**F1), eccentricity=1e-3, unbalance_phase=0.7, g=9.81
+        LavalClosedForm.from_beam(**F1), eccentricity=1e-3, unbalance_phase=0.7, g=9.81
     )
 
 
@@ -205,7 +205,7 @@ def test_no_spans_when_damped(tmp_path):
     # F.1 Laval rotor with 50 N s/m external damping: max Re(Lambda) ~ -4 1/s on 0-1500 rpm,
     # stable everywhere, so nothing may be shaded (the 0.5 N s/m case above has one range)
     p = dict(F1, damping=50.0)
-    sys_d = laval_system(LavalParameters.from_beam(**p), eccentricity=1e-3, g=9.81)
+    sys_d = laval_system(LavalClosedForm.from_beam(**p), eccentricity=1e-3, g=9.81)
     res = campbell(sys_d, np.arange(0, 1500.1, 50) * RPM_TO_RAD_S)
     assert np.nanmax(res.growth_rates) < 0
     assert _spans(plot_campbell(res).axes[0]) == []

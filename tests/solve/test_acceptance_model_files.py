@@ -1,4 +1,4 @@
-"""Issue 2 acceptance (solver half): the thesis numbers from the shipped model files.
+"""Acceptance of the solvers on the shipped model files: the thesis numbers.
 
 Tolerances are stated per check. Timoshenko data the thesis does not print: G = E / (2 (1 + nu))
 with nu = 0.3 (80.77 GPa); shear coefficient 0.82 for the F.1 shaft (the model file's value,
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from rotorlab.model import load_model
-from rotorlab.model.laval_closed import LavalParameters
+from rotorlab.model.laval_closed import LavalClosedForm
 from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.response import response_sweep
 from rotorlab.solve.stability_ranges import stability
@@ -37,7 +37,7 @@ def peaks_of(res, probe, order):
 def test_laval2dof_rigid_model_reproduces_the_closed_forms():
     model = load_model(MODELS / "laval2dof_rigid.toml")
     # 1) eigenvalues of the assembled model = eq. 4.5 (same equations: round-off, 1e-7 omega_av)
-    p = LavalParameters.from_stiffness(model.k_eta_s, model.k_zeta_s, model.mass)
+    p = LavalClosedForm.from_stiffness(model.k_eta_s, model.k_zeta_s, model.mass)
     assert p.omega_eta == pytest.approx(102.31, abs=0.005)  # Table F.3, 2 decimals printed
     assert p.omega_zeta == pytest.approx(86.77, abs=0.005)
     assert p.omega_av == pytest.approx(94.86, abs=0.005)
@@ -119,14 +119,14 @@ def test_table_7_1_fem(laval_fe, theory):
     for rpm, (f1, f2) in zip(SPEEDS_7_1, TABLE_7_1[theory], strict=True):
         lam = eigen_constant(sys, rpm * RPM_TO_RAD_S).info["eigenvalues_system_frame"]
         f = np.sort(np.abs(lam.imag))[::2]  # rotating-frame frequencies, each once
-        # issue 2: every FEM value within 0.01 rad/s (Table 7.1 prints 2 decimals)
+        # every FEM value within 0.01 rad/s (Table 7.1 prints 2 decimals)
         assert f[:2] == pytest.approx([f1, f2], abs=0.01), f"{theory} at {rpm} rpm"
 
 
 def test_fem_unbalance_and_gravity_resonances(laval_fe):
     # thesis 7.1.1: unbalance resonances 814 (zeta) and 960 rpm (eta), gravity 439 rpm,
     # "for all three beam theories"; unbalance at 45 deg so both directions are excited
-    # (fig. 4.18 uses beta = pi/4). Tolerance 0.5 rpm (issue 2); peaks refined to 0.01 rpm.
+    # (fig. 4.18 uses beta = pi/4). Tolerance 0.5 rpm; peaks refined to 0.01 rpm.
     for theory in ("euler-bernoulli", "rayleigh", "timoshenko"):
         disks = tuple(dataclasses.replace(d, unbalance_phase_deg=45.0) for d in laval_fe.disks)
         model = dataclasses.replace(laval_fe, beam_theory=theory, disks=type(laval_fe.disks)(disks))
