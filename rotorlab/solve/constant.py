@@ -69,6 +69,72 @@ def constant_matrices(
     return M, C, K
 
 
+def energy_stable(M: np.ndarray, C: np.ndarray, K: np.ndarray, *, rtol: float = 1e-12) -> bool:
+    """Whether ``M q'' + C q' + K q = 0`` provably has no growing solution (no eigen solve).
+
+    True when ``M`` and ``K`` are symmetric positive definite and the symmetric
+    (dissipative) part of ``C`` is positive semi-definite; the skew part of ``C``
+    (gyroscopic, Coriolis) may be anything. Then the energy
+    ``E = q'^T M q' / 2 + q^T K q / 2`` is positive definite and
+    ``dE/dt = -q'^T ((C + C^T) / 2) q' <= 0`` (Lyapunov; Kelvin-Tait-Chetaev), so every
+    eigenvalue has ``Re(lambda) <= 0``. False says nothing (a circulatory, i.e. skew,
+    part of ``K`` or an indefinite ``K`` as in the rotating frame above a critical
+    speed): solve the eigenproblem.
+
+    Parameters
+    ----------
+    M, C, K
+        Real (n, n) mass, velocity and stiffness matrices.
+    rtol
+        Asymmetry of ``M`` and ``K`` and negative damping up to ``rtol`` times the
+        matrix's largest entry count as round-off. A perturbation of that relative
+        size moves the real parts by about ``rtol * |lambda|``, three orders below the
+        ``1e-9 * max |lambda|`` growth threshold of the sweeps.
+    """
+
+    def spd(a: np.ndarray) -> bool:
+        scale = float(np.max(np.abs(a), initial=0.0))
+        if scale == 0.0 or float(np.max(np.abs(a - a.T))) > rtol * scale:
+            return False
+        try:
+            scipy.linalg.cho_factor(0.5 * (a + a.T), check_finite=False)
+        except (scipy.linalg.LinAlgError, ValueError):
+            return False
+        return True
+
+    if not (spd(M) and spd(K)):
+        return False
+    d = np.linalg.eigvalsh(0.5 * (C + C.T))
+    return bool(d.size == 0 or d[0] >= -rtol * max(float(np.max(np.abs(d))), 1e-300))
+
+
+def energy_stable_speeds(system: PeriodicSystem, speeds_rad_s: np.ndarray) -> np.ndarray:
+    """:func:`energy_stable` at every speed of a constant-coefficient system (False: unproved).
+
+    When mass, stiffness and the symmetric part of the velocity matrix do not depend
+    on the speed (their ``Omega**p`` terms with ``p > 0`` are absent, or skew for the
+    velocity matrix: gyroscopic), one check decides every speed; otherwise each speed
+    is checked. Periodic systems: all False (the energy argument does not hold for
+    time-varying coefficients: parametric excitation).
+    """
+    w = np.asarray(speeds_rad_s, dtype=float)
+    if system.is_periodic:
+        return np.zeros(w.size, dtype=bool)
+
+    def static(pm, skew_ok: bool) -> bool:
+        for (p, _k), a in pm.terms.items():
+            if p == 0:
+                continue
+            if not skew_ok or float(np.max(np.abs(a + a.T))) > 0.0:
+                return False
+        return True
+
+    if static(system.M, False) and static(system.K, False) and static(system.C, True):
+        ok = energy_stable(*constant_matrices(system, float(w[0]) if w.size else 0.0))
+        return np.full(w.size, ok, dtype=bool)
+    return np.array([energy_stable(*constant_matrices(system, float(om))) for om in w], dtype=bool)
+
+
 def whirl_weights(system: PeriodicSystem, modes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Forward/backward weights ``(|F|, |B|)`` of mode shapes (columns of ``modes``).
 

@@ -24,7 +24,7 @@ from rotorlab.solve.grid import (
     response_at,
     speed_grid,
 )
-from rotorlab.solve.results import ResponseResult
+from rotorlab.solve.results import ResponseResult, StabilityResult
 from rotorlab.solve.speed_results import SpeedResponse
 from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
 
@@ -58,6 +58,7 @@ def response_sweep(
     stiffness: str | None = None,
     refine_peaks: bool = True,
     flag_unstable: bool = True,
+    stability_result: StabilityResult | None = None,
     rpm_tol: float = 0.01,
     peak_rel_min: float = 1e-3,
     progress: Callable[[int], None] | None = None,
@@ -80,11 +81,18 @@ def response_sweep(
         same probe (any order, on the grid) are dropped (the weak higher orders
         of periodic systems peak at every resonance).
     flag_unstable
-        Also run the eigen method (same ``method`` name when it has one, else
-        ``"auto"``) and flag speeds whose free vibrations grow.
+        Flag speeds whose free vibrations grow. Constant-coefficient systems are
+        proved stable without an eigen solve where mass and stiffness are symmetric
+        positive definite and the damping is positive semi-definite (energy argument:
+        :func:`rotorlab.solve.constant.energy_stable`); the other speeds, and every
+        speed of a periodic system, run the eigen method (same ``method`` name when it
+        has one, else ``"auto"``). ``info["eigen_speeds"]`` counts the eigen solves.
+    stability_result
+        A :func:`rotorlab.solve.stability_ranges.stability` result on the same speeds:
+        its grid growth rates and threshold flag the speeds (no eigen solve here).
     progress
         Called with the number of speed evaluations done as they finish: ``len(speeds)``
-        responses, then (``flag_unstable``) ``len(speeds)`` eigen-analyses.
+        responses, then (``flag_unstable``) ``len(speeds)`` stability checks.
 
     Returns
     -------
@@ -106,15 +114,15 @@ def response_sweep(
         }
     unstable = np.zeros(w.size, dtype=bool)
     growth_tol = None
-    if flag_unstable:
-        from rotorlab.solve.methods import EIGEN_METHODS
-
-        ename = name if name in EIGEN_METHODS else choose_method(system, "auto")
-        eopts = method_options(harmonics, opts)
-        eigs = eigen_grid(ename, system, eopts, w, executor, progress)
-        scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
-        growth_tol = 1e-9 * max(scale, 1.0)
-        unstable = np.array([e.max_growth > growth_tol for e in eigs])
+    eigen_speeds = 0
+    if flag_unstable and stability_result is not None:
+        unstable, growth_tol = _flags_from(stability_result, w)
+        if progress is not None:
+            progress(int(w.size))
+    elif flag_unstable:
+        unstable, growth_tol, eigen_speeds = _unstable_flags(
+            system, name, harmonics, opts, w, executor, progress
+        )
     peaks = _response_peaks(
         name, system, load, mopts, w, probe_orders, unstable, refine_peaks, rpm_tol, peak_rel_min
     )
@@ -127,8 +135,58 @@ def response_sweep(
         method=name,
         frame=system.frame,
         model=system.name,
-        info={"growth_tol": growth_tol, "harmonics": harmonics},
+        info={"growth_tol": growth_tol, "harmonics": harmonics, "eigen_speeds": eigen_speeds},
     )
+
+
+def _flags_from(result: StabilityResult, w: np.ndarray) -> tuple[np.ndarray, float]:
+    """Unstable grid speeds and threshold of a stability result computed on the speeds ``w``."""
+    grid = np.asarray(result.speeds_rad_s, dtype=float)
+    if grid.shape != w.shape or not np.allclose(grid, w, rtol=1e-12, atol=0.0):
+        raise SolverError(
+            f"stability_result was computed on {grid.size} other speeds "
+            f"({grid[0] * RAD_S_TO_RPM:.6g}-{grid[-1] * RAD_S_TO_RPM:.6g} rpm), not on the "
+            f"{w.size} speeds of this sweep",
+            key="stability_result",
+        )
+    tol = float(result.growth_tol)
+    return np.asarray(result.max_growth, dtype=float) > tol, tol
+
+
+def _unstable_flags(
+    system: PeriodicSystem,
+    name: str,
+    harmonics: Any,
+    opts: dict[str, Any],
+    w: np.ndarray,
+    executor: Any,
+    progress: Callable[[int], None] | None,
+) -> tuple[np.ndarray, float | None, int]:
+    """Speeds whose free vibrations grow, the growth threshold and the number of eigen solves.
+
+    A constant-coefficient system is proved stable at a speed without an eigen solve
+    where :func:`rotorlab.solve.constant.energy_stable` holds (symmetric positive
+    definite mass and stiffness, positive semi-definite damping: every growth rate
+    ``<= 0``, below any positive threshold). The other speeds, and every speed of a
+    periodic system, get the eigen method (same ``method`` name when it has one, else
+    ``"auto"``); the threshold is ``1e-9 * max |Lambda|`` over those speeds (None
+    when no speed needed one).
+    """
+    from rotorlab.solve.constant import energy_stable_speeds
+    from rotorlab.solve.methods import EIGEN_METHODS
+
+    need = ~energy_stable_speeds(system, w)
+    if progress is not None and not need.all():
+        progress(int(np.count_nonzero(~need)))
+    unstable = np.zeros(w.size, dtype=bool)
+    if not need.any():
+        return unstable, None, 0
+    ename = name if name in EIGEN_METHODS else choose_method(system, "auto")
+    eigs = eigen_grid(ename, system, method_options(harmonics, opts), w[need], executor, progress)
+    scale = max(float(np.max(np.abs(e.eigenvalues))) for e in eigs)
+    growth_tol = 1e-9 * max(scale, 1.0)
+    unstable[need] = [e.max_growth > growth_tol for e in eigs]
+    return unstable, growth_tol, len(eigs)
 
 
 def is_undamped(system: PeriodicSystem, *, rtol: float = 1e-12) -> bool:

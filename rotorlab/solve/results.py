@@ -389,17 +389,17 @@ class ResponseResult:
                 order=[],
                 amplitude=[],
             )
-        track = OrderTrack.from_complex(
+        speed_a, probe_a, order_a = (np.concatenate(v) for v in (speed, probe, order))
+        idx = np.lexsort((order_a, probe_a.astype(str), speed_a))  # rows by speed, probe, order
+        return OrderTrack.from_complex(
             source="model",
             label=self.model if label is None else label,
-            speed_rpm=np.concatenate(speed),
-            probe=np.concatenate(probe),
-            order=np.concatenate(order),
-            amplitude=np.concatenate(amp),
-            flags=np.concatenate(flags).astype(object),
+            speed_rpm=speed_a[idx],
+            probe=probe_a[idx],
+            order=order_a[idx],
+            amplitude=np.concatenate(amp)[idx],
+            flags=np.concatenate(flags).astype(object)[idx],
         )
-        idx = np.lexsort((track.order, track.probe.astype(str), track.speed_rpm))
-        return track._take(idx)
 
     def to_dataframe(self) -> pd.DataFrame:
         """The order-track table (:data:`rotorlab.ordertrack.COLUMNS`)."""
