@@ -1,4 +1,4 @@
-"""Hill at U = 0 (and U > 0) on constant systems equals H2's constant-coefficient solver."""
+"""Hill at U = 0 (and U > 0) on constant systems equals the constant-coefficient solver."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import scipy.optimize
 
 from rotorlab.model.laval_periodic import LavalParameters, laval_periodic_system
 from rotorlab.model.system import PeriodicMatrix, PeriodicSystem
+from rotorlab.solve.constant import eigen_constant
 from rotorlab.solve.hill import eigen_hill
-from rotorlab.solve.modal import eigen_constant
 
 E, L = 2.1e11, 0.446
 RIGID = LavalParameters(
