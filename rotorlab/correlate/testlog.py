@@ -21,6 +21,7 @@ from typing import Any
 
 from rotorlab.errors import RotorlabError
 from rotorlab.features import Resonance, UnstableRange, json_number
+from rotorlab.tomltable import ANY, TomlTable
 
 #: direction labels -> direction in the y-z plane [deg] (NaN: any direction)
 DIRECTIONS: dict[str, float] = {"y": 0.0, "z": 90.0, "any": math.nan}
@@ -116,112 +117,57 @@ _RANGE = {
 }
 
 
-class _Checker:
-    def __init__(self, path: Path) -> None:
-        self.path = path
-
-    def err(self, msg: str, key: str | None) -> TestLogError:
-        return TestLogError(msg, path=self.path, key=key)
-
-    def keys(self, table: Any, valid: set[str], where: str) -> dict:
-        if not isinstance(table, dict):
-            raise self.err(f"expected a table, got {type(table).__name__}", where or None)
-        for k in table:
-            if k not in valid:
-                close = difflib.get_close_matches(k, sorted(valid), n=1, cutoff=0.5)
-                hint = (
-                    f"; did you mean {close[0]!r}?" if close else f"; valid keys: {sorted(valid)}"
-                )
-                raise self.err(f"unknown key {k!r}{hint}", f"{where}.{k}" if where else k)
-        return table
-
-    def num(
-        self, table: dict, k: str, where: str, *, default: float | None = None, positive=False
-    ) -> float | None:
-        if k not in table:
-            return default
-        v = table[k]
-        key = f"{where}.{k}" if where else k
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise self.err(f"expected a finite number, got {v!r}", key)
-        if positive and not v > 0:
-            raise self.err(f"must be > 0, got {v!r}", key)
-        if not positive and k.endswith("uncertainty_rpm") and v < 0:
-            raise self.err(f"must be >= 0, got {v!r}", key)
-        return float(v)
-
-    def pair(self, table: dict, k: str, where: str) -> tuple[float, float] | None:
-        if k not in table:
-            return None
-        v = table[k]
-        key = f"{where}.{k}"
-        if (
-            not isinstance(v, list)
-            or len(v) != 2
-            or any(isinstance(x, bool) or not isinstance(x, int | float) for x in v)
-            or not all(math.isfinite(x) for x in v)
-        ):
-            raise self.err(f"expected [low, high] (two numbers in rpm), got {v!r}", key)
-        lo, hi = float(v[0]), float(v[1])
-        if not hi > lo:
-            raise self.err(f"range runs backwards or is empty: [{v[0]}, {v[1]}] rpm", key)
-        return lo, hi
-
-    def text(self, table: dict, k: str, where: str, default: str = "") -> str:
-        v = table.get(k, default)
-        if not isinstance(v, str):
-            raise self.err(f"expected a string, got {v!r}", f"{where}.{k}" if where else k)
-        return v
+def _table(data: Any, valid: set[str], where: str, path: Path) -> TomlTable:
+    """A test-log table: plain keys only (each key names its unit), types checked on read."""
+    return TomlTable(data, where, path, error=TestLogError, plain=dict.fromkeys(sorted(valid), ANY))
 
 
-def _resonance(c: _Checker, t: Any, where: str, unc0: float) -> tuple[Resonance, float | None]:
-    t = c.keys(t, _RES, where)
-    if "order" not in t:
-        raise c.err(
-            "missing required key 'order' (1 = 1X unbalance, 2 = 2X gravity)", f"{where}.order"
-        )
-    order = t["order"]
+def _resonance(data: Any, where: str, path: Path, unc0: float) -> tuple[Resonance, float | None]:
+    t = _table(data, _RES, where, path)
+    if "order" not in t.data:
+        raise t.err("missing required key 'order' (1 = 1X unbalance, 2 = 2X gravity)", "order")
+    order = t.data["order"]
     if isinstance(order, bool) or not isinstance(order, int) or order < 1:
-        raise c.err(f"expected an integer order >= 1, got {order!r}", f"{where}.order")
-    band = c.pair(t, "band_rpm", where)
-    speed = c.num(t, "speed_rpm", where, positive=True)
+        raise t.err(f"expected an integer order >= 1, got {order!r}", "order")
+    band = t.interval("band_rpm", unit="rpm")
+    speed = t.number("speed_rpm", positive=True)
     if band is None and speed is None:
-        raise c.err("give speed_rpm or band_rpm = [low, high]", where)
+        raise t.err("give speed_rpm or band_rpm = [low, high]")
     if band is not None and speed is not None and not band[0] <= speed <= band[1]:
-        raise c.err(f"speed_rpm {speed:g} lies outside band_rpm {list(band)}", f"{where}.speed_rpm")
+        raise t.err(f"speed_rpm {speed:g} lies outside band_rpm {list(band)}", "speed_rpm")
     if speed is None:
         speed = 0.5 * (band[0] + band[1])
-    unc = c.num(t, "uncertainty_rpm", where)
+    unc = t.number("uncertainty_rpm", nonneg=True)
     if unc is None:
         unc = 0.5 * (band[1] - band[0]) if band is not None else unc0
-    given = [k for k in ("probe", "direction", "direction_deg") if k in t]
+    given = [k for k in ("probe", "direction", "direction_deg") if k in t.data]
     if len(given) > 1:
-        raise c.err(f"give one of probe, direction, direction_deg (got {given})", where)
+        raise t.err(f"give one of probe, direction, direction_deg (got {given})")
     probe, direction = "any", math.nan
-    if "probe" in t:
-        probe = c.text(t, "probe", where)
+    if "probe" in t.data:
+        probe = t.text("probe")
         if not probe:
-            raise c.err("probe name is empty", f"{where}.probe")
-    elif "direction" in t:
-        d = c.text(t, "direction", where)
+            raise t.err("probe name is empty", "probe")
+    elif "direction" in t.data:
+        d = t.text("direction")
         if d not in DIRECTIONS:
             close = difflib.get_close_matches(d, list(DIRECTIONS), n=1, cutoff=0.3)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise c.err(
+            raise t.err(
                 f"unknown direction {d!r}{hint}; expected one of {sorted(DIRECTIONS)} "
                 "or direction_deg = <angle from +y towards +z>",
-                f"{where}.direction",
+                "direction",
             )
         probe, direction = d, DIRECTIONS[d]
-    elif "direction_deg" in t:
-        direction = c.num(t, "direction_deg", where)
+    elif "direction_deg" in t.data:
+        direction = t.number("direction_deg")
         probe = f"{direction:g}deg"
-    if "amplitude_m" in t and "amplitude_um_pp" in t:
-        raise c.err("give amplitude_m or amplitude_um_pp, not both", f"{where}.amplitude_m")
-    amp = c.num(t, "amplitude_m", where, positive=True)
-    if amp is None and "amplitude_um_pp" in t:
-        amp = c.num(t, "amplitude_um_pp", where, positive=True) * 0.5e-6
-    phase = c.num(t, "phase_deg", where)
+    if "amplitude_m" in t.data and "amplitude_um_pp" in t.data:
+        raise t.err("give amplitude_m or amplitude_um_pp, not both", "amplitude_m")
+    amp = t.number("amplitude_m", positive=True)
+    if amp is None and "amplitude_um_pp" in t.data:
+        amp = t.number("amplitude_um_pp", positive=True) * 0.5e-6
+    phase = t.number("phase_deg")
     return Resonance(
         source="testlog",
         probe=probe,
@@ -235,71 +181,64 @@ def _resonance(c: _Checker, t: Any, where: str, unc0: float) -> tuple[Resonance,
     ), phase
 
 
-def _range(c: _Checker, t: Any, where: str, unc0: float) -> UnstableRange:
-    t = c.keys(t, _RANGE, where)
-    rng = c.pair(t, "range_rpm", where)
+def _range(data: Any, where: str, path: Path, unc0: float) -> UnstableRange:
+    t = _table(data, _RANGE, where, path)
+    rng = t.interval("range_rpm", unit="rpm")
     if rng is None:
-        lo, hi = c.num(t, "lo_rpm", where), c.num(t, "hi_rpm", where)
+        lo, hi = t.number("lo_rpm"), t.number("hi_rpm")
         if lo is None or hi is None:
-            raise c.err("give range_rpm = [low, high] (or lo_rpm and hi_rpm)", where)
+            raise t.err("give range_rpm = [low, high] (or lo_rpm and hi_rpm)")
         if not hi > lo:
-            raise c.err(f"range runs backwards or is empty: lo_rpm {lo:g} >= hi_rpm {hi:g}", where)
+            raise t.err(f"range runs backwards or is empty: lo_rpm {lo:g} >= hi_rpm {hi:g}")
         rng = (lo, hi)
-    elif "lo_rpm" in t or "hi_rpm" in t:
-        raise c.err("give range_rpm or lo_rpm/hi_rpm, not both", where)
+    elif "lo_rpm" in t.data or "hi_rpm" in t.data:
+        raise t.err("give range_rpm or lo_rpm/hi_rpm, not both")
     if rng[0] < 0:
-        raise c.err(f"negative speed {rng[0]:g} rpm", where)
-    u = c.num(t, "uncertainty_rpm", where, default=unc0)
+        raise t.err(f"negative speed {rng[0]:g} rpm")
+    u = t.number("uncertainty_rpm", default=unc0, nonneg=True)
     return UnstableRange(
         source="testlog",
         lo_rpm=rng[0],
         hi_rpm=rng[1],
-        lo_uncertainty_rpm=c.num(t, "lo_uncertainty_rpm", where, default=u),
-        hi_uncertainty_rpm=c.num(t, "hi_uncertainty_rpm", where, default=u),
+        lo_uncertainty_rpm=t.number("lo_uncertainty_rpm", default=u, nonneg=True),
+        hi_uncertainty_rpm=t.number("hi_uncertainty_rpm", default=u, nonneg=True),
     )
 
 
 def parse_test_log(data: dict, path: str | Path = "<test log>") -> TestLog:
     """Validate a parsed test-log table (see :func:`load_test_log`)."""
     path = Path(path)
-    c = _Checker(path)
-    c.keys(data, _TOP, "")
-    obs = c.keys(data.get("observer", {}), _OBSERVER, "observer")
-    unc0 = c.num(obs, "speed_uncertainty_rpm", "observer", default=math.nan)
-    if unc0 is not None and unc0 < 0:
-        raise c.err("must be >= 0", "observer.speed_uncertainty_rpm")
+    top = _table(data, _TOP, "", path)
+    obs = _table(data.get("observer", {}), _OBSERVER, "observer", path)
+    unc0 = obs.number("speed_uncertainty_rpm", default=math.nan, nonneg=True)
     sr = data.get("speed_range")
     speed_range = step = None
     if sr is not None:
-        sr = c.keys(sr, _SPEED_RANGE, "speed_range")
-        lo, hi = c.num(sr, "lo_rpm", "speed_range"), c.num(sr, "hi_rpm", "speed_range")
+        srt = _table(sr, _SPEED_RANGE, "speed_range", path)
+        lo, hi = srt.number("lo_rpm"), srt.number("hi_rpm")
         if lo is None or hi is None:
-            raise c.err("give lo_rpm and hi_rpm", "speed_range")
+            raise srt.err("give lo_rpm and hi_rpm")
         if not hi > lo or lo < 0:
-            raise c.err(
-                f"speed range runs backwards or is negative: {lo:g} to {hi:g} rpm", "speed_range"
-            )
+            raise srt.err(f"speed range runs backwards or is negative: {lo:g} to {hi:g} rpm")
         speed_range = (lo, hi)
-        step = c.num(sr, "step_rpm", "speed_range", positive=True)
+        step = srt.number("step_rpm", positive=True)
     res_t = data.get("resonances", [])
     rng_t = data.get("unstable_ranges", [])
     for k, v in (("resonances", res_t), ("unstable_ranges", rng_t)):
         if not isinstance(v, list):
-            raise c.err(f"expected an array of tables [[{k}]], got {type(v).__name__}", k)
+            raise top.err(f"expected an array of tables [[{k}]], got {type(v).__name__}", k)
     resonances, phases = [], []
     for i, t in enumerate(res_t):
-        r, ph = _resonance(c, t, f"resonances[{i}]", unc0)
+        r, ph = _resonance(t, f"resonances[{i}]", path, unc0)
         resonances.append(r)
         phases.append(ph)
-    ranges = [_range(c, t, f"unstable_ranges[{i}]", unc0) for i, t in enumerate(rng_t)]
+    ranges = [_range(t, f"unstable_ranges[{i}]", path, unc0) for i, t in enumerate(rng_t)]
     if not resonances and not ranges:
-        raise c.err(
-            "the test log observes nothing: add [[resonances]] or [[unstable_ranges]]", None
-        )
+        raise top.err("the test log observes nothing: add [[resonances]] or [[unstable_ranges]]")
     order = sorted(range(len(ranges)), key=lambda i: ranges[i].lo_rpm)
     for a, b in zip(order, order[1:], strict=False):
         if ranges[b].lo_rpm < ranges[a].hi_rpm:
-            raise c.err(
+            raise top.err(
                 f"unstable ranges overlap: [{ranges[a].lo_rpm:g}, {ranges[a].hi_rpm:g}] "
                 f"(unstable_ranges[{a}]) and [{ranges[b].lo_rpm:g}, {ranges[b].hi_rpm:g}] rpm; "
                 "merge them into one range",
@@ -309,14 +248,14 @@ def parse_test_log(data: dict, path: str | Path = "<test log>") -> TestLog:
         lo, hi = speed_range
         for i, r in enumerate(ranges):
             if r.lo_rpm < lo or r.hi_rpm > hi:
-                raise c.err(
+                raise top.err(
                     f"range [{r.lo_rpm:g}, {r.hi_rpm:g}] rpm lies outside speed_range "
                     f"[{lo:g}, {hi:g}] rpm",
                     f"unstable_ranges[{i}]",
                 )
         for i, r in enumerate(resonances):
             if not lo <= r.speed_rpm <= hi:
-                raise c.err(
+                raise top.err(
                     f"resonance at {r.speed_rpm:g} rpm lies outside speed_range [{lo:g}, {hi:g}] rpm",
                     f"resonances[{i}]",
                 )
@@ -324,9 +263,9 @@ def parse_test_log(data: dict, path: str | Path = "<test log>") -> TestLog:
     if any(p is not None for p in phases):
         notes.append("observed phases are kept in the test log but not compared (no phase curve)")
     return TestLog(
-        name=c.text(data, "name", "", default=path.stem),
-        description=c.text(data, "description", ""),
-        source=c.text(data, "source", ""),
+        name=top.text("name", default=path.stem),
+        description=top.text("description"),
+        source=top.text("source"),
         resonances=sorted(resonances, key=lambda r: (r.speed_rpm, r.order)),
         unstable_ranges=[ranges[i] for i in order],
         speed_range_rpm=speed_range,

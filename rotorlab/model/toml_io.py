@@ -22,6 +22,7 @@ from rotorlab.model import sections as secmod
 from rotorlab.model.elements_disk import geometric_disk
 from rotorlab.model.laval import LavalProbe, LavalRotor
 from rotorlab.model.rotor import Bearing, Disk, Material, Probe, Rotor, ShaftSection
+from rotorlab.tomltable import TomlTable
 
 #: unit suffix -> factor to SI, per dimension
 UNITS: dict[str, dict[str, float]] = {
@@ -62,148 +63,18 @@ _SECTION_QUANT = {
 }
 
 
-class _Table:
-    """A TOML table being validated: tracks used keys, resolves unit suffixes."""
-
-    def __init__(
-        self,
-        data: Any,
-        key: str,
-        path: Path,
-        *,
-        quantities: dict[str, str],
-        plain: dict[str, type | tuple[type, ...]],
-    ) -> None:
-        self.path, self.key = path, key
-        if not isinstance(data, dict):
-            raise ModelFileError(f"expected a table, got {type(data).__name__}", path=path, key=key)
-        self.data = data
-        self.quantities, self.plain = quantities, plain
-        self.values: dict[str, float] = {}
-        self.raw_keys: dict[str, str] = {}
-        for k, v in data.items():
-            if k in plain:
-                continue
-            base = self._match(k)
-            if base is None:
-                if k in quantities:
-                    units = ", ".join(f"{k}_{u}" for u in UNITS[quantities[k]])
-                    raise ModelFileError(
-                        f"missing unit: write the value with a unit suffix, e.g. {units}",
-                        path=path,
-                        key=self.sub(k),
-                    )
-                self._unknown(k)
-            if base in self.values:
-                raise ModelFileError(
-                    f"{base!r} given twice (as {self.raw_keys[base]!r} and {k!r})",
-                    path=path,
-                    key=self.sub(k),
-                )
-            if isinstance(v, bool) or not isinstance(v, int | float):
-                raise ModelFileError(
-                    f"expected a number, got {type(v).__name__} {v!r}", path=path, key=self.sub(k)
-                )
-            if not math.isfinite(v):
-                raise ModelFileError(
-                    f"expected a finite number, got {v!r}", path=path, key=self.sub(k)
-                )
-            unit = k[len(base) + 1 :]
-            self.values[base] = float(v) * UNITS[quantities[base]][unit]
-            self.raw_keys[base] = k
-
-    def sub(self, k: str) -> str:
-        return f"{self.key}.{k}" if self.key else k
-
-    def _match(self, k: str) -> str | None:
-        for base, dim in self.quantities.items():
-            if k.startswith(base + "_") and k[len(base) + 1 :] in UNITS[dim]:
-                return base
-        return None
-
-    def valid_keys(self) -> list[str]:
-        keys = list(self.plain)
-        for base, dim in self.quantities.items():
-            keys.extend(f"{base}_{u}" for u in UNITS[dim])
-        return keys
-
-    def _unknown(self, k: str) -> None:
-        close = difflib.get_close_matches(k, self.valid_keys(), n=1, cutoff=0.5)
-        hint = (
-            f"; did you mean {close[0]!r}?"
-            if close
-            else f"; valid keys: {sorted(self.plain) + sorted(self.quantities)}"
-        )
-        raise ModelFileError(f"unknown key {k!r}{hint}", path=self.path, key=self.sub(k))
-
-    def has(self, base: str) -> bool:
-        return base in self.values or base in self.data
-
-    def q(
-        self,
-        base: str,
-        *,
-        default: float | None = None,
-        positive: bool = False,
-        nonneg: bool = False,
-    ) -> float:
-        """Quantity in SI (angles in degrees)."""
-        if base not in self.values:
-            if default is not None:
-                return default
-            units = " or ".join(f"{base}_{u}" for u in list(UNITS[self.quantities[base]])[:2])
-            raise ModelFileError(
-                f"missing required value {units}", path=self.path, key=self.sub(base)
-            )
-        v = self.values[base]
-        if positive and not v > 0:
-            raise ModelFileError(
-                f"must be > 0, got {self.data[self.raw_keys[base]]!r}",
-                path=self.path,
-                key=self.sub(self.raw_keys[base]),
-            )
-        if nonneg and v < 0:
-            raise ModelFileError(
-                f"must be >= 0, got {self.data[self.raw_keys[base]]!r}",
-                path=self.path,
-                key=self.sub(self.raw_keys[base]),
-            )
-        return v
-
-    def p(self, name: str, *, default: Any = None, required: bool = False) -> Any:
-        """Plain (dimensionless / string / bool / table) value with type check."""
-        if name not in self.data:
-            if required:
-                raise ModelFileError("missing required key", path=self.path, key=self.sub(name))
-            return default
-        v = self.data[name]
-        want = self.plain[name]
-        ok = isinstance(v, want) and not (
-            isinstance(v, bool) and bool not in (want if isinstance(want, tuple) else (want,))
-        )
-        if not ok:
-            names = " or ".join(t.__name__ for t in (want if isinstance(want, tuple) else (want,)))
-            raise ModelFileError(
-                f"expected {names}, got {type(v).__name__} {v!r}",
-                path=self.path,
-                key=self.sub(name),
-            )
-        return v
-
-    def choice(self, name: str, options: Any, *, default: str | None = None) -> str:
-        v = self.p(name, default=default, required=default is None)
-        if v not in options:
-            close = difflib.get_close_matches(str(v), list(options), n=1, cutoff=0.4)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise ModelFileError(
-                f"unknown value {v!r}{hint}; expected one of {sorted(options)}",
-                path=self.path,
-                key=self.sub(name),
-            )
-        return v
-
-    def err(self, message: str, k: str | None = None) -> ModelFileError:
-        return ModelFileError(message, path=self.path, key=self.sub(k) if k else self.key)
+def _table(
+    data: Any,
+    key: str,
+    path: Path,
+    *,
+    quantities: dict[str, str],
+    plain: dict[str, type | tuple[type, ...]],
+) -> TomlTable:
+    """A model-file table: model units, scalar quantities only."""
+    return TomlTable(
+        data, key, path, error=ModelFileError, units=UNITS, quantities=quantities, plain=plain
+    )
 
 
 def _list_of_tables(data: Any, key: str, path: Path) -> list:
@@ -278,7 +149,7 @@ def model_from_data(data: dict[str, Any], path: str | Path = "<model>") -> Rotor
     """Build a model from an already parsed model-file table (same validation and errors as
     :func:`load_model`; ``path`` is named in the errors)."""
     path = Path(path)
-    top = _Table(
+    top = _table(
         data,
         "",
         path,
@@ -369,14 +240,14 @@ def _unique(names: list[str], key: str, path: Path) -> None:
 def _gravity(data: Any, path: Path) -> tuple[float, float]:
     if data is None:
         return 0.0, 90.0
-    t = _Table(
+    t = _table(
         data,
         "gravity",
         path,
         quantities={"acceleration": "acceleration", "direction": "angle"},
         plain={},
     )
-    return t.q("acceleration", nonneg=True), t.q("direction", default=90.0)
+    return t.q("acceleration", nonneg=True, required=True), t.q("direction", default=90.0)
 
 
 def _materials(data: Any, path: Path) -> dict[str, Material]:
@@ -386,19 +257,19 @@ def _materials(data: Any, path: Path) -> dict[str, Material]:
         )
     out = {}
     for mname, mdata in data.items():
-        t = _Table(
+        t = _table(
             mdata,
             f"materials.{mname}",
             path,
             quantities={"E": "modulus", "rho": "density", "G": "modulus"},
             plain={"nu": (int, float)},
         )
-        E = t.q("E", positive=True)
-        rho = t.q("rho", positive=True)
+        E = t.q("E", positive=True, required=True)
+        rho = t.q("rho", positive=True, required=True)
         if t.has("G") and t.has("nu"):
             raise t.err("give either G or nu, not both", "nu")
         if t.has("G"):
-            G = t.q("G", positive=True)
+            G = t.q("G", positive=True, required=True)
         else:
             nu = t.p("nu", required=True)
             if not -1.0 < nu < 0.5:
@@ -409,7 +280,7 @@ def _materials(data: Any, path: Path) -> dict[str, Material]:
 
 
 def _material_ref(
-    t: _Table, materials: dict[str, Material], *, required: bool = True
+    t: TomlTable, materials: dict[str, Material], *, required: bool = True
 ) -> Material | None:
     mname = t.p("material", required=required)
     if mname is None:
@@ -422,7 +293,7 @@ def _material_ref(
 
 
 def _cross_section(data: Any, key: str, path: Path, nu: float, theory: str = "") -> secmod.Section:
-    t = _Table(
+    t = _table(
         data,
         key,
         path,
@@ -440,7 +311,7 @@ def _cross_section(data: Any, key: str, path: Path, nu: float, theory: str = "")
     kappa = t.p("shear_coefficient")
     if kappa is not None and not 0 < kappa <= 1.5:
         raise t.err(f"shear coefficient must be in (0, 1.5], got {kappa!r}", "shear_coefficient")
-    v = {b: t.q(b, positive=True) for b in SHAPES[shape]}
+    v = {b: t.q(b, positive=True, required=True) for b in SHAPES[shape]}
     if shape == "circle":
         return secmod.circle(diameter=v["diameter"], nu=nu, shear_coefficient=kappa)
     if shape == "hollow_circle":
@@ -481,7 +352,7 @@ def _cross_section(data: Any, key: str, path: Path, nu: float, theory: str = "")
 def _section(
     data: Any, key: str, path: Path, materials: dict[str, Material], theory: str
 ) -> ShaftSection:
-    t = _Table(
+    t = _table(
         data,
         key,
         path,
@@ -489,7 +360,7 @@ def _section(
         plain={"material": str, "n_elements": int, "section": dict, "name": str},
     )
     mat = _material_ref(t, materials)
-    length = t.q("length", positive=True)
+    length = t.q("length", positive=True, required=True)
     ne = t.p("n_elements", required=True)
     if ne < 1:
         raise t.err(f"n_elements must be an integer >= 1, got {ne!r}", "n_elements")
@@ -497,7 +368,7 @@ def _section(
     return ShaftSection(length, ne, sec, mat, t.q("beta", default=0.0))
 
 
-def _on_node(t: _Table, x: float, node_x: np.ndarray, what: str) -> None:
+def _on_node(t: TomlTable, x: float, node_x: np.ndarray, what: str) -> None:
     raw = t.raw_keys["position"]
     if x < -1e-9 or x > node_x[-1] + 1e-9:
         raise t.err(
@@ -515,7 +386,7 @@ def _on_node(t: _Table, x: float, node_x: np.ndarray, what: str) -> None:
 def _disk(
     data: Any, key: str, path: Path, materials: dict[str, Material], node_x: np.ndarray
 ) -> Disk:
-    t = _Table(
+    t = _table(
         data,
         key,
         path,
@@ -535,7 +406,7 @@ def _disk(
         },
         plain={"name": str, "material": str},
     )
-    x = t.q("position")
+    x = t.q("position", required=True)
     _on_node(t, x, node_x, "disk")
     geometric = t.has("outer_radius") or t.has("thickness") or "material" in t.data
     if geometric:
@@ -546,18 +417,21 @@ def _disk(
                     t.raw_keys[b],
                 )
         mat = _material_ref(t, materials)
-        ro = t.q("outer_radius", positive=True)
+        ro = t.q("outer_radius", positive=True, required=True)
         ri = t.q("inner_radius", default=0.0, nonneg=True)
         if ri >= ro:
             raise t.err(
                 "inner radius must be smaller than the outer radius", t.raw_keys["inner_radius"]
             )
         m, jp, jt = geometric_disk(
-            rho=mat.rho, outer_radius=ro, thickness=t.q("thickness", positive=True), inner_radius=ri
+            rho=mat.rho,
+            outer_radius=ro,
+            thickness=t.q("thickness", positive=True, required=True),
+            inner_radius=ri,
         )
         je = jz = jt
     else:
-        m = t.q("mass", positive=True)
+        m = t.q("mass", positive=True, required=True)
         jp = t.q("J_p", default=0.0, nonneg=True)
         if t.has("J_t") and (t.has("J_eta") or t.has("J_zeta")):
             raise t.err(
@@ -571,7 +445,10 @@ def _disk(
                 missing,
             )
         if t.has("J_eta"):
-            je, jz = t.q("J_eta", nonneg=True), t.q("J_zeta", nonneg=True)
+            je, jz = (
+                t.q("J_eta", nonneg=True, required=True),
+                t.q("J_zeta", nonneg=True, required=True),
+            )
         else:
             je = jz = t.q("J_t", default=0.0, nonneg=True)
     return Disk(
@@ -597,8 +474,8 @@ def _bearing(data: Any, key: str, path: Path, node_x: np.ndarray) -> Bearing:
         | {k: "stiffness" for k in _BEARING_K}
         | {d: "damping" for d in _BEARING_D}
     )
-    t = _Table(data, key, path, quantities=quant, plain={"name": str, "rigid": bool})
-    x = t.q("position")
+    t = _table(data, key, path, quantities=quant, plain={"name": str, "rigid": bool})
+    x = t.q("position", required=True)
     _on_node(t, x, node_x, "bearing")
     rigid = t.p("rigid", default=False)
     coeffs = [b for b in (*_BEARING_K, *_BEARING_D) if t.has(b)]
@@ -632,7 +509,7 @@ def _bearing(data: Any, key: str, path: Path, node_x: np.ndarray) -> Bearing:
 
 
 def _probe(data: Any, key: str, path: Path, total: float) -> Probe:
-    t = _Table(
+    t = _table(
         data,
         key,
         path,
@@ -640,17 +517,17 @@ def _probe(data: Any, key: str, path: Path, total: float) -> Probe:
         plain={"name": str},
     )
     name = t.p("name", required=True)
-    x = t.q("position")
+    x = t.q("position", required=True)
     if x < -1e-9 or x > total + 1e-9:
         raise t.err(
             f"probe at {t.data[t.raw_keys['position']]!r} is outside the shaft (0 to {total:.6g} m)",
             t.raw_keys["position"],
         )
-    return Probe(name, x, t.q("direction"))
+    return Probe(name, x, t.q("direction", required=True))
 
 
 def _laval(
-    top: _Table,
+    top: TomlTable,
     materials: dict[str, Material],
     *,
     name: str,
@@ -661,18 +538,18 @@ def _laval(
     path = top.path
     if "disk" not in top.data:
         raise top.err("type = 'laval' needs a [disk] table", "disk")
-    disk = _Table(
+    disk = _table(
         top.data["disk"],
         "disk",
         path,
         quantities={"mass": "mass", "unbalance": "mass_eccentricity", "unbalance_phase": "angle"},
         plain={"name": str},
     )
-    mass = disk.q("mass", positive=True)
+    mass = disk.q("mass", positive=True, required=True)
     shaft_data = top.data.get("shaft")
     if not isinstance(shaft_data, dict):
         raise top.err("type = 'laval' needs a [shaft] table (not [[shaft]])", "shaft")
-    sh = _Table(
+    sh = _table(
         shaft_data,
         "shaft",
         path,
@@ -693,7 +570,10 @@ def _laval(
                 raise sh.err(
                     f"{sh.raw_keys[b]!r} conflicts with explicit k_eta/k_zeta", sh.raw_keys[b]
                 )
-        k_eta, k_zeta = sh.q("k_eta", positive=True), sh.q("k_zeta", positive=True)
+        k_eta, k_zeta = (
+            sh.q("k_eta", positive=True, required=True),
+            sh.q("k_zeta", positive=True, required=True),
+        )
     else:
         if not length:
             raise sh.err(
@@ -703,7 +583,7 @@ def _laval(
         mat = _material_ref(sh, materials, required=False)
         if mat is not None and sh.has("E"):
             raise sh.err("give either material or E, not both", sh.raw_keys["E"])
-        E = mat.E if mat is not None else sh.q("E", positive=True)
+        E = mat.E if mat is not None else sh.q("E", positive=True, required=True)
         if "section" in sh.data:
             if sh.has("I_eta") or sh.has("I_zeta"):
                 raise sh.err("give either a section or I_eta/I_zeta, not both", "section")
@@ -711,7 +591,10 @@ def _laval(
             sec = _cross_section(sh.p("section"), "shaft.section", path, nu)
             i_eta, i_zeta = sec.I_eta, sec.I_zeta
         else:
-            i_eta, i_zeta = sh.q("I_eta", positive=True), sh.q("I_zeta", positive=True)
+            i_eta, i_zeta = (
+                sh.q("I_eta", positive=True, required=True),
+                sh.q("I_zeta", positive=True, required=True),
+            )
         # central disk, simply supported massless shaft: k = 48 E I / L^3 (eq. 3.4)
         k_eta, k_zeta = 48.0 * E * i_zeta / length**3, 48.0 * E * i_eta / length**3
     b_data = top.data.get("bearings")
@@ -724,7 +607,7 @@ def _laval(
         raise top.err(
             "type = 'laval' takes one [bearings] table (two identical bearings)", "bearings"
         )
-    bt = _Table(
+    bt = _table(
         b_data,
         "bearings",
         path,
@@ -739,8 +622,11 @@ def _laval(
         )
     k_yb = k_zb = None
     if not rigid:
-        k_yb, k_zb = bt.q("k_y", positive=True), bt.q("k_z", positive=True)
-    dt = _Table(
+        k_yb, k_zb = (
+            bt.q("k_y", positive=True, required=True),
+            bt.q("k_z", positive=True, required=True),
+        )
+    dt = _table(
         top.data.get("damping", {}),
         "damping",
         path,
@@ -764,8 +650,8 @@ def _laval(
         )
     probes = []
     for i, p in enumerate(_list_of_tables(top.data.get("probes"), "probes", path)):
-        pt = _Table(p, f"probes[{i}]", path, quantities={"direction": "angle"}, plain={"name": str})
-        probes.append(LavalProbe(pt.p("name", required=True), pt.q("direction")))
+        pt = _table(p, f"probes[{i}]", path, quantities={"direction": "angle"}, plain={"name": str})
+        probes.append(LavalProbe(pt.p("name", required=True), pt.q("direction", required=True)))
     _unique([p.name for p in probes], "probes", path)
     return LavalRotor(
         mass=mass,

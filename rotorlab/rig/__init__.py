@@ -27,7 +27,7 @@ _LAZY = {
     "Schedule": "rotorlab.rig.schedule:Schedule",
     "load_schedule": "rotorlab.rig.schedule:load_schedule",
     "schedule_from_dict": "rotorlab.rig.schedule:schedule_from_dict",
-    "ScheduleError": "rotorlab.rig.tomlkeys:ScheduleError",
+    "ScheduleError": "rotorlab.rig.schedule:ScheduleError",
     "SensorModel": "rotorlab.rig.sensors:SensorModel",
     "KeyphasorModel": "rotorlab.rig.sensors:KeyphasorModel",
     "RunoutOrder": "rotorlab.rig.sensors:RunoutOrder",

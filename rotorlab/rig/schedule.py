@@ -13,7 +13,7 @@ A schedule is a list of steps run in order from ``start_rpm``:
 * ``pause``: ``duration_s`` at the current speed with the logger stopped;
 * ``coast``: drive off, ``W' = -W / time_constant_s - rate`` down to ``to_rpm``, logged or not.
 
-Every error is a :class:`rotorlab.rig.tomlkeys.ScheduleError` naming the file and key.
+Every error is a :class:`ScheduleError` naming the file and key.
 """
 
 from __future__ import annotations
@@ -26,13 +26,51 @@ from typing import Any
 
 import numpy as np
 
+from rotorlab.errors import RotorlabError
 from rotorlab.rig.profile import RPM, SpeedProfile, Window
 from rotorlab.rig.sensors import KeyphasorModel, RunoutOrder, SensorModel
 from rotorlab.rig.stopper import Stopper
-from rotorlab.rig.tomlkeys import ScheduleError, Table
+from rotorlab.tomltable import TomlTable
 
 STEP_KINDS = ("dwell", "stepped", "ramp", "hold", "pause", "coast")
 UNITS_OUT = {"m": 1.0, "mm": 1e-3, "um": 1e-6}
+
+#: unit suffix -> factor to the rig's units (SI, angles in degrees, speeds in rpm)
+UNITS: dict[str, dict[str, float]] = {
+    "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6},
+    "speed": {"rpm": 1.0},
+    "rate": {"rpm_per_s": 1.0},
+    "frequency": {"hz": 1.0},
+    "length": {"m": 1.0, "mm": 1e-3, "um": 1e-6},
+    "stiffness": {"N_per_m": 1.0, "kN_per_m": 1e3, "MN_per_m": 1e6},
+    "angle": {"deg": 1.0},
+}
+
+
+class ScheduleError(RotorlabError):
+    """A speed schedule / rig description file is malformed or inconsistent."""
+
+
+def _table(
+    data: Any,
+    key: str,
+    path: Path | str,
+    *,
+    quantities: dict[str, str] | None = None,
+    plain: dict[str, Any] | None = None,
+) -> TomlTable:
+    """A rig-file table: rig units, lists of numbers allowed, every valid key in hints."""
+    return TomlTable(
+        data,
+        key,
+        path,
+        error=ScheduleError,
+        units=UNITS,
+        quantities=quantities,
+        plain=plain,
+        lists=True,
+        hint="keys",
+    )
 
 
 @dataclass(frozen=True)
@@ -190,7 +228,7 @@ def load_schedule(path: str | Path) -> Schedule:
 
 def schedule_from_dict(data: dict[str, Any], *, path: str | Path = "<schedule>") -> Schedule:
     """Validate a schedule given as the dict of a TOML file (``path`` for messages)."""
-    top = Table(
+    top = _table(
         data,
         "",
         path,
@@ -206,31 +244,31 @@ def schedule_from_dict(data: dict[str, Any], *, path: str | Path = "<schedule>")
             "metadata": dict,
         },
     )
-    lg = Table(
-        top.p("logger", {}),
+    lg = _table(
+        top.p("logger", default={}),
         "logger",
         path,
         quantities={"sample_rate": "frequency", "start": "speed"},
         plain={"unit": str, "mode": str},
     )
-    fs = lg.q("sample_rate", 1000.0, positive=True)
-    unit = lg.choice("unit", UNITS_OUT, "mm")
-    mode = lg.choice("mode", ("windows", "continuous"), "windows")
-    start = lg.q("start", 0.0, nonneg=True)
-    run = Table(
-        top.p("run", {}),
+    fs = lg.q("sample_rate", default=1000.0, positive=True)
+    unit = lg.choice("unit", UNITS_OUT, default="mm")
+    mode = lg.choice("mode", ("windows", "continuous"), default="windows")
+    start = lg.q("start", default=0.0, nonneg=True)
+    run = _table(
+        top.p("run", default={}),
         "run",
         path,
         quantities={"settle": "time", "record": "time", "ramp_rate": "rate"},
         plain={"revolutions": (int, float)},
     )
     defaults = {
-        "settle": run.q("settle", 3.0, nonneg=True),
-        "record": run.q("record", 0.0, nonneg=True),
-        "revolutions": _revs(run, run.p("revolutions", 10)),
+        "settle": run.q("settle", default=3.0, nonneg=True),
+        "record": run.q("record", default=0.0, nonneg=True),
+        "revolutions": _revs(run, run.p("revolutions", default=10)),
     }
-    ramp_rate = run.q("ramp_rate", 100.0, positive=True)
-    raw_steps = top.p("steps", None, required=True)
+    ramp_rate = run.q("ramp_rate", default=100.0, positive=True)
+    raw_steps = top.p("steps", required=True)
     if not raw_steps:
         raise ScheduleError("needs at least one step", path=path, key="steps")
     steps: list[Step] = []
@@ -260,7 +298,7 @@ def schedule_from_dict(data: dict[str, Any], *, path: str | Path = "<schedule>")
     )
 
 
-def _revs(t: Table, v: Any) -> float:
+def _revs(t: TomlTable, v: Any) -> float:
     if isinstance(v, bool) or not isinstance(v, int | float) or not v >= 0:
         raise t.err(f"revolutions must be a number >= 0, got {v!r}", "revolutions")
     return float(v)
@@ -294,11 +332,11 @@ def _step(raw: Any, key: str, path: Any, defaults: dict[str, float]) -> list[Ste
         plain["revolutions"] = (int, float)
     if kind in ("ramp", "coast"):
         plain["logged"] = bool
-    t = Table(raw, key, path, quantities=quant, plain=plain)
+    t = _table(raw, key, path, quantities=quant, plain=plain)
     if kind in ("dwell", "stepped"):
-        settle = t.q("settle", defaults["settle"], nonneg=True)
-        record = t.q("record", defaults["record"], nonneg=True)
-        revs = _revs(t, t.p("revolutions", defaults["revolutions"]))
+        settle = t.q("settle", default=defaults["settle"], nonneg=True)
+        record = t.q("record", default=defaults["record"], nonneg=True)
+        revs = _revs(t, t.p("revolutions", default=defaults["revolutions"]))
         if revs == 0 and record == 0:
             raise t.err("a dwell must record something: give revolutions > 0 or record_s > 0")
         if kind == "dwell":
@@ -328,29 +366,29 @@ def _step(raw: Any, key: str, path: Any, defaults: dict[str, float]) -> list[Ste
                 "ramp",
                 speed_rpm=t.q("to", required=True, nonneg=True),
                 rate_rpm_per_s=t.q("rate", required=True, positive=True),
-                logged=t.p("logged", False),
+                logged=t.p("logged", default=False),
             )
         ]
     if kind in ("pause", "hold"):
         return [Step(kind, duration_s=t.q("duration", required=True, positive=True))]
-    tau = t.q("time_constant", math.inf, positive=True)
-    rate = t.q("rate", 0.0, nonneg=True)
+    tau = t.q("time_constant", default=math.inf, positive=True)
+    rate = t.q("rate", default=0.0, nonneg=True)
     if math.isinf(tau) and rate == 0:
         raise t.err("a coast-down needs time_constant_s and/or rate_rpm_per_s > 0")
     return [
         Step(
             "coast",
-            speed_rpm=t.q("to", 0.0, nonneg=True),
+            speed_rpm=t.q("to", default=0.0, nonneg=True),
             time_constant_s=tau,
             rate_rpm_per_s=rate,
-            logged=t.p("logged", True),
+            logged=t.p("logged", default=True),
         )
     ]
 
 
-def _sensors(top: Table, path: Any, fs: float) -> SensorModel:
-    t = Table(
-        top.p("sensors", {}),
+def _sensors(top: TomlTable, path: Any, fs: float) -> SensorModel:
+    t = _table(
+        top.p("sensors", default={}),
         "sensors",
         path,
         quantities={
@@ -361,16 +399,16 @@ def _sensors(top: Table, path: Any, fs: float) -> SensorModel:
         },
         plain={"bandwidth_order": int},
     )
-    rng = t.qlist("range", 2)
+    rng = t.qlist("range", length=2)
     if rng is not None and not rng[0] < rng[1]:
         raise t.err(f"range must be [low, high] with low < high, got {rng}", "range")
-    bw = t.q("bandwidth", None, positive=True)
-    order = t.p("bandwidth_order", 2)
+    bw = t.q("bandwidth", default=None, positive=True)
+    order = t.p("bandwidth_order", default=2)
     if order < 1:
         raise ScheduleError("must be >= 1", path=path, key="sensors.bandwidth_order")
     runout = []
-    for i, raw in enumerate(top.p("runout", [])):
-        r = Table(
+    for i, raw in enumerate(top.p("runout", default=[])):
+        r = _table(
             raw,
             f"runout[{i}]",
             path,
@@ -381,11 +419,11 @@ def _sensors(top: Table, path: Any, fs: float) -> SensorModel:
         if n < 1:
             raise ScheduleError(f"must be >= 1, got {n}", path=path, key=f"runout[{i}].order")
         runout.append(
-            RunoutOrder(n, r.q("amplitude", required=True, nonneg=True), r.q("angle", 0.0))
+            RunoutOrder(n, r.q("amplitude", required=True, nonneg=True), r.q("angle", default=0.0))
         )
     return SensorModel(
-        noise_rms_m=t.q("noise_rms", 0.0, nonneg=True),
-        lsb_m=t.q("lsb", 0.0, nonneg=True),
+        noise_rms_m=t.q("noise_rms", default=0.0, nonneg=True),
+        lsb_m=t.q("lsb", default=0.0, nonneg=True),
         range_m=None if rng is None else (rng[0], rng[1]),
         bandwidth_hz=bw,
         bandwidth_order=order,
@@ -393,26 +431,28 @@ def _sensors(top: Table, path: Any, fs: float) -> SensorModel:
     )
 
 
-def _keyphasor(top: Table, path: Any) -> KeyphasorModel:
-    t = Table(
-        top.p("keyphasor", {}),
+def _keyphasor(top: TomlTable, path: Any) -> KeyphasorModel:
+    t = _table(
+        top.p("keyphasor", default={}),
         "keyphasor",
         path,
         quantities={"jitter": "time"},
         plain={"dropout_probability": (int, float)},
     )
-    p = t.p("dropout_probability", 0.0)
+    p = t.p("dropout_probability", default=0.0)
     if not 0.0 <= p < 1.0:
         raise ScheduleError(
             f"must be in [0, 1), got {p!r}", path=path, key="keyphasor.dropout_probability"
         )
-    return KeyphasorModel(jitter_s=t.q("jitter", 0.0, nonneg=True), dropout_probability=float(p))
+    return KeyphasorModel(
+        jitter_s=t.q("jitter", default=0.0, nonneg=True), dropout_probability=float(p)
+    )
 
 
-def _stopper(top: Table, path: Any) -> Stopper | None:
+def _stopper(top: TomlTable, path: Any) -> Stopper | None:
     if not top.has("stopper"):
         return None
-    t = Table(
+    t = _table(
         top.p("stopper"),
         "stopper",
         path,
@@ -425,28 +465,33 @@ def _stopper(top: Table, path: Any) -> Stopper | None:
         },
         plain={"friction": (int, float)},
     )
-    c = t.qlist("centre", 2)
-    mu = t.p("friction", 0.0)
+    c = t.qlist("centre", length=2)
+    mu = t.p("friction", default=0.0)
     if not mu >= 0:
         raise ScheduleError(f"must be >= 0, got {mu!r}", path=path, key="stopper.friction")
     return Stopper(
         clearance_m=t.q("clearance", required=True, positive=True),
         stiffness_N_per_m=t.q("stiffness", required=True, positive=True),
         centre_m=None if c is None else (c[0], c[1]),
-        position_m=t.q("position", None),
+        position_m=t.q("position", default=None),
         friction=float(mu),
-        shaft_radius_m=t.q("shaft_radius", 0.0, nonneg=True),
+        shaft_radius_m=t.q("shaft_radius", default=0.0, nonneg=True),
     )
 
 
-def _integration(top: Table, path: Any) -> tuple[int | None, str]:
-    t = Table(top.p("integration", {}), "integration", path, plain={"substeps": int, "scheme": str})
-    sub = t.p("substeps", None)
+def _integration(top: TomlTable, path: Any) -> tuple[int | None, str]:
+    t = _table(
+        top.p("integration", default={}),
+        "integration",
+        path,
+        plain={"substeps": int, "scheme": str},
+    )
+    sub = t.p("substeps", default=None)
     if sub is not None and sub < 1:
         raise ScheduleError(f"must be >= 1, got {sub}", path=path, key="integration.substeps")
-    return sub, t.choice("scheme", ("auto", "magnus4", "cf4"), "auto")
+    return sub, t.choice("scheme", ("auto", "magnus4", "cf4"), default="auto")
 
 
-def _meta(top: Table, path: Any) -> dict[str, str]:
-    t = Table(top.p("metadata", {}), "metadata", path, plain={"rig": str, "notes": str})
+def _meta(top: TomlTable, path: Any) -> dict[str, str]:
+    t = _table(top.p("metadata", default={}), "metadata", path, plain={"rig": str, "notes": str})
     return {k: t.p(k) for k in ("rig", "notes") if t.p(k) is not None}
