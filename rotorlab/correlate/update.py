@@ -161,7 +161,7 @@ class _Evaluator:
         ) or ("gravity",)
 
     def model(self, values: Sequence[float]):
-        from rotorlab.model.toml_io import model_from_data
+        from rotorlab.model.modelfile import model_from_data
 
         return model_from_data(
             set_values(self.data, dict(zip(self.refs, values, strict=True))), self.path

@@ -16,7 +16,7 @@ __all__ = [
 ]
 
 _LAZY = {
-    "load_model": "rotorlab.model.toml_io:load_model",
+    "load_model": "rotorlab.model.modelfile:load_model",
     "Rotor": "rotorlab.model.rotor:Rotor",
     "LavalRotor": "rotorlab.model.laval:LavalRotor",
 }

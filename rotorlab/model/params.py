@@ -83,7 +83,7 @@ def numeric_keys(data: dict[str, Any]) -> list[str]:
 
 
 def _unit_of(leaf: str) -> str:
-    from rotorlab.model.toml_io import UNITS
+    from rotorlab.model.modelfile_tables import UNITS
 
     best = ""
     for units in UNITS.values():
@@ -212,7 +212,7 @@ def resolve(data: dict[str, Any], key: str, *, path: str | Path | None = None) -
         present=present,
     )
     if not present:  # the format must accept the key: try it
-        from rotorlab.model.toml_io import model_from_data
+        from rotorlab.model.modelfile import model_from_data
 
         try:
             model_from_data(set_values(data, {ref: 0.0}), path or "<model>")

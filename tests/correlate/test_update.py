@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import rotorlab
-from rotorlab.model.toml_io import model_from_data
+from rotorlab.model.modelfile import model_from_data
 from rotorlab.solve import stability
 from rotorlab.units import RPM_TO_RAD_S
 
