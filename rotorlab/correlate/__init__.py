@@ -20,7 +20,7 @@ from rotorlab.correlate.predict import predict as predict  # noqa: E402
 _LAZY: dict[str, str] = {
     "correlate": "rotorlab.correlate.core:correlate",
     "Prediction": "rotorlab.correlate.predict:Prediction",
-    "CorrelationInputError": "rotorlab.correlate.predict:CorrelationInputError",
+    "CorrelationInputError": "rotorlab.correlate.predict_inputs:CorrelationInputError",
     "load_test_log": "rotorlab.correlate.testlog:load_test_log",
     "TestLog": "rotorlab.correlate.testlog:TestLog",
     "TestLogError": "rotorlab.correlate.testlog:TestLogError",

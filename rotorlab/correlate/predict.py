@@ -20,33 +20,27 @@ from typing import Any
 
 import numpy as np
 
-from rotorlab.errors import RotorlabError
-from rotorlab.features import (
-    Resonance,
-    UnstableRange,
-    find_resonances,
-    half_power_band,
-    has_flag,
+from rotorlab.correlate.predict_inputs import (
+    CorrelationInputError,
+    UnbalancePlane,
+    assemble_system,
+    check_speeds,
+    dense_grid,
+    match_probes,
+    measured_grid,
+    unbalance_planes,
 )
+from rotorlab.correlate.predict_solver import (
+    BasisSolver,
+    compose_track,
+    refine_grid,
+    refine_resonance,
+)
+from rotorlab.features import Resonance, UnstableRange, find_resonances
 from rotorlab.ordertrack import OrderTrack
 from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
 
-
-class CorrelationInputError(RotorlabError):
-    """Measured data and model do not fit together (probes, speeds, options)."""
-
-
-@dataclass(frozen=True)
-class UnbalancePlane:
-    """An unbalance plane of the model: where a fitted unbalance acts.
-
-    ``magnitude_kg_m`` and ``angle_deg`` are the model file's own unbalance there.
-    """
-
-    name: str
-    index: int
-    magnitude_kg_m: float
-    angle_deg: float
+__all__ = ["CorrelationInputError", "Prediction", "UnbalancePlane", "predict"]
 
 
 @dataclass
@@ -136,283 +130,6 @@ class Prediction:
         }
 
 
-# ----------------------------------------------------------------- model access
-
-
-def _is_laval(model: Any) -> bool:
-    from rotorlab.model.laval import LavalRotor
-
-    return isinstance(model, LavalRotor)
-
-
-def unbalance_planes(model: Any) -> list[UnbalancePlane]:
-    """The model's unbalance planes: the Laval disk, or every FE disk with an unbalance
-    (every disk when none has one)."""
-    if _is_laval(model):
-        return [UnbalancePlane("disk", 0, float(model.unbalance), float(model.unbalance_phase_deg))]
-    disks = list(model.disks)
-    if not disks:
-        raise CorrelationInputError(
-            f"model {model.name!r} has no disks: no unbalance plane to fit", key="disks"
-        )
-    use = [i for i, d in enumerate(disks) if d.unbalance] or list(range(len(disks)))
-    return [
-        UnbalancePlane(
-            disks[i].name or f"disks[{i}]",
-            i,
-            float(disks[i].unbalance),
-            float(disks[i].unbalance_phase_deg),
-        )
-        for i in use
-    ]
-
-
-def with_unbalance(model: Any, values: dict[int, tuple[float, float]]) -> Any:
-    """A copy of ``model`` whose unbalance planes ``{index: (kg m, deg)}`` are set and
-    whose other disks carry no unbalance."""
-    if _is_laval(model):
-        u, ph = values.get(0, (0.0, 0.0))
-        return dataclasses.replace(model, unbalance=float(u), unbalance_phase_deg=float(ph))
-    disks = []
-    for i, d in enumerate(model.disks):
-        u, ph = values.get(i, (0.0, 0.0))
-        disks.append(dataclasses.replace(d, unbalance=float(u), unbalance_phase_deg=float(ph)))
-    return dataclasses.replace(model, disks=type(model.disks)(disks))
-
-
-def _assemble(model: Any, stiffness: str | None):
-    from rotorlab.solve.sweep import resolve_system
-
-    if stiffness is not None and not _is_laval(model):
-        raise CorrelationInputError(
-            "stiffness='exact'/'linearized' applies to type = 'laval' models only",
-            key="stiffness",
-        )
-    return resolve_system(model, frame="auto", stiffness=stiffness)
-
-
-# ----------------------------------------------------------------- probes
-
-
-def match_probes(
-    measured: Sequence[str],
-    model_probes: Sequence[Any],
-    *,
-    probe_info: dict[str, tuple[float, float]] | None = None,
-    direction_tol_deg: float = 5.0,
-    position_tol_m: float = 5e-3,
-) -> tuple[dict[str, str], list[str]]:
-    """Map measured probes onto model probes: by name, else by direction (and axial
-    position when both sides give it).
-
-    Returns ``(mapping, unmatched)``; raises :class:`CorrelationInputError` listing both
-    sides when no measured probe matches.
-    """
-    info = probe_info or {}
-    by_name = {p.name: p for p in model_probes}
-    out: dict[str, str] = {}
-    unmatched = []
-    for name in measured:
-        if name in by_name:
-            out[name] = name
-            continue
-        d, x = info.get(name, (math.nan, math.nan))
-        hits = []
-        if math.isfinite(d):
-            for p in model_probes:
-                dd = abs((p.direction_deg - d + 180.0) % 360.0 - 180.0)
-                xp = getattr(p, "axial_position_m", math.nan)
-                if dd <= direction_tol_deg and (
-                    not (math.isfinite(x) and math.isfinite(xp)) or abs(x - xp) <= position_tol_m
-                ):
-                    hits.append(p)
-        if len(hits) > 1 and math.isfinite(x):
-            hits = [min(hits, key=lambda p: abs(p.axial_position_m - x))]
-        if len(hits) == 1:
-            out[name] = hits[0].name
-        else:
-            unmatched.append(name)
-    if not out:
-
-        def side(items):
-            return ", ".join(items) or "(none)"
-
-        meas = side(
-            f"{n} (direction {info.get(n, (math.nan,))[0]:g} deg, axial "
-            f"{info.get(n, (math.nan, math.nan))[1]:g} m)"
-            for n in measured
-        )
-        mod = side(
-            f"{p.name} (direction {p.direction_deg:g} deg, axial "
-            f"{getattr(p, 'axial_position_m', math.nan):g} m)"
-            for p in model_probes
-        )
-        raise CorrelationInputError(
-            "no common probe: no measured probe matches a model probe by name, nor by "
-            f"direction (+-{direction_tol_deg:g} deg) and axial position (+-{position_tol_m:g} m). "
-            f"Measured: {meas}. Model: {mod}",
-            key="probes",
-        )
-    return out, unmatched
-
-
-# ----------------------------------------------------------------- grids
-
-
-def measured_grid(like: Any) -> tuple[np.ndarray, list[str], list[int]]:
-    """``(speeds_rpm, probes, orders)`` of a measured order track or a test log."""
-    from rotorlab.correlate.testlog import TestLog
-
-    if isinstance(like, TestLog):
-        if like.speed_range_rpm is None:
-            lo = min(
-                [r.speed_rpm for r in like.resonances] + [r.lo_rpm for r in like.unstable_ranges]
-            )
-            hi = max(
-                [r.speed_rpm for r in like.resonances] + [r.hi_rpm for r in like.unstable_ranges]
-            )
-            lo, hi = max(0.5 * lo, 1.0), 1.5 * hi
-            step = (hi - lo) / 100.0
-        else:
-            lo, hi = like.speed_range_rpm
-            step = like.speed_step_rpm or (hi - lo) / 100.0
-        n = int(math.floor((hi - lo) / step + 1e-9))
-        grid = lo + step * np.arange(n + 1)
-        probes = sorted({r.probe for r in like.resonances}) or ["any"]
-        orders = sorted({1, 2} | set(like.orders()))
-        return grid, probes, orders
-    track = like.to_ordertrack() if hasattr(like, "to_ordertrack") else like
-    if not isinstance(track, OrderTrack):
-        raise CorrelationInputError(
-            f"like= must be an OrderTrack, a MeasuredTrack or a TestLog, got {type(like).__name__}"
-        )
-    ok = np.isfinite(track.speed_rpm) & ~has_flag(track.flags, "no_data")
-    grid = np.unique(np.round(track.speed_rpm[ok], 6))
-    return grid, sorted({str(p) for p in track.probe}), sorted({int(m) for m in track.order})
-
-
-def check_speeds(grid_rpm: np.ndarray, system: Any, orders: Sequence[int], *, where: str) -> None:
-    """Reject speeds the model cannot represent: non-positive speeds, and for FE models
-    speeds whose highest order excites frequencies above a third of the mesh's highest
-    natural frequency at standstill (the mesh does not resolve them)."""
-    if grid_rpm.size == 0:
-        raise CorrelationInputError(f"{where}: no usable speeds (every row is flagged no_data)")
-    bad = grid_rpm[~(grid_rpm > 0)]
-    if bad.size:
-        raise CorrelationInputError(
-            f"{where}: speeds must be > 0 rpm, got {bad[:5].tolist()} rpm", key="speed_rpm"
-        )
-    if system.ndof <= 2:
-        return
-    import scipy.linalg
-
-    M, _C, K = (np.real(h[0]) for h in system.matrices(0.0))
-    try:
-        ev = scipy.linalg.eigh(0.5 * (K + K.T), 0.5 * (M + M.T), eigvals_only=True)
-    except (np.linalg.LinAlgError, ValueError):
-        return
-    w_max = math.sqrt(max(float(ev.max()), 0.0))
-    limit = w_max / 3.0 / max(max(orders), 1) * RAD_S_TO_RPM
-    over = grid_rpm[grid_rpm > limit]
-    if over.size:
-        raise CorrelationInputError(
-            f"{where}: speeds up to {grid_rpm.max():g} rpm are outside the model's validity: "
-            f"order {max(orders)} at {over[0]:g} rpm excites "
-            f"{over[0] * max(orders) * RPM_TO_RAD_S:.4g} rad/s, above a third of the mesh's "
-            f"highest natural frequency ({w_max:.4g} rad/s); refine the model's elements",
-            key="speed_rpm",
-        )
-
-
-# ----------------------------------------------------------------- solving
-
-
-def _sweep(system, rpm, load, method, harmonics) -> dict[tuple[str, int], np.ndarray]:
-    from rotorlab.solve import response_sweep
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        r = response_sweep(
-            system,
-            np.asarray(rpm, dtype=float) * RPM_TO_RAD_S,
-            load=load,
-            method=method,
-            harmonics=harmonics,
-            refine_peaks=False,
-            flag_unstable=False,
-        )
-    out = {(p, int(m)): x for p, orders in r.probe_orders.items() for m, x in orders.items()}
-    return out, r.method, [str(w.message) for w in caught]
-
-
-class _Solver:
-    """Per-load responses of the basis systems at arbitrary speeds (cached)."""
-
-    def __init__(self, model, stiffness, planes, method, harmonics, has_gravity):
-        self.method, self.harmonics = method, harmonics
-        self.systems: dict[Any, Any] = {}
-        base = _assemble(model, stiffness)
-        self.base = base
-        if has_gravity:
-            self.systems["gravity"] = base
-        for pl in planes:
-            for ang in (0.0, 90.0):
-                m = with_unbalance(model, {pl.index: (1.0, ang)})
-                self.systems[(pl.name, ang)] = _assemble(m, stiffness)
-        self.cache: dict[tuple[Any, float], dict] = {}
-        self.messages: list[str] = []
-        self.n_solves = 0
-        self.used_method = ""
-
-    def responses(self, key, rpm: np.ndarray) -> dict[tuple[str, int], np.ndarray]:
-        rpm = np.asarray(rpm, dtype=float)
-        todo = [float(s) for s in rpm if (key, float(s)) not in self.cache]
-        if todo:
-            load = "gravity" if key == "gravity" else "unbalance"
-            res, name, msgs = _sweep(self.systems[key], todo, load, self.method, self.harmonics)
-            self.used_method = name
-            self.messages += msgs
-            self.n_solves += len(todo)
-            for i, s in enumerate(todo):
-                self.cache[(key, s)] = {k: complex(v[i]) for k, v in res.items()}
-        keys = (
-            set().union(*(self.cache[(key, float(s))].keys() for s in rpm)) if rpm.size else set()
-        )
-        return {
-            k: np.array([self.cache[(key, float(s))].get(k, 0.0) for s in rpm], dtype=complex)
-            for k in keys
-        }
-
-
-def dense_grid(grid_rpm: np.ndarray, *, n: int = 50) -> np.ndarray:
-    """The measured grid with every gap wider than 1.5 ``span / n`` filled evenly to at
-    most ``span / n`` (peaks and unstable ranges between coarse dwells would otherwise be
-    missed or merged)."""
-    g = np.asarray(grid_rpm, dtype=float)
-    if g.size < 2:
-        return g
-    step = (g[-1] - g[0]) / n
-    extra = []
-    for a, b in zip(g[:-1], g[1:], strict=True):
-        if b - a > 1.5 * step:
-            k = int(np.ceil((b - a) / step))
-            extra.append(np.linspace(a, b, k + 1)[1:-1])
-    if not extra:
-        return g
-    return np.unique(np.round(np.concatenate([g, *extra]), 6))
-
-
-def _refine_grid(grid: np.ndarray, peaks_rpm: Sequence[float]) -> np.ndarray:
-    """Points added around each peak: the peak and +-1/4, +-1/2 of the local spacing."""
-    extra = []
-    for s in peaks_rpm:
-        i = int(np.clip(np.searchsorted(grid, s), 1, grid.size - 1))
-        h = float(grid[i] - grid[i - 1])
-        extra += [s + f * h for f in (-0.5, -0.25, 0.0, 0.25, 0.5)]
-    extra = np.array([e for e in extra if grid[0] < e < grid[-1]])
-    return np.unique(np.round(np.concatenate([grid, extra]), 6))
-
-
 def predict(
     model: Any,
     *,
@@ -500,7 +217,7 @@ def predict(
     if orders is not None:
         meas_orders = sorted({int(m) for m in orders})
     use_orders = sorted({m for m in meas_orders if m >= 0})
-    base = _assemble(model, stiffness)
+    base = assemble_system(model, stiffness)
     model_probes = base.probes
     if not model_probes:
         raise CorrelationInputError(f"model {base.name!r} has no [[probes]]", key="probes")
@@ -543,7 +260,7 @@ def predict(
     if reuse is not None and reuse.info.get("solver") is not None:
         solver = reuse.info["solver"]
     else:
-        solver = _Solver(model, stiffness, planes, method, harmonics, has_gravity)
+        solver = BasisSolver(model, stiffness, planes, method, harmonics, has_gravity)
     u = (
         dict(unbalance)
         if unbalance is not None
@@ -584,15 +301,15 @@ def predict(
     tick("prediction: responses", 0.3)
     keys = (["gravity"] if has_gravity else []) + [(p.name, a) for p in planes for a in (0.0, 90.0)]
     speeds = dense
-    pred = _compose(solver, keys, speeds, grid, u, probe_map, use_orders, ranges)
+    pred = compose_track(solver, keys, speeds, grid, u, probe_map, use_orders, ranges)
     res = find_resonances(
         pred, orders=[m for m in use_orders if m > 0], directions_deg=dirs, min_amplitude_rel=1e-3
     )
     if refine and res:
         tick("prediction: refining peaks", 0.6)
-        res = [_refine(solver, r, u, probe_map, speeds, rpm_tol, undamped) for r in res]
-        speeds = _refine_grid(dense, [r.speed_rpm for r in res])
-        pred = _compose(solver, keys, speeds, grid, u, probe_map, use_orders, ranges)
+        res = [refine_resonance(solver, r, u, probe_map, speeds, rpm_tol, undamped) for r in res]
+        speeds = refine_grid(dense, [r.speed_rpm for r in res])
+        pred = compose_track(solver, keys, speeds, grid, u, probe_map, use_orders, ranges)
     elif undamped:
         res = [
             dataclasses.replace(
@@ -653,97 +370,4 @@ def predict(
             "solver": solver,
             "unbalance": u,
         },
-    )
-
-
-def _compose(solver, keys, speeds, grid, u, probe_map, orders, ranges) -> OrderTrack:
-    """Order track of the model (unbalance ``u`` + gravity) at ``speeds``."""
-    resp = {k: solver.responses(k, speeds) for k in keys}
-    total: dict[tuple[str, int], np.ndarray] = {}
-    for k, r in resp.items():
-        if k == "gravity":
-            w = 1.0 + 0.0j
-        else:
-            up = complex(u.get(k[0], 0.0))
-            w = up.real if k[1] == 0.0 else up.imag
-        for pk, x in r.items():
-            total[pk] = total.get(pk, 0.0) + w * x
-    unstable = np.array([any(u.lo_rpm <= s <= u.hi_rpm for u in ranges) for s in speeds])
-    on_grid = np.isin(np.round(speeds, 6), np.round(grid, 6))
-    sp, pr, od, amp, fl, gr = [], [], [], [], [], []
-    for meas, mp in probe_map.items():
-        for m in orders:
-            x = total.get((mp, m))
-            if x is None:
-                x = np.zeros(speeds.size, dtype=complex)
-            sp.append(speeds)
-            pr.append(np.full(speeds.size, meas, dtype=object))
-            od.append(np.full(speeds.size, m, dtype=int))
-            amp.append(x)
-            fl.append(np.where(unstable, "unstable", ""))
-            gr.append(np.where(on_grid, "measured", "refine"))
-    return OrderTrack.from_complex(
-        source="model",
-        label=solver.base.name,
-        speed_rpm=np.concatenate(sp),
-        probe=np.concatenate(pr),
-        order=np.concatenate(od),
-        amplitude=np.concatenate(amp),
-        flags=np.concatenate(fl).astype(object),
-        extra={"grid": np.concatenate(gr).astype(object)},
-    )
-
-
-def _refine(solver, r: Resonance, u, probe_map, grid, rpm_tol, undamped) -> Resonance:
-    """Refine one predicted peak with bounded Brent on the solver's amplitude."""
-    import scipy.optimize
-
-    mp = probe_map[r.probe]
-    if r.order % 2 == 0 and "gravity" in solver.systems:
-        keys = ["gravity"]
-    else:
-        keys = [(p, a) for p in u for a in (0.0, 90.0)]
-
-    def amp(s: float) -> float:
-        x = 0.0 + 0.0j
-        for k in keys:
-            v = solver.responses(k, np.array([s])).get((mp, r.order))
-            if v is None:
-                continue
-            if k == "gravity":
-                x += v[0]
-            else:
-                up = complex(u[k[0]])
-                x += (up.real if k[1] == 0.0 else up.imag) * v[0]
-        return abs(x)
-
-    j = int(np.argmin(np.abs(grid - r.speed_rpm)))  # the grid point of the peak
-    lo, hi = float(grid[max(j - 1, 0)]), float(grid[min(j + 1, grid.size - 1)])
-    if not hi > lo:
-        return r
-    out = scipy.optimize.minimize_scalar(
-        lambda s: -amp(s), bounds=(lo, hi), method="bounded", options={"xatol": rpm_tol}
-    )
-    s_pk, a_pk = float(out.x), float(-out.fun)
-    if undamped:
-        return dataclasses.replace(
-            r,
-            speed_rpm=s_pk,
-            amplitude_m=math.inf,
-            band_rpm=None,
-            uncertainty_rpm=rpm_tol,
-            amplification_factor=math.inf,
-            unbounded=True,
-        )
-    band = r.band_rpm
-    if band is None:
-        band = half_power_band(np.array([lo, s_pk, hi]), np.array([amp(lo), a_pk, amp(hi)]), 1)
-    af = s_pk / (band[1] - band[0]) if band is not None else math.nan
-    return dataclasses.replace(
-        r,
-        speed_rpm=s_pk,
-        amplitude_m=a_pk,
-        band_rpm=band,
-        uncertainty_rpm=rpm_tol,
-        amplification_factor=af,
     )

@@ -40,7 +40,7 @@ def test_no_common_probe_lists_both_sides():
 
 
 def test_probe_matched_by_direction():
-    from rotorlab.correlate.predict import match_probes
+    from rotorlab.correlate.predict_inputs import match_probes
     from rotorlab.model import load_model
 
     sys = load_model(MODELS / "laval2dof_rigid.toml").assemble()
