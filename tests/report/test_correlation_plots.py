@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from rotorlab.ordertrack import OrderTrack
-from rotorlab.viz import correlation_plots as cp
+from rotorlab.viz import bode_plots as cp
+from rotorlab.viz.correlation_plots import correlation_figures
 
 
 def test_phase_window_keeps_points_off_the_wrap_edge():
@@ -89,7 +90,7 @@ def test_polar_radius_clipped_to_measured_when_prediction_explodes():
 
 
 def test_figure_set_of_a_result(make_result):
-    specs = cp.correlation_figures(make_result())
+    specs = correlation_figures(make_result())
     names = [s.name for s in specs]
     assert names == [
         "bode_disk_y_1X.png",
