@@ -35,7 +35,8 @@ def main(argv: list[str] | None = None) -> int:
     from rotorlab.model.system import PeriodicMatrix
     from rotorlab.rig import simulate
     from rotorlab.rig.integrate import LinearRig
-    from rotorlab.rig.profile import RPM, SpeedProfile
+    from rotorlab.rig.profile import SpeedProfile
+    from rotorlab.units import RPM_TO_RAD_S as RPM
 
     models = ROOT / "analysis" / "models"
     print(

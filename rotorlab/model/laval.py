@@ -24,7 +24,7 @@ from rotorlab.model import frames
 from rotorlab.model.system import PeriodicForce, PeriodicMatrix, PeriodicSystem, ProbeMap
 
 
-def series_stiffness(k_bearing: float, k_shaft: float) -> float:
+def shaft_on_bearings_stiffness(k_bearing: float, k_shaft: float) -> float:
     """Shaft in series with two identical bearings: ``2 k_b k_s / (2 k_b + k_s)`` (eq. 3.10)."""
     return 2.0 * k_bearing * k_shaft / (2.0 * k_bearing + k_shaft)
 
@@ -189,15 +189,15 @@ class LavalRotor:
         elif self.is_circular:
             k_fixed[0] = np.diag(
                 [
-                    series_stiffness(self.k_yb, self.k_eta_s),
-                    series_stiffness(self.k_zb, self.k_zeta_s),
+                    shaft_on_bearings_stiffness(self.k_yb, self.k_eta_s),
+                    shaft_on_bearings_stiffness(self.k_zb, self.k_zeta_s),
                 ]
             )
         else:  # isotropic bearings: series stiffness constant in the rotating frame
             k_rot[0] = np.diag(
                 [
-                    series_stiffness(self.k_yb, self.k_eta_s),
-                    series_stiffness(self.k_yb, self.k_zeta_s),
+                    shaft_on_bearings_stiffness(self.k_yb, self.k_eta_s),
+                    shaft_on_bearings_stiffness(self.k_yb, self.k_zeta_s),
                 ]
             )
         parts = [

@@ -162,7 +162,7 @@ def _compliance(k: float) -> float:
     return 0.0 if math.isinf(k) else 1.0 / k
 
 
-def series_stiffness(p: LavalParameters, phi: np.ndarray, *, frame: str) -> np.ndarray:
+def stiffness_at_angle(p: LavalParameters, phi: np.ndarray, *, frame: str) -> np.ndarray:
     """Exact series shaft-bearing stiffness at shaft angles ``phi`` [rad], shape (n, 2, 2).
 
     ``phi`` is the angle of the eta axis from y. Fixed frame: eq. (3.16)-(3.17);
@@ -193,7 +193,7 @@ def fourier_stiffness(
     prev = None
     while True:
         phi = np.pi * np.arange(n) / n  # one period of 2*phi
-        A = series_stiffness(p, phi, frame=frame)
+        A = stiffness_at_angle(p, phi, frame=frame)
         c = np.fft.fft(A, axis=0) / n  # c[k] ~ coefficient of exp(-j k 2 phi)? see below
         # numpy: c[k] = mean(A_i exp(-j 2 pi k i / n)) = mean(A(phi_i) exp(-j k 2 phi_i)) -> coefficient of exp(+j k 2 phi)
         scale = float(np.linalg.norm(c[0]))

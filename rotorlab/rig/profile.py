@@ -20,8 +20,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-RPM = math.pi / 30.0  # rad/s per rpm
-
 
 @dataclass(frozen=True)
 class Piece:

@@ -27,10 +27,11 @@ from typing import Any
 import numpy as np
 
 from rotorlab.errors import RotorlabError
-from rotorlab.rig.profile import RPM, SpeedProfile, Window
+from rotorlab.rig.profile import SpeedProfile, Window
 from rotorlab.rig.sensors import KeyphasorModel, RunoutOrder, SensorModel
 from rotorlab.rig.stopper import Stopper
 from rotorlab.tomltable import TomlTable
+from rotorlab.units import RPM_TO_RAD_S
 
 STEP_KINDS = ("dwell", "stepped", "ramp", "hold", "pause", "coast")
 UNITS_OUT = {"m": 1.0, "mm": 1e-3, "um": 1e-6}
@@ -143,12 +144,12 @@ class Schedule:
     def profile(self) -> SpeedProfile:
         """The speed profile and logger windows of this schedule."""
         prof = SpeedProfile()
-        w0 = self.start_rpm * RPM
+        w0 = self.start_rpm * RPM_TO_RAD_S
         cur = w0
-        rate = self.ramp_rate_rpm_per_s * RPM
+        rate = self.ramp_rate_rpm_per_s * RPM_TO_RAD_S
         for s in self.steps:
             if s.kind == "dwell":
-                w = s.speed_rpm * RPM
+                w = s.speed_rpm * RPM_TO_RAD_S
                 if abs(w - cur) > 0:
                     prof.ramp(w, rate, start_rad_s=w0)
                 a, b = prof.hold(s.settle_s, start_rad_s=w0)
@@ -157,24 +158,26 @@ class Schedule:
                 prof.windows.append(Window(a, b, "dwell", s.speed_rpm))
                 cur = w
             elif s.kind == "ramp":
-                a, b = prof.ramp(s.speed_rpm * RPM, s.rate_rpm_per_s * RPM, start_rad_s=w0)
+                a, b = prof.ramp(
+                    s.speed_rpm * RPM_TO_RAD_S, s.rate_rpm_per_s * RPM_TO_RAD_S, start_rad_s=w0
+                )
                 if s.logged and b > a:
                     prof.windows.append(Window(a, b, "ramp"))
-                cur = s.speed_rpm * RPM
+                cur = s.speed_rpm * RPM_TO_RAD_S
             elif s.kind == "pause":
                 prof.pauses.append(prof.hold(s.duration_s, start_rad_s=w0))
             elif s.kind == "hold":
                 prof.hold(s.duration_s, start_rad_s=w0)
             elif s.kind == "coast":
                 a, b = prof.coast(
-                    s.speed_rpm * RPM,
+                    s.speed_rpm * RPM_TO_RAD_S,
                     tau_s=s.time_constant_s,
-                    decel_rad_s2=s.rate_rpm_per_s * RPM,
+                    decel_rad_s2=s.rate_rpm_per_s * RPM_TO_RAD_S,
                     start_rad_s=w0,
                 )
                 if s.logged and b > a:
                     prof.windows.append(Window(a, b, "coast"))
-                cur = s.speed_rpm * RPM
+                cur = s.speed_rpm * RPM_TO_RAD_S
         if not prof.pieces:
             prof.hold(0.0, start_rad_s=w0)
         return prof

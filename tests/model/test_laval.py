@@ -14,7 +14,7 @@ import pytest
 from scipy.linalg import eig
 
 from rotorlab.model import load_model
-from rotorlab.model.laval import LavalRotor, series_stiffness
+from rotorlab.model.laval import LavalRotor, shaft_on_bearings_stiffness
 from rotorlab.model.rotor import Bearing, Disk
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
@@ -89,7 +89,9 @@ def test_circular_shaft_anisotropic_bearings_fixed_frame():
     k = lav.assemble().K.harmonics(0.0)[0]
     # eq. 3.10: 2 k_b k_s / (2 k_b + k_s) per direction
     np.testing.assert_allclose(
-        np.diag(k), [series_stiffness(11520.0, ks), series_stiffness(9.33e7, ks)], rtol=1e-14
+        np.diag(k),
+        [shaft_on_bearings_stiffness(11520.0, ks), shaft_on_bearings_stiffness(9.33e7, ks)],
+        rtol=1e-14,
     )
     # the same rotor seen rotating is periodic (eq. 3.12)
     assert lav.assemble("rotating").max_harmonic == 1

@@ -13,7 +13,7 @@ from rotorlab.model.laval_periodic import (
     laval_parameters,
     laval_periodic_system,
     linearized_stiffness,
-    series_stiffness,
+    stiffness_at_angle,
 )
 
 E, L = 2.1e11, 0.446
@@ -60,7 +60,7 @@ def test_exact_fixed_frame_matches_thesis_closed_form_3_17():
         K12 = -4 * kyb * kzb * dks * math.sin(a2)
         K22 = 2 * kzb * (2 * kyb * k0s + k0s**2 - dks**2 - 2 * kyb * dks * math.cos(a2))
         ref = np.array([[K11, K12], [K12, K22]]) / Kd
-        got = series_stiffness(F1, np.array([phi]), frame="fixed")[0]
+        got = stiffness_at_angle(F1, np.array([phi]), frame="fixed")[0]
         np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
 
 
@@ -72,7 +72,7 @@ def test_fourier_series_reconstructs_exact_matrix_both_frames():
         sysm = laval_periodic_system(F1, frame=frame)
         for t in rng.uniform(0, 1, 5):
             phi = omega * t  # rotation_sign = +1
-            exact = series_stiffness(F1, np.array([phi]), frame=frame)[0]
+            exact = stiffness_at_angle(F1, np.array([phi]), frame=frame)[0]
             K = sysm.K.evaluate(omega, t)
             if frame == "rotating":
                 K = K + 2.125 * omega**2 * np.eye(2)  # remove the centrifugal term -m Omega^2
@@ -82,8 +82,8 @@ def test_fourier_series_reconstructs_exact_matrix_both_frames():
 def test_rotating_and_fixed_stiffness_are_the_same_spring():
     # K_fixed(t) = R(phi) k_rot(t) R(phi)^T: the same series spring seen in two frames
     for phi in np.linspace(0.1, 3.0, 5):
-        kf = series_stiffness(F1, np.array([phi]), frame="fixed")[0]
-        kr = series_stiffness(F1, np.array([phi]), frame="rotating")[0]
+        kf = stiffness_at_angle(F1, np.array([phi]), frame="fixed")[0]
+        kr = stiffness_at_angle(F1, np.array([phi]), frame="rotating")[0]
         R = _rot(phi)
         np.testing.assert_allclose(R @ kr @ R.T, kf, rtol=1e-12, atol=1e-9)
 

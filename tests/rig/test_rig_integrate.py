@@ -21,8 +21,9 @@ import pytest
 from rotorlab.model import load_model
 from rotorlab.rig import schedule_from_dict, simulate
 from rotorlab.rig.integrate import LinearRig, integrate
-from rotorlab.rig.profile import RPM, SpeedProfile
+from rotorlab.rig.profile import SpeedProfile
 from rotorlab.signal.track import track
+from rotorlab.units import RPM_TO_RAD_S as RPM
 
 MODELS = Path(__file__).resolve().parents[2] / "analysis" / "models"
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rotorlab.rig import ScheduleError, load_schedule
-from rotorlab.rig.profile import RPM
+from rotorlab.units import RPM_TO_RAD_S as RPM
 
 GOOD = """
 [logger]
