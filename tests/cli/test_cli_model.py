@@ -155,7 +155,7 @@ def test_periodic_model_runs_with_hill_options(capsys):
 
 def test_stability_tongues_flag_finds_the_narrow_tongue(capsys):
     # F.1 Laval 2-DOF, exact series stiffness, undamped: a parametric tongue only ~0.001 rpm
-    # wide at 391.8137-391.8149 rpm (narrow_unstable_ranges, confirmed in H3's tests by an
+    # wide at 391.8137-391.8149 rpm (narrow_unstable_ranges, confirmed in tests/solve by an
     # independent solve_ivp monodromy). A 10 rpm grid alone cannot see it (growth is exactly
     # 0 around it); --tongues must find it end to end. Edges within 0.005 rpm (xtol 1e-5 rad/s
     # = 1e-4 rpm inside the search; the width check also rejects a grid-cell-wide "range").
@@ -171,7 +171,7 @@ def test_stability_tongues_flag_finds_the_narrow_tongue(capsys):
 
 
 def test_campbell_csv_and_plot_together(capsys, tmp_path):
-    # README/issue usage: one run writes both the CSV and the PNG; --json cannot be combined
+    # README usage: one run writes both the CSV and the PNG; --json cannot be combined
     csv, png = tmp_path / "c.csv", tmp_path / "c.png"
     code, out, err = run(
         capsys, "campbell", RIGID2, "--rpm", "0:1500:100", "--csv", str(csv), "--plot", str(png)

@@ -165,7 +165,7 @@ def test_parameters_from_object_and_errors():
 
 
 def test_model_file_laval2dof_aniso_assembles_through_this_module():
-    # H1's LavalRotor delegates the periodic case here; the shipped F.1 model file must give
+    # LavalRotor (rotorlab.model.laval) delegates the periodic case here; the shipped F.1 model file must give
     # the same matrices as the parameters typed from Appendix F.1 (1e-12 relative) and keep
     # its probes and loads.
     from pathlib import Path

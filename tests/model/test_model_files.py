@@ -67,7 +67,7 @@ def test_laval_rigid_fe_matches_table_7_1_euler_bernoulli():
     s = r.assemble()
     assert s.frame == "rotating" and not s.is_periodic
     # Table 7.1, E-B column (rotating-frame natural frequencies, 2 decimals printed):
-    # 0.01 rad/s tolerance as in the issue
+    # 0.01 rad/s tolerance (the table's last printed digit)
     for rpm, (w1, w2) in {
         500: (39.58, 145.92),
         700: (17.97, 166.74),
@@ -119,7 +119,7 @@ TABLE_7_1 = {
 
 @pytest.mark.parametrize("theory", sorted(TABLE_7_1))
 def test_laval_rigid_table_7_1_all_theories(theory):
-    # 0.01 rad/s (issue tolerance; the table prints 2 decimals). Timoshenko uses the file's
+    # 0.01 rad/s (the table prints 2 decimals). Timoshenko uses the file's
     # shear coefficient 0.82 (fitted, see the file header) and G = E/2.6.
     r = dataclasses.replace(load_model(MODELS / "laval_rigid.toml"), beam_theory=theory)
     s = r.assemble("rotating")
@@ -136,8 +136,8 @@ def test_f2_uniform_rigid_zero_frequency_speeds():
     # With rigid bearings the rotating-frame system is constant; a rotating-frame natural
     # frequency vanishes where det(K0 + Omega^2 K2) = 0. Section 7.2.1.1: these speeds are the
     # unbalance resonances 1190/1540 and 2.2e4/2.8e4 rpm and the edges of the unstable ranges
-    # 1190-1540, 1.9e4-2.5e4, 2.2e4-2.8e4 rpm. Tolerance 1 % (issue), Timoshenko with assumed
-    # G = E/2.6 and Cowper's shear coefficient.
+    # 1190-1540, 1.9e4-2.5e4, 2.2e4-2.8e4 rpm. Tolerance 1 % (the text quotes 2-3 significant
+    # figures), Timoshenko with assumed G = E/2.6 and Cowper's shear coefficient.
     from scipy.linalg import eigvals
 
     s = load_model(MODELS / "f2_uniform_rigid.toml").assemble("rotating")

@@ -120,7 +120,7 @@ def test_fifty_element_assembly_is_fast():
         gravity=9.81,
     )
     best = min(_timed(r.assemble, "fixed") for _ in range(3))
-    assert best < 0.1  # [s] issue requirement (measured ~0.02 s on a loaded 2-core machine)
+    assert best < 0.1  # [s] required assembly time (measured ~0.02 s on a loaded 2-core machine)
 
 
 def _timed(fn, *args):

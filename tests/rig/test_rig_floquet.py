@@ -5,7 +5,7 @@ constant speed. Its radius at the disk is ``r(t)^2 = e^{2 sigma t} Q(t)`` once t
 the largest real part of the exponent dominate, ``Q`` a trigonometric sum over their
 frequencies and 2 Omega images; sigma is fitted by variable projection over the stretch
 where ``r`` grows from 1e-4 to 1e-3 m (decay: from 1e-3 m down for 6 s). The fitted slope must equal the largest real part of the Floquet
-exponents (rotorlab.solve.floquet.eigen_floquet) within 2 % (the issue's bound; measured
+exponents (rotorlab.solve.floquet.eigen_floquet) within 2 % (the required bound; measured
 better than 0.1 %). Inside the range the stopper then holds the rotor: the radius stays
 within the clearance plus the contact spring's compression at impact.
 """

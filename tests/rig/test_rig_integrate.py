@@ -9,7 +9,7 @@ fourth order). Measured ratios 15.9-16.1; accepted 13-19 (the pre-asymptotic ran
 Ramp: 400 -> 1100 rpm at 25 rpm/s through the two resonances of the damped anisotropic
 rotor (668, 903 rpm), tracked by ``rotorlab.signal.track.track``'s ramp path at the
 logger rate 1 kHz (step 1 ms) and at 4 substeps (0.25 ms): the tracked 1X complex
-amplitudes must agree to 1e-3 of the largest 1X (the issue's bound).
+amplitudes must agree to 1e-3 of the largest 1X (the required bound).
 """
 
 import dataclasses

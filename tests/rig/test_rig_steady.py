@@ -7,7 +7,7 @@ harmonic balance of the same model and the same loads (unbalance + gravity). The
 damping is raised so that the start transient has decayed below 1e-6 of the response
 when the record starts (decay rate d / 2m = 4.7 1/s for the Laval rotor, settle 6 s:
 e^-28); the remaining error is the integrator's, measured 1e-7..4e-6 (Laval, FE) at
-h = 0.5 ms, so 1e-4 is the issue's bound with margin.
+h = 0.5 ms, so the bound 1e-4 holds with margin.
 """
 
 import dataclasses
