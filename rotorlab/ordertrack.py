@@ -162,28 +162,33 @@ class OrderTrack:
             mask &= self.probe == probe
         if order is not None:
             mask &= self.order == order
-        return self._take(mask)
+        return self.take(mask)
 
     def subset(self, mask: np.ndarray) -> OrderTrack:
         """The rows where the (N,) bool ``mask`` is true (extra columns included)."""
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != (len(self),):
             raise ValueError(f"mask has shape {mask.shape}, expected ({len(self)},)")
-        return self._take(mask)
+        return self.take(mask)
 
-    def _take(self, mask: np.ndarray) -> OrderTrack:
+    def take(self, index: np.ndarray) -> OrderTrack:
+        """The rows picked by ``index``: a bool mask or integer row numbers (in their
+        order, e.g. a sort order); extra columns included. No shape check (see
+        :meth:`subset` for a checked mask)."""
         return OrderTrack(
             source=self.source,
             label=self.label,
-            speed_rpm=self.speed_rpm[mask],
-            probe=self.probe[mask],
-            order=self.order[mask],
-            amplitude_m=self.amplitude_m[mask],
-            phase_deg=self.phase_deg[mask],
-            flags=self.flags[mask],
-            extra={k: v[mask] for k, v in self.extra.items()},
+            speed_rpm=self.speed_rpm[index],
+            probe=self.probe[index],
+            order=self.order[index],
+            amplitude_m=self.amplitude_m[index],
+            phase_deg=self.phase_deg[index],
+            flags=self.flags[index],
+            extra={k: v[index] for k, v in self.extra.items()},
             phase_convention=self.phase_convention,
         )
+
+    _take = take  # the former private name, still used by tests/correlate
 
     @staticmethod
     def concat(tracks: Sequence[OrderTrack]) -> OrderTrack:

@@ -10,6 +10,8 @@ Modules (import what you need; nothing heavy is imported here):
 * :mod:`~rotorlab.signal.vkf` -- Vold-Kalman order filter;
 * :mod:`~rotorlab.signal.nonsync`, :mod:`~rotorlab.signal.flags` -- non-synchronous content, flags;
 * :mod:`~rotorlab.signal.orbit` -- orbits, full spectrum, waterfall;
-* :mod:`~rotorlab.signal.track` -- the driver ``track(recording, ...) -> MeasuredTrack``
+* :mod:`~rotorlab.signal.track` -- the driver ``track(recording, ...) -> MeasuredTrack``, its steps in
+  :mod:`~rotorlab.signal.reference`, :mod:`~rotorlab.signal.dwell`, :mod:`~rotorlab.signal.ramp`,
+  :mod:`~rotorlab.signal.pairs`, :mod:`~rotorlab.signal.readahead` (options: :mod:`~rotorlab.signal.options`)
   (:mod:`~rotorlab.signal.measured`).
 """

@@ -393,3 +393,10 @@ def tacholess_speed(
     else:
         delta = 0.0
     return float((f[k] + delta * (f[1] - f[0])) * TWO_PI)
+
+
+def pulses_between(pulse_times_s: np.ndarray, t_start_s: float, t_stop_s: float) -> np.ndarray:
+    """The pulses with ``t_start_s <= t <= t_stop_s`` (a view of the sorted ``pulse_times_s``)."""
+    i0 = int(np.searchsorted(pulse_times_s, t_start_s, side="left"))
+    i1 = int(np.searchsorted(pulse_times_s, t_stop_s, side="right"))
+    return pulse_times_s[i0:i1]

@@ -182,8 +182,9 @@ class MeasuredTrack:
         }
 
 
-class _Rows:
-    """Row accumulator."""
+class TrackRows:
+    """Row accumulator of the tracking driver: the columns of :attr:`MeasuredTrack.rows`
+    (plus ``_complex``, the complex order vectors, until :func:`apply_slow_roll`)."""
 
     def __init__(self) -> None:
         self.cols: dict[str, list] = {
@@ -202,6 +203,7 @@ class _Rows:
             self.cols[k] = []
 
     def add(self, **kw: Any) -> None:
+        """Append one row (column name -> value; missing columns are NaN or "")."""
         self.add_many(1, **kw)
 
     def checkpoint(self) -> int:
@@ -227,6 +229,7 @@ class _Rows:
                 v.append(np.asarray(val, dtype=object if k in _TEXT else None))
 
     def arrays(self) -> dict[str, np.ndarray]:
+        """The columns as arrays (text columns of dtype object)."""
         dtypes = {"order": int, "_complex": complex}
         out = {}
         for k, v in self.cols.items():
@@ -253,13 +256,25 @@ def _spectrum_values(sp) -> np.ndarray:
     return sp[1]
 
 
-def _slow_roll(arr, opt, notes):
+def apply_slow_roll(
+    arr: dict[str, np.ndarray], slow_roll_rpm: float, notes: list[str]
+) -> dict[str, Any] | None:
+    """Subtract the order vectors (orders >= 1) of the dwell nearest ``slow_roll_rpm``
+    from every row of ``arr`` (the :meth:`TrackRows.arrays` columns, in place),
+    combining the standard errors in quadrature; order 0 is left alone.
+
+    Returns
+    -------
+    dict or None
+        ``{"speed_rpm": dwell used, "vectors": {"probe:order": complex}}``, or ``None``
+        (and a note) when there is no dwell.
+    """
     dwell = (arr["segment"] == "dwell") & np.isfinite(arr["amplitude_m"])
     if not np.any(dwell):
         notes.append("slow roll requested but there are no dwells; not compensated")
         return None
     speeds = np.unique(arr["speed_rpm"][dwell])
-    sr = float(speeds[np.argmin(np.abs(speeds - opt.slow_roll_rpm))])
+    sr = float(speeds[np.argmin(np.abs(speeds - slow_roll_rpm))])
     ref = {}
     sel = dwell & (arr["speed_rpm"] == sr)
     for i in np.flatnonzero(sel):
@@ -287,7 +302,7 @@ def _slow_roll(arr, opt, notes):
         arr["slow_roll_rpm"][i] = sr
     notes.append(
         f"slow-roll compensation: order vectors (orders >= 1) of the dwell at {sr:.1f} rpm "
-        f"(nearest to the requested {opt.slow_roll_rpm:.1f} rpm) subtracted from every row"
+        f"(nearest to the requested {slow_roll_rpm:.1f} rpm) subtracted from every row"
     )
     return {"speed_rpm": sr, "vectors": {f"{p}:{n}": complex(v[0]) for (p, n), v in ref.items()}}
 
@@ -313,7 +328,7 @@ def _as_ordertrack(arr) -> OrderTrack:
     )
 
 
-def _unstable_ranges(arr) -> list[tuple[float, float]]:
+def unstable_ranges_of_rows(arr: dict[str, np.ndarray]) -> list[tuple[float, float]]:
     """``(first, last)`` unstable speed of every unstable range found by the shared rule
     (:func:`rotorlab.features.find_unstable_ranges`; its edges lie midway to the
     neighbouring stable speeds, these are the outermost unstable speeds)."""
@@ -325,7 +340,9 @@ def _unstable_ranges(arr) -> list[tuple[float, float]]:
     return out
 
 
-def _resonances(arr, directions_deg: dict[str, float] | None = None) -> list[Resonance]:
+def resonances_of_rows(
+    arr: dict[str, np.ndarray], directions_deg: dict[str, float] | None = None
+) -> list[Resonance]:
     """1X resonances by the shared rule (:func:`rotorlab.features.find_resonances`), at the
     dwell of the peak (the correlation refines between dwells)."""
     return find_resonances(

@@ -399,7 +399,7 @@ class ResponseResult:
             flags=np.concatenate(flags).astype(object),
         )
         idx = np.lexsort((track.order, track.probe.astype(str), track.speed_rpm))
-        return track._take(idx)
+        return track.take(idx)
 
     def to_dataframe(self) -> pd.DataFrame:
         """The order-track table (:data:`rotorlab.ordertrack.COLUMNS`)."""
