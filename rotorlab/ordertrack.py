@@ -1,4 +1,4 @@
-"""The order-track schema shared by measured and predicted data (design.md §1, §3).
+"""The order-track schema shared by measured and predicted data (docs/conventions.md).
 
 One row per (speed, probe, order). Amplitudes are 0-to-peak in metres; phases
 are *phase lags* in degrees in [0, 360): the angle of rotation from the
@@ -38,7 +38,7 @@ COLUMNS: tuple[str, ...] = (
 
 
 def phase_lag_deg(x: np.ndarray | complex) -> np.ndarray:
-    """Phase lag in degrees [0, 360) of complex amplitude(s) ``x`` (design.md §3)."""
+    """Phase lag in degrees [0, 360) of complex amplitude(s) ``x`` (docs/conventions.md)."""
     p = np.mod(-np.degrees(np.angle(x)), 360.0)
     return np.where(p >= 360.0, 0.0, p)[()]  # mod of a tiny negative angle rounds to 360.0
 

@@ -81,7 +81,27 @@ class FlagOptions:
 
 
 def growth_rate(t_s: np.ndarray, envelope: np.ndarray) -> float:
-    """Least-squares slope of ``log(envelope)`` vs time [1/s] (NaN for < 3 positive points)."""
+    """Exponential growth rate of a *measured* envelope, in 1/s.
+
+    Fits ``envelope(t) ~ C exp(sigma t)`` by least squares on ``log(envelope)`` (the
+    slope ``sigma`` of the straight line through ``(t, ln e)``), using only the finite,
+    positive envelope values. ``sigma > 0``: the envelope grows (a self-excited
+    vibration), ``sigma < 0``: it decays (a ring-down). This is the growth of the
+    recorded signal, not a property of a model (the model's growth rate is the largest
+    real part of its Floquet exponents, computed in :mod:`rotorlab.solve`).
+
+    Parameters
+    ----------
+    t_s
+        Times of the envelope values (s).
+    envelope
+        Envelope values (any positive amplitude unit: the slope does not depend on it).
+
+    Returns
+    -------
+    float
+        ``sigma`` in 1/s; NaN for fewer than 3 positive values or a zero time span.
+    """
     t = np.asarray(t_s, dtype=float)
     e = np.asarray(envelope, dtype=float)
     ok = np.isfinite(e) & (e > 0)

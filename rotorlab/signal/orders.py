@@ -1,6 +1,6 @@
 """Synchronous order estimation over an integer number of revolutions (dwells).
 
-Signal model (design.md §3)::
+Signal model (docs/conventions.md)::
 
     x(t) = X0 + sum_n A_n cos(n theta(t) - phi_n) + residual
 

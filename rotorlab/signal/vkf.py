@@ -8,7 +8,7 @@ is estimated by penalised least squares::
 (data equation: demodulated signal; structural equation: the envelope is smooth, its
 second difference small). The normal equations ``(I + r^2 D'D) c = 2 x exp(-j n theta)``
 form a pentadiagonal system, solved in O(N) with ``scipy.linalg.solveh_banded``.
-``|c|`` is the 0-peak amplitude and ``-arg c`` the phase lag (design.md §3) at every sample,
+``|c|`` is the 0-peak amplitude and ``-arg c`` the phase lag (docs/conventions.md) at every sample,
 so the filter follows fast run-ups without a block length: its time resolution is set by
 the bandwidth only. Orders are filtered independently (the uncoupled VKF), which is
 accurate when they are separated by much more than the bandwidth.

@@ -1,4 +1,4 @@
-"""Dwell order estimation against explicit truth signals (acceptance: issue 5)."""
+"""Dwell order estimation against explicit truth signals (acceptance)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Driver-level acceptance (issue 5): Recording -> track() -> rows, flags, evidence."""
+"""Driver-level acceptance: Recording -> track() -> rows, flags, evidence."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Regression (rotorlab issue 5 follow-up): clean stepped run-ups get no false flags.
+"""Regression: clean stepped run-ups get no false flags.
 
 The bundled sample (analysis/make_sample_recording.py) had every dwell flagged
 ``transient`` and a non-synchronous RMS growing with speed: the unfitted higher
