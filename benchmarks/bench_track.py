@@ -11,10 +11,16 @@ rotorlab's writer. Then, each in a fresh interpreter and in the same run:
 Libraries are imported before timing and each operation is timed as the best of
 3 runs in the same interpreter (steady state, OS file cache warm for both).
 
-Throughput = samples (both probes) / wall time. Target: track >= 50 % of read. The CPU
-time of the process (``time.process_time``, all threads) is printed too: on a shared,
-loaded machine the wall-clock ratio swings with the load (and the read-ahead thread then
-overlaps nothing), the CPU ratio does not.
+Throughput = samples (both probes) / wall time (target: track >= 50 % of read). The CPU
+time of the process (``time.process_time``, all threads) is the load-independent figure:
+on a shared, loaded machine the wall-clock ratio swings with the load (and the read-ahead
+thread then overlaps nothing), the CPU ratio does not. Printed per length: the CPU ratio
+read/track (tracking costs at most as much CPU as reading when it is >= 100 %) and the
+CPU of the tracking work alone, track - read (``track()`` reads every sample through the
+same reader), as a fraction of the reading.
+
+The children import the ``rotorlab`` of this checkout (the directory above
+``benchmarks/``), not an installed copy.
 Wall time is taken in an untraced interpreter; peak memory = ``tracemalloc``
 peak during the same operation in a second interpreter (numpy buffers are traced); "flat in recording length" means the peak at 2x the length is within
 1.25x of the peak at 1x.
@@ -32,9 +38,13 @@ import sys
 import time
 from pathlib import Path
 
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:  # measure this checkout's rotorlab, not an installed one
+    sys.path.insert(0, str(ROOT))
+
 FS = 20_000.0
 DWELL_S, RAMP_S = 25.0, 5.0
-REPEATS = 3  # best of 3 (same for read and track): steady-state throughput
+REPEATS = 5  # best of 5 (same for read and track): steady-state throughput
 
 
 def _make(path: Path, duration_s: float) -> None:
@@ -101,6 +111,8 @@ def _child(mode: str, path: str, trace: bool) -> None:
     from rotorlab.io import read_recording
     from rotorlab.signal.track import track
 
+    read_cpu = [0.0]  # CPU of the reads inside track() (per-thread clock: the read-ahead thread)
+
     def op(rec):
         if mode == "read":
             acc = 0.0
@@ -112,15 +124,29 @@ def _child(mode: str, path: str, trace: bool) -> None:
 
     with read_recording(path) as rec:
         n = sum(i.n_samples for i in rec.probes.values())
+        read_many = rec.read_many
+
+        def timed_read_many(*a, **k):
+            c = time.thread_time()
+            try:
+                return read_many(*a, **k)
+            finally:
+                read_cpu[0] += time.thread_time() - c
+
+        rec.read_many = timed_read_many
         best = best_cpu = float("inf")
+        best_read_cpu = 0.0
         for _ in range(1 if trace else REPEATS):
             if trace:
                 tracemalloc.start()
+            read_cpu[0] = 0.0
             c0 = time.process_time()
             t0 = time.perf_counter()
             rows = op(rec)
             best = min(best, time.perf_counter() - t0)
-            best_cpu = min(best_cpu, time.process_time() - c0)
+            cpu = time.process_time() - c0
+            if cpu < best_cpu:
+                best_cpu, best_read_cpu = cpu, read_cpu[0]
             peak = tracemalloc.get_traced_memory()[1] if trace else 0
             if trace:
                 tracemalloc.stop()
@@ -131,6 +157,7 @@ def _child(mode: str, path: str, trace: bool) -> None:
                 "samples": n,
                 "seconds": best,
                 "cpu_seconds": best_cpu,
+                "read_cpu_seconds": best_read_cpu,
                 "peak_bytes": peak,
                 "rows": rows,
             }
@@ -184,18 +211,28 @@ def main() -> int:
         results[L] = (rd, tr)
         r_tp = rd["samples"] / rd["seconds"] / 1e6
         t_tp = tr["samples"] / tr["seconds"] / 1e6
+        rc, tc = rd["cpu_seconds"], tr["cpu_seconds"]
         print(
             f"{L:5.0f} s: read {r_tp:7.2f} MS/s ({rd['seconds']:.2f} s, peak {rd['peak_bytes'] / 1e6:.1f} MB) | "
             f"track {t_tp:7.2f} MS/s ({tr['seconds']:.2f} s, peak {tr['peak_bytes'] / 1e6:.1f} MB, "
-            f"{tr['rows']} rows) | track/read = {t_tp / r_tp * 100:5.1f} % "
-            f"(CPU time: read {rd['cpu_seconds']:.3f} s, track {tr['cpu_seconds']:.3f} s, "
-            f"{rd['cpu_seconds'] / tr['cpu_seconds'] * 100:5.1f} %)"
+            f"{tr['rows']} rows) | track/read = {t_tp / r_tp * 100:5.1f} % (wall)"
+        )
+        print(
+            f"         CPU time: read {rc:.3f} s, track {tc:.3f} s | CPU ratio read/track = "
+            f"{rc / tc * 100:5.1f} % | tracking work (track - read) = {tc - rc:.3f} s = "
+            f"{(tc - rc) / rc * 100:5.1f} % of the read | reads inside track() "
+            f"{tr['read_cpu_seconds']:.3f} s CPU"
         )
     (_r1, t1), (r2, t2) = results[lengths[0]], results[lengths[1]]
     ratio = (t2["samples"] / t2["seconds"]) / (r2["samples"] / r2["seconds"])
+    cpu = r2["cpu_seconds"] / t2["cpu_seconds"]
     mem = t2["peak_bytes"] / t1["peak_bytes"]
     print(
         f"throughput target (track >= 50 % of read at {lengths[1]:.0f} s): {'met' if ratio >= 0.5 else 'NOT met'} ({ratio * 100:.1f} %)"
+    )
+    print(
+        f"CPU target (read/track >= 100 % at {lengths[1]:.0f} s): {'met' if cpu >= 1.0 else 'NOT met'} "
+        f"({cpu * 100:.1f} %; tracking work alone {(t2['cpu_seconds'] - r2['cpu_seconds']) / r2['cpu_seconds'] * 100:.1f} % of the read)"
     )
     print(
         f"peak memory {lengths[1]:.0f} s / {lengths[0]:.0f} s = {mem:.2f} (flat if <= 1.25): {'met' if mem <= 1.25 else 'NOT met'}"

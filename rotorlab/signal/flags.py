@@ -107,7 +107,10 @@ def growth_rate(t_s: np.ndarray, envelope: np.ndarray) -> float:
     ok = np.isfinite(e) & (e > 0)
     if ok.sum() < 3 or np.ptp(t[ok]) <= 0:
         return float("nan")
-    return float(np.polyfit(t[ok] - t[ok].mean(), np.log(e[ok]), 1)[0])
+    tc = t[ok] - t[ok].mean()
+    y = np.log(e[ok])
+    # closed-form straight-line least squares (numpy.polyfit(tc, y, 1)[0] to rounding)
+    return float(np.dot(tc, y - y.mean()) / np.dot(tc, tc))
 
 
 def clip_fraction(x: np.ndarray) -> float:
@@ -115,15 +118,41 @@ def clip_fraction(x: np.ndarray) -> float:
     return clip_stats(x)[0]
 
 
+#: Samples per block of :func:`clip_stats` (block extremes; cache-sized).
+CLIP_BLOCK = 4096
+
+
 def clip_stats(x: np.ndarray) -> tuple[float, float, float]:
-    """``(clip_fraction(x), min(x), max(x))`` with one pass for each extreme."""
+    """``(clip_fraction(x), min(x), max(x))``.
+
+    The samples within ``1e-12`` (relative) of the maximum and of the minimum are
+    counted. The extremes are taken per block of :data:`CLIP_BLOCK` samples; only the
+    blocks whose extreme reaches the global one are scanned again for the counts (an
+    unclipped signal has one or a few such blocks), so a long window costs about two
+    passes instead of four. The result equals the plain count over all samples.
+    """
     x = np.asarray(x)
     if x.size == 0:
         return 0.0, float("nan"), float("nan")
-    hi, lo = x.max(), x.min()
+    m = x.size // CLIP_BLOCK * CLIP_BLOCK
+    if m < 4 * CLIP_BLOCK or x.ndim != 1:
+        hi, lo = x.max(), x.min()
+        tol = 1e-12 * max(abs(hi), abs(lo), 1e-300)
+        frac = max(np.count_nonzero(x >= hi - tol), np.count_nonzero(x <= lo + tol)) / x.size
+        return float(frac), float(lo), float(hi)
+    blocks = x[:m].reshape(-1, CLIP_BLOCK)
+    bhi, blo = blocks.max(axis=1), blocks.min(axis=1)
+    tail = x[m:]
+    hi = max(bhi.max(), tail.max()) if tail.size else bhi.max()
+    lo = min(blo.min(), tail.min()) if tail.size else blo.min()
     tol = 1e-12 * max(abs(hi), abs(lo), 1e-300)
-    frac = max(np.count_nonzero(x >= hi - tol), np.count_nonzero(x <= lo + tol)) / x.size
-    return float(frac), float(lo), float(hi)
+    n_hi = np.count_nonzero(blocks[bhi >= hi - tol] >= hi - tol) + np.count_nonzero(
+        tail >= hi - tol
+    )
+    n_lo = np.count_nonzero(blocks[blo <= lo + tol] <= lo + tol) + np.count_nonzero(
+        tail <= lo + tol
+    )
+    return float(max(n_hi, n_lo) / x.size), float(lo), float(hi)
 
 
 def point_flags(

@@ -80,6 +80,18 @@ def welch_psd(x: np.ndarray, sample_rate_hz: float, nperseg: int) -> tuple[np.nd
     return SFT.f, (pxx.mean(axis=-2) if pxx.shape[-2] > 1 else pxx[..., 0, :])
 
 
+def _is_order(near: np.ndarray, order_set: np.ndarray) -> np.ndarray:
+    """``numpy.isin(near, order_set)`` for integer-valued ``near`` and positive integer
+    ``order_set``, by a lookup table (``isin`` hashes ``near`` on every call, which
+    cost more than the Welch PSD of a dwell)."""
+    if order_set.size == 0:
+        return np.zeros(near.shape, dtype=bool)
+    lut = np.zeros(int(order_set[-1]) + 2, dtype=bool)
+    lut[order_set] = True
+    k = np.clip(near, 0, lut.size - 1).astype(np.int64)
+    return lut[k] & (near >= 0) & (near < lut.size - 1)
+
+
 def nonsync_content(
     residual: np.ndarray,
     sample_rate_hz: float,
@@ -124,11 +136,11 @@ def nonsync_content(
     f, pxx = welch_psd(R2 - R2.mean(axis=-1, keepdims=True), sample_rate_hz, nper)
     df = f[1] - f[0]
     mask = f >= (f_min_hz if f_min_hz is not None else rotation_hz / 4.0)
-    order_set = np.unique([int(m) for m in orders if m > 0])
+    order_set = np.array(sorted({int(m) for m in orders if m > 0}), dtype=np.int64)
     if exclude_bins * df < 0.5 * rotation_hz:  # vectorised: the nearest order line only
         near = np.rint(f / rotation_hz)
         close = np.abs(f - near * rotation_hz) <= exclude_bins * df
-        mask &= ~(close & np.isin(near, order_set))
+        mask &= ~(close & _is_order(near, order_set))
     else:
         for m in order_set:
             mask &= np.abs(f - m * rotation_hz) > exclude_bins * df
