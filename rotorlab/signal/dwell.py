@@ -24,11 +24,11 @@ from rotorlab.signal.measured import TrackRows
 from rotorlab.signal.nonsync import nonsync_content
 from rotorlab.signal.orbit import OrderOrbit, order_orbit, to_yz
 from rotorlab.signal.orders import fit_orders, shaft_angle
-from rotorlab.signal.segment import Segment
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotorlab.io import Recording, Signal
     from rotorlab.signal.options import TrackOptions
+    from rotorlab.signal.segment import Segment
 
 __all__ = ["DwellFit", "dwell_pulses", "dwell_spectra", "skipped_dwell", "track_dwell"]
 

@@ -16,11 +16,11 @@ from rotorlab.signal.angle import AngleSignal, angle_resample, block_orders
 from rotorlab.signal.flags import clip_stats, point_flags
 from rotorlab.signal.keyphasor import pulses_between
 from rotorlab.signal.measured import TrackRows
-from rotorlab.signal.segment import Segment
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotorlab.io import Signal
     from rotorlab.signal.options import TrackOptions
+    from rotorlab.signal.segment import Segment
 
 __all__ = ["ramp_windows", "track_ramp"]
 
