@@ -1,4 +1,4 @@
-"""The order-track schema shared by measured and predicted data (design.md §1, §3).
+"""The order-track schema shared by measured and predicted data (docs/conventions.md).
 
 One row per (speed, probe, order). Amplitudes are 0-to-peak in metres; phases
 are *phase lags* in degrees in [0, 360): the angle of rotation from the
@@ -38,7 +38,7 @@ COLUMNS: tuple[str, ...] = (
 
 
 def phase_lag_deg(x: np.ndarray | complex) -> np.ndarray:
-    """Phase lag in degrees [0, 360) of complex amplitude(s) ``x`` (design.md §3)."""
+    """Phase lag in degrees [0, 360) of complex amplitude(s) ``x`` (docs/conventions.md)."""
     p = np.mod(-np.degrees(np.angle(x)), 360.0)
     return np.where(p >= 360.0, 0.0, p)[()]  # mod of a tiny negative angle rounds to 360.0
 
@@ -162,28 +162,33 @@ class OrderTrack:
             mask &= self.probe == probe
         if order is not None:
             mask &= self.order == order
-        return self._take(mask)
+        return self.take(mask)
 
     def subset(self, mask: np.ndarray) -> OrderTrack:
         """The rows where the (N,) bool ``mask`` is true (extra columns included)."""
         mask = np.asarray(mask, dtype=bool)
         if mask.shape != (len(self),):
             raise ValueError(f"mask has shape {mask.shape}, expected ({len(self)},)")
-        return self._take(mask)
+        return self.take(mask)
 
-    def _take(self, mask: np.ndarray) -> OrderTrack:
+    def take(self, index: np.ndarray) -> OrderTrack:
+        """The rows picked by ``index``: a bool mask or integer row numbers (in their
+        order, e.g. a sort order); extra columns included. No shape check (see
+        :meth:`subset` for a checked mask)."""
         return OrderTrack(
             source=self.source,
             label=self.label,
-            speed_rpm=self.speed_rpm[mask],
-            probe=self.probe[mask],
-            order=self.order[mask],
-            amplitude_m=self.amplitude_m[mask],
-            phase_deg=self.phase_deg[mask],
-            flags=self.flags[mask],
-            extra={k: v[mask] for k, v in self.extra.items()},
+            speed_rpm=self.speed_rpm[index],
+            probe=self.probe[index],
+            order=self.order[index],
+            amplitude_m=self.amplitude_m[index],
+            phase_deg=self.phase_deg[index],
+            flags=self.flags[index],
+            extra={k: v[index] for k, v in self.extra.items()},
             phase_convention=self.phase_convention,
         )
+
+    _take = take  # the former private name, still used by tests/correlate
 
     @staticmethod
     def concat(tracks: Sequence[OrderTrack]) -> OrderTrack:
