@@ -78,7 +78,7 @@ def metrics_dict(result: Any, *, files: dict[str, Any] | None = None) -> dict[st
         Names of the files written next to metrics.json (``figures``, ``report``, ...).
     """
     from rotorlab import __version__
-    from rotorlab.correlate.result import to_jsonable
+    from rotorlab.jsonable import to_jsonable
 
     head = {
         "schema": METRICS_SCHEMA,
