@@ -15,9 +15,10 @@ that no cache of a previous call can answer):
 * plain: a bare per-speed complex solve of ``(K + j Omega C - Omega^2 M) q = F`` (numpy),
   the floor of any frequency-domain response;
 * ROSS (``ross-rotordynamics``, if importable here or with ``--ross-python PY``): the same
-  rotor built from ROSS elements (Euler-Bernoulli shaft, the disk's mass and inertias,
-  the same bearings), ``Rotor.run_unbalance_response`` on the same speeds, in a
-  subprocess with one BLAS thread.
+  rotor built from ROSS elements (Euler-Bernoulli shaft, the disk's mass and inertias, the
+  same bearings), ``Rotor.run_unbalance_response`` on the same speeds, in a worker
+  subprocess with one BLAS thread that runs one repeat when asked (interleaved too; its
+  first call, like rotorlab's, is left out of the timing).
 
 Checks printed: the new flags equal the old ones, the new response equals the plain
 solve (max relative difference), and ROSS's grid peaks sit at the same speeds.
@@ -105,8 +106,13 @@ def speeds_rad_s(n: int, repeat: int):
 # --------------------------------------------------------------------------- ROSS worker
 
 
-def ross_worker(n: int, repeats: int) -> None:
-    """Build the rotor in ROSS, time ``run_unbalance_response``, print JSON (subprocess)."""
+def ross_worker(n: int) -> None:
+    """Build the rotor in ROSS, then time one ``run_unbalance_response`` per line read.
+
+    Runs as a subprocess (``--ross-worker N``): prints ``ready`` once built, then reads a
+    repeat index per line from stdin and answers a JSON line with the time and the grid
+    peaks, so that the main process can interleave ROSS with rotorlab's repeats.
+    """
     import numpy as np
     import ross as rs
 
@@ -132,41 +138,55 @@ def ross_worker(n: int, repeats: int) -> None:
         rs.BearingElement(n=node, kxx=11520.0, kyy=9.33e7, cxx=5.0, cyy=50.0) for node in (0, 6)
     ]
     rotor = rs.Rotor(shaft, [disk], bearings)
-    times, peaks = [], []
-    for k in range(repeats):
+    print(json.dumps({"ready": True, "version": rs.__version__}), flush=True)
+    for line in sys.stdin:
+        k = int(line)
         w = speeds_rad_s(n, k)
         t0 = time.perf_counter()
         res = rotor.run_unbalance_response(
             node=3, unbalance_magnitude=2.12336e-3, unbalance_phase=0.0, frequency=w
         )
-        times.append(time.perf_counter() - t0)
+        dt = time.perf_counter() - t0
         amp = np.abs(res.forced_resp)
-        dof = rotor.number_dof
-        peaks = [
-            float(w[np.argmax(amp[3 * dof + j])] * 30.0 / np.pi) for j in (0, 1)
-        ]  # disk x (rotorlab y) and y (rotorlab z)
-    print(json.dumps({"times": times, "peaks_rpm": peaks, "version": rs.__version__}))
+        dof = rotor.number_dof  # disk x (rotorlab y) and y (rotorlab z)
+        peaks = [float(w[np.argmax(amp[3 * dof + j])] * 30.0 / np.pi) for j in (0, 1)]
+        print(json.dumps({"time": dt, "peaks_rpm": peaks}), flush=True)
 
 
-def run_ross(python: str, n: int, repeats: int) -> dict | None:
-    env = {
-        **os.environ,
-        "OPENBLAS_NUM_THREADS": "1",
-        "OMP_NUM_THREADS": "1",
-        "MKL_NUM_THREADS": "1",
-    }
-    proc = subprocess.run(
-        [python, __file__, "--ross-worker", str(n), str(repeats)],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=1800,
-    )
-    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("{")]
-    if proc.returncode != 0 or not lines:
-        print(f"ROSS run failed (exit {proc.returncode}): {proc.stderr.strip()[-400:]}")
-        return None
-    return json.loads(lines[-1])
+class RossProcess:
+    """The ROSS worker subprocess (one BLAS thread), asked for one timed run at a time."""
+
+    def __init__(self, python: str, n: int) -> None:
+        env = {
+            **os.environ,
+            "OPENBLAS_NUM_THREADS": "1",
+            "OMP_NUM_THREADS": "1",
+            "MKL_NUM_THREADS": "1",
+        }
+        self.proc = subprocess.Popen(
+            [python, __file__, "--ross-worker", str(n)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            text=True,
+            env=env,
+        )
+        self.version = self._answer().get("version", "?")
+
+    def _answer(self) -> dict:
+        for line in self.proc.stdout:
+            if line.startswith("{"):
+                return json.loads(line)
+        raise RuntimeError(f"ROSS worker ended (exit {self.proc.wait()})")
+
+    def run(self, k: int) -> dict:
+        self.proc.stdin.write(f"{k}\n")
+        self.proc.stdin.flush()
+        return self._answer()
+
+    def close(self) -> None:
+        self.proc.stdin.close()
+        self.proc.wait(timeout=60)
 
 
 # --------------------------------------------------------------------------- rotorlab
@@ -215,10 +235,10 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=None, help="interleaved repeats (default 5)")
     ap.add_argument("--ross-python", default=None, help="a Python interpreter that imports ross")
     ap.add_argument("--no-ross", action="store_true", help="skip ROSS even if importable")
-    ap.add_argument("--ross-worker", nargs=2, type=int, help=argparse.SUPPRESS)
+    ap.add_argument("--ross-worker", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.ross_worker:
-        ross_worker(*args.ross_worker)
+        ross_worker(args.ross_worker)
         return 0
     n = args.speeds or (100 if args.quick else 500)
     repeats = args.repeats or (2 if args.quick else 5)
@@ -238,9 +258,21 @@ def main() -> int:
         f"{'periodic' if system.is_periodic else 'constant'} coefficients; {n} speeds "
         f"{RPM_LO:g}-{RPM_HI:g} rpm, {repeats} interleaved repeats"
     )
+    ross_python = args.ross_python
+    if ross_python is None and not args.no_ross and importlib.util.find_spec("ross"):
+        ross_python = sys.executable
+    ross = None
+    if ross_python and not args.no_ross:
+        try:
+            ross = RossProcess(ross_python, n)
+            ross.run(repeats)  # ROSS's first call (JIT, caches) out of the timing, as below
+        except (OSError, RuntimeError) as exc:
+            print(f"ROSS worker failed: {exc}")
+            ross = None
     response_sweep(system, speeds_rad_s(8, 0))  # imports and first-call costs out of the timing
     old_default(system, speeds_rad_s(8, 0))
-    t_new, t_old, t_plain = [], [], []
+    t_new, t_old, t_plain, t_ross = [], [], [], []
+    ross_peaks: list[float] = []
     for k in range(repeats):
         w = speeds_rad_s(n, k)
         t0 = time.perf_counter()
@@ -252,14 +284,26 @@ def main() -> int:
         t0 = time.perf_counter()
         plain = plain_solve(system, w)
         t_plain.append(time.perf_counter() - t0)
+        if ross is not None:
+            answer = ross.run(k)
+            t_ross.append(answer["time"])
+            ross_peaks = answer["peaks_rpm"]
+    if ross is not None:
+        ross.close()
     med = statistics.median
     print(
         f"new default response_sweep : {med(t_new):.3f} s (eigen solves: {new.info['eigen_speeds']})"
     )
     print(f"old default (eigen/speed)  : {med(t_old):.3f} s")
     print(f"plain per-speed solve      : {med(t_plain):.3f} s")
+    if t_ross:
+        print(f"ROSS {ross.version} run_unbalance_response: {med(t_ross):.3f} s")
     print(f"ratio old / new            : {med(t_old) / med(t_new):.2f}x")
     print(f"ratio new / plain solve    : {med(t_new) / med(t_plain):.2f}x")
+    if t_ross:
+        print(f"ratio ROSS / new           : {med(t_ross) / med(t_new):.2f}x")
+    else:
+        print("ROSS: not importable here (pass --ross-python PY to compare)")
     same_flags = bool(np.array_equal(new.unstable, old_flags))
     same_peaks = [round(p.speed_rpm, 4) for p in new.peaks] == [
         round(p.speed_rpm, 4) for p in old.peaks
@@ -273,27 +317,16 @@ def main() -> int:
         f"peaks equal: {same_peaks}; 1X vs plain solve max rel. diff {rel:.1e}"
     )
     print("refined peaks [rpm]:", ", ".join(f"{p.probe} {p.speed_rpm:.3f}" for p in new.peaks))
-    ross_python = args.ross_python
-    if ross_python is None and not args.no_ross and importlib.util.find_spec("ross"):
-        ross_python = sys.executable
-    ok = same_flags and same_peaks and rel < 1e-9
-    if ross_python and not args.no_ross:
-        ross = run_ross(ross_python, n, repeats)
-        if ross is not None:
-            t_ross = med(ross["times"])
-            grid_peaks = []
-            for p in ("disk_y", "disk_z"):
-                amp = np.abs(new.probe_orders[p][1])
-                grid_peaks.append(float(new.speeds_rpm[np.argmax(amp)]))
-            print(f"ROSS {ross['version']} run_unbalance_response: {t_ross:.3f} s")
-            print(f"ratio ROSS / new           : {t_ross / med(t_new):.2f}x")
-            print(
-                f"check: grid peaks rotorlab y/z {grid_peaks[0]:.2f}/{grid_peaks[1]:.2f} rpm, "
-                f"ROSS x/y {ross['peaks_rpm'][0]:.2f}/{ross['peaks_rpm'][1]:.2f} rpm"
-            )
-    else:
-        print("ROSS: not importable here (pass --ross-python PY to compare)")
-    return 0 if ok else 1
+    if ross_peaks:
+        grid_peaks = [
+            float(new.speeds_rpm[np.argmax(np.abs(new.probe_orders[p][1]))])
+            for p in ("disk_y", "disk_z")
+        ]
+        print(
+            f"check: grid peaks rotorlab y/z {grid_peaks[0]:.2f}/{grid_peaks[1]:.2f} rpm, "
+            f"ROSS x/y {ross_peaks[0]:.2f}/{ross_peaks[1]:.2f} rpm"
+        )
+    return 0 if same_flags and same_peaks and rel < 1e-9 else 1
 
 
 if __name__ == "__main__":
