@@ -188,7 +188,6 @@ class OrderTrack:
             phase_convention=self.phase_convention,
         )
 
-    _take = take  # the former private name, still used by tests/correlate
 
     @staticmethod
     def concat(tracks: Sequence[OrderTrack]) -> OrderTrack:

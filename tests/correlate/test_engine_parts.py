@@ -238,7 +238,7 @@ def test_correlate_a_track_against_its_own_model(aniso_pred):
     meas = _as_measured(p.track)
     meas.flags = p.track.flags.copy()
     keep = np.isin(meas.speed_rpm, aniso_pred.measured_grid_rpm)
-    meas = meas._take(keep)
+    meas = meas.take(keep)
     stages = []
     r = rotorlab.correlate(
         model=MODELS / "laval2dof_aniso.toml",
