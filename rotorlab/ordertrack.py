@@ -188,7 +188,6 @@ class OrderTrack:
             phase_convention=self.phase_convention,
         )
 
-
     @staticmethod
     def concat(tracks: Sequence[OrderTrack]) -> OrderTrack:
         """Concatenate tracks of the same source (extra columns: union, NaN-filled)."""
