@@ -54,6 +54,7 @@ def test_sample_recording_script_regenerates_the_bundled_samples(tmp_path):
         assert new.metadata.dwell_setpoints_rpm == old.metadata.dwell_setpoints_rpm
 
 
+@pytest.mark.slow  # 15 s on a loaded 2-core machine
 def test_thesis_rig_script_regenerates_the_bundled_recordings(tmp_path):
     """Full generation takes ~45 s (two runs of ~650-850 s simulated), so CI runs the
     script's --fast mode: the same run up to 200 rpm, whose samples must equal the first

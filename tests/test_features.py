@@ -87,6 +87,7 @@ def test_find_unstable_ranges_on_a_model_track():
     assert r.source == "model"
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_undamped_peaks_unbounded_and_unstable_speeds_in_json():
     # laval2dof_aniso is undamped: the 2X gravity resonances (thesis 4.2: ~330 and ~450 rpm)
     # are unbounded; the JSON lists the unstable grid speeds (thesis 4.2.2 ranges ~615-990)
@@ -104,6 +105,7 @@ def test_undamped_peaks_unbounded_and_unstable_speeds_in_json():
     assert np.all((uns > 600) & (uns < 1000))
 
 
+@pytest.mark.slow  # 33 s on a loaded 2-core machine
 def test_damped_peaks_are_bounded():
     model = load_model(MODELS / "f2_uniform_elastic.toml")
     rpm = np.arange(500.0, 2500.0, 100.0)

@@ -29,6 +29,7 @@ def test_serial_is_default_and_ordered():
     assert ex.map(abs, [-3, 1, -2]) == [3, 1, 2]
 
 
+@pytest.mark.slow  # 5 s on a loaded 2-core machine
 def test_process_pool_matches_serial_exactly():
     # identical code, identical inputs -> bit-identical floats, in input order
     serial = [_growth_at(r) for r in RPMS]

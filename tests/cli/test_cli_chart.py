@@ -45,6 +45,7 @@ def test_chart_csv_and_plot(tmp_path, capsys):
     assert "unstable_fraction" in text and "wrote" in text
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_chart_npz_linearized_with_workers(tmp_path):
     from rotorlab.solve.chart import ChartResult
 

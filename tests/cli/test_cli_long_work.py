@@ -27,6 +27,7 @@ FE = "analysis/models/laval_aniso.toml"
 # ------------------------------------------------------------------ progress
 
 
+@pytest.mark.slow  # 8 s on a loaded 2-core machine
 @pytest.mark.parametrize("command", ["campbell", "stability", "response"])
 def test_progress_bar_on_a_terminal_only(cli, cli_tty, command):
     args = (command, LAVAL2, "--rpm", "0:1500:100")
@@ -42,6 +43,7 @@ def test_progress_bar_on_a_terminal_only(cli, cli_tty, command):
 # ------------------------------------------------------------------ warnings
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_convergence_warnings_become_one_cli_line_in_rpm(cli):
     # Hill with auto U does not converge below ~1 rpm on this model (U stops at 40)
     p = cli("stability", ANISO2, "--rpm", "0.2:1:0.2")
@@ -54,6 +56,7 @@ def test_convergence_warnings_become_one_cli_line_in_rpm(cli):
     assert "ConvergenceWarning" not in line and ".py:" not in line and "rad/s" not in line
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_worker_warnings_reach_the_parent(cli):
     # the same warnings, raised in worker processes, are summarised by the parent too
     p = cli("stability", ANISO2, "--rpm", "0.2:1:0.2", "--jobs", "2")
@@ -96,6 +99,7 @@ def _alive(pid: int) -> bool:
         return False
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 @pytest.mark.parametrize("group", [False, True], ids=["kill-parent", "terminal-ctrl-c"])
 def test_ctrl_c_stops_workers_at_once_and_exits_130(group):
     # a ~6000-speed Hill sweep on 2 worker processes (tens of seconds); interrupt it. A
@@ -147,6 +151,7 @@ def test_huge_grid_is_refused_before_allocating(cli):
     assert time.monotonic() - t0 < 20  # no 8 GB array was built
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_max_speeds_overrides_the_limit(cli):
     p = cli("campbell", LAVAL2, "--rpm", "0:300:100", "--max-speeds", "3", "--json")
     assert p.returncode == 2 and "4 speeds, more than the limit of 3" in p.stderr

@@ -130,6 +130,7 @@ def test_pyproject_has_a_dask_extra_and_keeps_it_in_test():
     assert any(d.startswith("dask[distributed]") for d in extras["test"])
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 @pytest.mark.parametrize(
     "argv, read",
     [
@@ -174,6 +175,7 @@ def test_missing_output_folder_is_refused_not_created(cli, tmp_path, argv):
 # ------------------------------------------------------------------ units
 
 
+@pytest.mark.slow  # 4 s on a loaded 2-core machine
 def test_track_units_one_system_per_output(cli, resonant_mcap):
     p = cli("track", resonant_mcap, "--json")
     assert p.returncode == 0
@@ -196,6 +198,7 @@ def test_track_units_one_system_per_output(cli, resonant_mcap):
     assert f"{first['amplitude_m'] * 2e6:.3g} um pk-pk" in line and " m 0-pk" not in line
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_track_csv_um_pp_converts_every_length_column(cli, tmp_path):
     import numpy as np
     import pandas as pd
@@ -231,6 +234,7 @@ def test_ingest_recover_reports_what_was_salvaged(cli, truncated):
     assert digest(truncated) == before  # the input is never modified
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_truncated_file_advice_can_be_followed(cli, truncated):
     for cmd in ("ingest", "track"):
         p = cli(cmd, truncated)

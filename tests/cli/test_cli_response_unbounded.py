@@ -4,11 +4,14 @@ unstable speeds listed (text and JSON)."""
 import json
 from pathlib import Path
 
+import pytest
+
 from rotorlab.cli import main
 
 ANISO2 = str(Path(__file__).resolve().parents[2] / "analysis" / "models" / "laval2dof_aniso.toml")
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 def test_undamped_response_text_and_json(capsys):
     assert main(["response", ANISO2, "--rpm", "300:1000:10", "--load", "gravity"]) == 0
     out = capsys.readouterr().out

@@ -44,6 +44,7 @@ def _pairs(r, status="paired"):
     return [p for p in r.range_pairs if p.status == status]
 
 
+@pytest.mark.slow  # 6 s on a loaded 2-core machine
 def test_aniso_verdict(aniso):
     # 2X gravity resonances paired (measured dwell peaks ~337/450 rpm vs predicted
     # 333.9/449.8 rpm; within 1 %: the rig's k_y is 4 % stiffer -> ~2 % at the y mode)
@@ -88,6 +89,7 @@ def test_rigid_verdict(rigid):
     assert not [q for q in rigid.resonance_pairs if q.status == "measured_only"]
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_track_and_correlation_see_the_same_features(aniso, rigid):
     # one rule: rotorlab track's ranges are the outermost unstable dwells of the
     # correlation's measured ranges (edges midway, +- half the spacing)

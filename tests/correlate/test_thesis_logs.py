@@ -82,6 +82,7 @@ def test_rigid_log_linearized_laval():
     assert rule["unstable_ranges_predicted"]["passed"] is True  # Jaccard 0.62 >= 0.5
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_aniso_log_exact_laval():
     r = rotorlab.correlate(
         model=MODELS / "laval2dof_aniso.toml",
@@ -101,6 +102,7 @@ def test_aniso_log_exact_laval():
     assert d["speed_scale"]["stiffness_factor"] == pytest.approx(d["speed_scale"]["factor"] ** 2)
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_aniso_log_linearized_laval():
     r = rotorlab.correlate(
         model=MODELS / "laval2dof_aniso.toml",

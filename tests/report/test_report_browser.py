@@ -25,6 +25,7 @@ pytestmark = [
 ]
 
 
+@pytest.mark.slow  # 14 s on a loaded 2-core machine
 def test_report_renders_in_headless_chromium(tmp_path, make_result):
     from matplotlib.image import imread
 

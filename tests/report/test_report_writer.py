@@ -26,6 +26,7 @@ def _col(parser, table, header):
     return [row[i] for row in parser.tables[table]]
 
 
+@pytest.mark.slow  # 7 s on a loaded 2-core machine
 def test_files_written_and_no_temporaries(written):
     result, d, path, _ = written
     assert path == d / "report.html"
@@ -145,6 +146,7 @@ def test_metrics_json_is_result_to_dict_with_schema(written):
     assert meta["resonance_pairs"][1]["error_rpm"] is None  # NaN -> null, strict JSON
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 def test_missing_parent_is_refused_and_dir_is_created(tmp_path, make_result, parse_html):
     result = make_result(with_update=False)
     with pytest.raises(ReportError, match="parent folder .*does not exist"):
@@ -164,6 +166,7 @@ def test_missing_parent_is_refused_and_dir_is_created(tmp_path, make_result, par
     )
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_test_log_report_has_no_measured_curves(tmp_path, make_result, parse_html):
     result = make_result(kind="testlog", with_update=False)
     out = write_report(result, tmp_path / "tl")

@@ -77,12 +77,14 @@ def aniso_track():
         return track(rec).to_dataframe(), LavalRotor(**truth)
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_track_cli_runs(tmp_path):
     out = tmp_path / "t.csv"
     assert main(["track", str(REC / "thesis_rig_rigid.mcap"), "--csv", str(out)]) == 0
     assert out.stat().st_size > 0
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 def test_unstable_flags_only_in_the_truth_ranges(aniso_track):
     df, truth = aniso_track
     st = stability(truth.assemble("fixed"), np.arange(30.0, 1400.1, 5.0) * np.pi / 30.0)

@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from rotorlab.cli import main
 from rotorlab.io import read_recording
@@ -112,6 +113,7 @@ def test_ctrl_c_leaves_no_output(tmp_path, capsys, monkeypatch):
     assert not out.exists()
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 def test_fe_model_through_the_cli(tmp_path):
     """The API and CLI take FE models too (28 DOFs, stiff: cf4 scheme), on a short run."""
     text = SCHEDULE.replace("to_rpm = 400.0", "to_rpm = 300.0").replace(

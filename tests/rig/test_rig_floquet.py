@@ -104,6 +104,7 @@ def test_growth_at_floquet_rate_until_the_stopper(name, rpm):
     assert last.max() < 1.05 * before.max()
 
 
+@pytest.mark.slow  # 1 s on a loaded 2-core machine
 @pytest.mark.parametrize(("name", "rpm"), [("laval2dof_rigid", 500.0), ("laval2dof_aniso", 1200.0)])
 def test_decay_at_floquet_rate_outside(name, rpm):
     rotor = dataclasses.replace(

@@ -101,6 +101,7 @@ def test_same_seed_same_samples_other_seed_other_noise():
     assert np.array_equal(a, b) and not np.array_equal(a, c)
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 def test_keyphasor_jitter_and_dropouts():
     rotor = _rotor(gravity=0.0)
     sched = _dwell(1200.0, revs=4000, settle=0.2, fs=500.0)

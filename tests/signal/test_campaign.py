@@ -71,6 +71,7 @@ def test_every_recording_tracked_and_errors_kept_as_rows(campaign):
     assert len(tracks) == ok.n_rows.sum()
 
 
+@pytest.mark.slow  # 6 s on a loaded 2-core machine
 def test_process_pool_and_dask_give_the_serial_result(campaign):
     import distributed
 
@@ -114,6 +115,7 @@ def test_folder_rules(tmp_path):
         expand_recordings([tmp_path / "nope.mcap"])
 
 
+@pytest.mark.slow  # 6 s on a loaded 2-core machine
 def test_cli_campaign_summary_tracks_and_errors(campaign, tmp_path, capsys):
     from rotorlab.cli import main
 

@@ -6,7 +6,10 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
 
+
+@pytest.mark.slow  # 4 s on a loaded 2-core machine
 def test_plot_chart_keeps_backend_and_pyplot_state(tmp_path):
     # Run in a fresh interpreter: the backend choice is process-global.
     code = textwrap.dedent(

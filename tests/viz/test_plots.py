@@ -51,6 +51,7 @@ def test_campbell_and_damping(system, speeds, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.png"]
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 def test_response_labels(system, speeds, tmp_path):
     from rotorlab.viz.plots import plot_response, save_response
 
@@ -107,6 +108,7 @@ def test_response_bode_defaults(system, speeds, tmp_path):
         plot_response(res_u, orders=[40])
 
 
+@pytest.mark.slow  # 7 s on a loaded 2-core machine
 def test_cli_response_orders(tmp_path, capsys):
     from rotorlab.cli import main
 
@@ -132,6 +134,7 @@ def test_mode_shape(system, tmp_path):
     assert save_figure(fig, tmp_path / "m.png").read_bytes()[:8] == PNG
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_import_does_not_load_matplotlib():
     code = "import sys, rotorlab.viz.plots, rotorlab.solve.campbell_diagram, rotorlab.solve.response; assert 'matplotlib' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
