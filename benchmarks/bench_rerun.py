@@ -2,20 +2,26 @@
 
 A stepped run-up (2 probes, 20 kHz, dwells of 25 s joined by 5 s ramps, 1X + 2X + noise,
 keyphasor) is written once to an MCAP file in /tmp with rotorlab's writer. Then, in one
-fresh interpreter:
+fresh interpreter, each operation best of REPEATS runs:
 
 * ``read``: stream every sample of both probes once with ``Recording.iter_blocks``
   (10 s blocks) -- the baseline;
 * ``log``: ``rotorlab.viz.rerun_view(recording=..., measured=..., predicted=..., save=...)``:
-  every raw sample (send_columns), speed and keyphasor, 1X/2X waveforms, per-dwell orbits,
-  spectra and vectors, and the comparison curves, written to an .rrd in /tmp.
+  every raw sample (send_columns), speed and keyphasor, 1X/2X waveforms, per-window
+  orbits, spectra and vectors, and the comparison curves, written to a new .rrd in /tmp
+  (the previous one is deleted before the timer starts). Its stages are printed from
+  ``rerun_view(stage_times=...)``;
+* ``floor``: only the raw samples, sent the way the view sends them (same blocks, columns
+  built from the sample buffers), to rerun's file sink and to its in-memory sink (no
+  encoding, no file): what rerun itself costs, with nothing of ours.
 
-The measured order track (tracked once, with spectra) and a model-side comparison track
-(1X/2X at both probes on a 2 rpm grid) are made before timing: tracking and solving are
-not logging. Libraries are imported first; each operation is the best of 2 runs. Target:
-log time <= 3 x read time. CPU time (``time.process_time``, all threads, including
-rerun's encoder threads) is printed too: on a shared machine the wall clock swings with
-the load.
+Counted in ``log``: everything ``rerun_view`` does with given tracks, including reading the
+samples again. Not counted: tracking the recording (orders, spectra) and the model
+prediction (a comparison track on a 2 rpm grid) -- they are made before timing; they are
+not logging. Libraries are imported first. The ratio is wall time (what the user waits
+for). CPU time is printed too: all threads (``time.process_time``; rerun encodes and
+writes on a background thread) and the calling thread alone (``time.thread_time``); on a
+shared machine the wall clock swings with the load, which is printed.
 
 Usage: python benchmarks/bench_rerun.py [--quick]
   --quick: a 60 s recording (full: 300 s).
@@ -25,15 +31,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
 FS = 20_000.0
 DWELL_S, RAMP_S = 25.0, 5.0
-REPEATS = 2
+REPEATS = 3
 
 
 def _make(path: Path, duration_s: float) -> None:
@@ -85,25 +95,47 @@ def _prediction(rpm_lo: float, rpm_hi: float):
     return OrderTrack.concat(parts)
 
 
-def _floor(rec) -> float:
-    """Wall time of only sending the raw samples (same blocks) to an in-memory rerun sink:
-    what rerun's send path costs before any encoding, compression or file I/O."""
+def _clock(fn, *args, **kw) -> tuple[float, float, float]:
+    """(wall, CPU of all threads, CPU of this thread) [s] of ``fn(*args, **kw)``."""
+    t0, c0, h0 = time.perf_counter(), time.process_time(), time.thread_time()
+    fn(*args, **kw)
+    return time.perf_counter() - t0, time.process_time() - c0, time.thread_time() - h0
+
+
+def _floor(rec, sink: str, out: Path) -> None:
+    """Only the raw samples, sent as the view sends them, to rerun's file or memory sink."""
+    import numpy as np
     import rerun as rr
 
-    from rotorlab.viz.rerun_signals import RAW_BLOCK_S, NsTimeColumn
+    from rotorlab.viz.rerun_signals import RAW_BLOCK_S, NsTimeColumn, scalar_column
 
     stream = rr.RecordingStream("rotorlab-bench", recording_id="floor")
-    stream.memory_recording()
-    t0 = time.perf_counter()
-    for p in rec.probes:
-        for blk in rec.iter_blocks([p], block_s=RAW_BLOCK_S):
+    if sink == "file":
+        stream.save(out)
+    else:
+        stream.memory_recording()
+    offsets = None
+    for blk in rec.iter_blocks(block_s=RAW_BLOCK_S):
+        n = blk.n_samples
+        if offsets is None or offsets.size < n + 1:
+            offsets = np.arange(n + 1, dtype=np.int32)
+            dt = np.round(np.arange(n) * (1e9 / blk.sample_rate_hz)).astype(np.int64)
+        tcol = NsTimeColumn(int(round(blk.t0_s * 1e9)) + dt[:n])
+        for p, x in blk.samples.items():
             stream.send_columns(
-                f"signals/{p}",
-                indexes=[NsTimeColumn.from_seconds(blk.times())],
-                columns=rr.Scalars.columns(scalars=blk.samples[p] * 1e6),
+                f"signals/{p}", indexes=[tcol], columns=[scalar_column(rr, x * 1e6, offsets)]
             )
     stream.flush()
-    return time.perf_counter() - t0
+    if sink == "file":
+        stream.disconnect()
+
+
+def _read(rec) -> float:
+    acc = 0.0
+    for blk in rec.iter_blocks(block_s=10.0):
+        for v in blk.samples.values():
+            acc += float(v[0])
+    return acc
 
 
 def _child(path: str) -> None:
@@ -125,25 +157,49 @@ def _child(path: str) -> None:
         t_track = time.perf_counter() - t0
         sp = measured.rows["speed_rpm"]
         pred = _prediction(float(np.nanmin(sp)) - 50.0, float(np.nanmax(sp)) + 50.0)
-        best = {k: float("inf") for k in ("read", "log", "read_cpu", "log_cpu")}
+        best: dict[str, list[float]] = {}
+        stages: dict[str, tuple[float, float]] = {}
+
+        def keep(name, r, extra=None):
+            nonlocal stages
+            if name not in best or r[0] < best[name][0]:
+                best[name] = list(r)
+                if extra is not None:
+                    stages = dict(extra)
+
+        size = 0
         for _ in range(REPEATS):
-            c0, t0 = time.process_time(), time.perf_counter()
-            acc = 0.0
-            for blk in rec.iter_blocks(block_s=10.0):
-                for v in blk.samples.values():
-                    acc += float(v[0])
-            best["read"] = min(best["read"], time.perf_counter() - t0)
-            best["read_cpu"] = min(best["read_cpu"], time.process_time() - c0)
-            c0, t0 = time.process_time(), time.perf_counter()
-            rerun_view(recording=rec, measured=measured, predicted=pred, save=out)
-            best["log"] = min(best["log"], time.perf_counter() - t0)
-            best["log_cpu"] = min(best["log_cpu"], time.process_time() - c0)
-            best["floor"] = min(best.get("floor", float("inf")), _floor(rec))
-    size = out.stat().st_size
-    out.unlink()
+            keep("read", _clock(_read, rec))
+            out.unlink(missing_ok=True)
+            st: dict[str, tuple[float, float]] = {}
+            r = _clock(
+                rerun_view,
+                recording=rec,
+                measured=measured,
+                predicted=pred,
+                save=out,
+                stage_times=st,
+            )
+            keep("log", r, st)
+            size = out.stat().st_size
+            out.unlink()
+            keep("floor_file", _clock(_floor, rec, "file", out))
+            floor_size = out.stat().st_size
+            out.unlink()
+            keep("floor_mem", _clock(_floor, rec, "mem", out))
     print(
         json.dumps(
-            {"samples": n, "track_s": t_track, "rrd_bytes": size, "pred_rows": len(pred), **best}
+            {
+                "samples": n,
+                "track_s": t_track,
+                "rrd_bytes": size,
+                "floor_bytes": floor_size,
+                "pred_rows": len(pred),
+                "best": best,
+                "stages": stages,
+                "load": os.getloadavg(),
+                "cpus": os.cpu_count(),
+            }
         )
     )
 
@@ -171,21 +227,39 @@ def main() -> int:
         print(res.stderr, file=sys.stderr)
         return 1
     r = json.loads(res.stdout.strip().splitlines()[-1])
-    ratio = r["log"] / r["read"]
+    b = r["best"]
+    read = b["read"][0]
+    ratio = b["log"][0] / read
     print(
-        f"{length:.0f} s, 2 probes x {FS / 1e3:.0f} kHz ({r['samples'] / 1e6:.1f} MS), "
-        f"{r['pred_rows']} comparison rows: read {r['read']:.2f} s | log (rerun_view -> "
-        f"{r['rrd_bytes'] / 1e6:.0f} MB .rrd) {r['log']:.2f} s | tracking (not timed in the "
-        f"ratio) {r['track_s']:.2f} s"
+        f"{length:.0f} s, 2 probes x {FS / 1e3:.0f} kHz ({r['samples'] / 1e6:.1f} MS) + "
+        f"{r['pred_rows']} comparison rows; best of {REPEATS}; load average "
+        f"{r['load'][0]:.1f} on {r['cpus']} cores; tracking {r['track_s']:.2f} s and the "
+        "prediction are made before timing (not logging)"
+    )
+    print(f"read (baseline): wall {read:.3f} s, CPU {b['read'][1]:.3f} s")
+    print(
+        f"log (rerun_view -> {r['rrd_bytes'] / 1e6:.0f} MB .rrd): wall {b['log'][0]:.3f} s, "
+        f"CPU all threads {b['log'][1]:.3f} s, calling thread {b['log'][2]:.3f} s"
+    )
+    print(
+        "  stages, wall / calling-thread CPU [s]: "
+        + ", ".join(f"{k} {w:.3f}/{c:.3f}" for k, (w, c) in r["stages"].items())
     )
     print(
         f"log/read = {ratio:.2f} wall (target <= 3): {'met' if ratio <= 3.0 else 'NOT met'}; "
-        f"CPU time (all threads; stabler on a loaded machine) read {r['read_cpu']:.2f} s, "
-        f"log {r['log_cpu']:.2f} s, ratio {r['log_cpu'] / r['read_cpu']:.2f}"
+        f"CPU all threads {b['log'][1] / b['read'][1]:.2f}, calling thread "
+        f"{b['log'][2] / b['read'][1]:.2f}"
+    )
+    ff, fm = b["floor_file"], b["floor_mem"]
+    print(
+        f"rerun floor, raw samples only ({r['floor_bytes'] / 1e6:.0f} MB): file sink wall "
+        f"{ff[0]:.3f} s = {ff[0] / read:.2f} x read (CPU all threads {ff[1]:.3f} s, calling "
+        f"thread {ff[2]:.3f} s); memory sink (no encoding, no file) wall {fm[0]:.3f} s = "
+        f"{fm[0] / read:.2f} x read (CPU {fm[1]:.3f} s)"
     )
     print(
-        f"floor: reading + sending the raw samples to rerun's in-memory sink (no encoding or "
-        f"file) {r['floor']:.2f} s = {r['floor'] / r['read']:.2f} x read"
+        f"ours (log - file-sink floor): wall {b['log'][0] - ff[0]:.3f} s = "
+        f"{(b['log'][0] - ff[0]) / read:.2f} x read"
     )
     return 0
 

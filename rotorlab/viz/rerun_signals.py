@@ -10,7 +10,7 @@ passed in by :mod:`rotorlab.viz.rerun_view`, which is the only importer of rerun
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -54,6 +54,82 @@ class NsTimeColumn:
 PROBE_COLORS = ((120, 120, 120), (150, 150, 150))
 
 
+class _Float64Batch:
+    """float64 values as a rerun component batch (``ComponentBatchLike``), without a copy."""
+
+    def __init__(self, values: np.ndarray) -> None:
+        import pyarrow as pa
+
+        self._arr = pa.array(np.ascontiguousarray(values, dtype=np.float64))
+
+    def as_arrow_array(self) -> Any:
+        return self._arr
+
+
+def scalar_column(rr: Any, values: np.ndarray, offsets: np.ndarray | None = None) -> Any:
+    """``Scalars:scalars`` column with one value per row, for ``send_columns``.
+
+    Equivalent to ``rr.Scalars.columns(scalars=values)`` (a list array of unit-length
+    rows), built from the float64 buffer directly: ``Scalars.columns`` validates and
+    converts element-wise (measured 0.2 s per 12 M samples, 40 % of rerun's own send
+    cost). ``offsets``: a reusable ``arange(>= n + 1, dtype=int32)``.
+    """
+    n = values.size
+    off = np.arange(n + 1, dtype=np.int32) if offsets is None else offsets[: n + 1]
+    return rr.ComponentColumn(rr.Scalars.descriptor_scalars(), _Float64Batch(values), offsets=off)
+
+
+class _ArrowColumn:
+    """A ready arrow list array (one list per row) as a ``send_columns`` column."""
+
+    def __init__(self, descriptor: Any, arr: Any) -> None:
+        self._descriptor, self._arr = descriptor, arr
+
+    def component_descriptor(self) -> Any:
+        return self._descriptor
+
+    def as_arrow_array(self) -> Any:
+        return self._arr
+
+
+def strips_column(rr: Any, paths: Sequence[np.ndarray | None]) -> Any:
+    """``LineStrips2D:strips`` column, one row per entry: its (n, 2) strip, or no strip
+    where ``None`` (an empty row draws nothing).
+
+    Built from one concatenated float32 buffer; ``LineStrips2D.columns`` converts point
+    by point (measured 0.1 s for 800 strips).
+    """
+    import pyarrow as pa
+
+    strips = [np.asarray(p, dtype=np.float32).reshape(-1, 2) for p in paths if p is not None]
+    n_pts = np.array([len(p) for p in strips], dtype=np.int64)
+    xy = np.concatenate(strips).ravel() if strips else np.empty(0, np.float32)
+    points = pa.FixedSizeListArray.from_arrays(pa.array(xy), 2)
+    per_strip = pa.ListArray.from_arrays(
+        pa.array(np.r_[0, np.cumsum(n_pts)].astype(np.int32)), points
+    )
+    per_row = np.r_[0, np.cumsum([0 if p is None else 1 for p in paths])].astype(np.int32)
+    col = pa.ListArray.from_arrays(pa.array(per_row), per_strip)
+    return _ArrowColumn(rr.LineStrips2D.descriptor_strips(), col)
+
+
+def _blocks(rec: Any, probes: Sequence[str], block_s: float) -> Iterator[Any]:
+    """Blocks of all ``probes`` together when they share one layout (one pass over the
+    file), else of each probe alone (``iter_blocks`` never resamples)."""
+    from rotorlab.io import RecordingError
+
+    try:
+        it = rec.iter_blocks(list(probes), block_s=block_s)
+        first = next(it, None)
+    except RecordingError:
+        for p in probes:
+            yield from rec.iter_blocks([p], block_s=block_s)
+        return
+    if first is not None:
+        yield first
+        yield from it
+
+
 def log_raw(
     rr: Any,
     rec: Any,
@@ -66,14 +142,15 @@ def log_raw(
 ) -> dict[str, int]:
     """Send every sample of each probe on ``time`` as ``/signals/<probe>`` [um].
 
-    ``capture``: time spans ``[a, b)`` [s] whose samples [m] are also copied into
-    ``captured[span index][probe]`` (pieces in time order) while the blocks stream by, so
-    that short excerpts (the raw orbits) need no second read of the file.
+    One ``send_columns`` per probe and block of RAW_BLOCK_S; probes of one layout share
+    the read and the time column. ``capture``: time spans ``[a, b)`` [s] whose samples
+    [m] are also copied into ``captured[span index][probe]`` (pieces in time order)
+    while the blocks stream by, so that short excerpts (the raw orbits) need no second
+    read of the file.
 
     The raw trace is the parent entity of the filtered ones (``/signals/<probe>/1X``), so
     the viewer draws it first and the filtered waveforms on top.
     """
-    counts = {}
     for k, p in enumerate(probes):
         stream.log(
             f"signals/{p}",
@@ -85,34 +162,41 @@ def log_raw(
             ),
             static=True,
         )
-        n = 0
-        for blk in rec.iter_blocks([p], block_s=RAW_BLOCK_S):
-            x = blk.samples[p]
-            if blk.times_s is None:  # uniform: integer ns offsets from the block start
-                dt_ns = np.round(np.arange(x.size) * (1e9 / blk.sample_rate_hz)).astype(np.int64)
-                tcol = NsTimeColumn(int(round(blk.t0_s * 1e9)) + dt_ns)
-            else:
-                tcol = NsTimeColumn.from_seconds(blk.times_s)
+    counts = dict.fromkeys(probes, 0)
+    offsets = np.empty(0, dtype=np.int32)
+    dt_ns: dict[float, np.ndarray] = {}  # per sample rate: ns offsets from a block start
+    spans = [(k, s) for k, s in enumerate(capture) if s is not None]
+    for blk in _blocks(rec, probes, RAW_BLOCK_S):
+        n = blk.n_samples
+        if offsets.size < n + 1:
+            offsets = np.arange(n + 1, dtype=np.int32)
+        if blk.times_s is None:  # uniform: integer ns offsets from the block start
+            fs = blk.sample_rate_hz
+            d = dt_ns.get(fs)
+            if d is None or d.size < n:
+                d = dt_ns[fs] = np.round(np.arange(n) * (1e9 / fs)).astype(np.int64)
+            tcol = NsTimeColumn(int(round(blk.t0_s * 1e9)) + d[:n])
+            t_last = blk.t0_s + (n - 1) / fs
+        else:
+            tcol = NsTimeColumn.from_seconds(blk.times_s)
+            t_last = float(blk.times_s[-1])
+        hit = [ks for ks in spans if ks[1][0] <= t_last and ks[1][1] > blk.t0_s]
+        t = blk.times() if hit and captured is not None else None
+        for p, x in blk.samples.items():
             stream.send_columns(
-                f"signals/{p}",
-                indexes=[tcol],
-                columns=rr.Scalars.columns(scalars=x * UM_PER_M),
+                f"signals/{p}", indexes=[tcol], columns=[scalar_column(rr, x * UM_PER_M, offsets)]
             )
-            if captured is not None and len(capture):
-                _capture(blk, x, p, capture, captured)
-            n += x.size
-            if tick is not None:
-                tick(x.size / 1e6)
-        counts[p] = n
+            if t is not None:
+                _capture(t, x, p, hit, captured)
+            counts[p] += x.size
+        if tick is not None:
+            tick(n * len(blk.samples) / 1e6)
     return counts
 
 
-def _capture(blk, x, probe, spans, captured) -> None:
-    t = blk.times()
-    for k, span in enumerate(spans):
-        if span is None or span[1] <= t[0] or span[0] > t[-1]:
-            continue
-        i0, i1 = np.searchsorted(t, span[0]), np.searchsorted(t, span[1])
+def _capture(t, x, probe, spans, captured) -> None:
+    for k, (a, b) in spans:
+        i0, i1 = np.searchsorted(t, a), np.searchsorted(t, b)
         if i1 > i0:
             captured.setdefault(k, {}).setdefault(probe, []).append(x[i0:i1].copy())
 
@@ -155,6 +239,8 @@ def order_waveforms(
     probe: str,
     order: int,
     segments: Sequence[Any] = (),
+    *,
+    rev_times: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Times [s] and values [m] of ``A_n cos(n theta(t) - phi_n)`` over the tracked windows.
 
@@ -164,9 +250,9 @@ def order_waveforms(
     Ramp rows carry their window centre only (``t_start_s == t_stop_s``); they cover the
     ramp segment (of ``segments``) around that centre, and a revolution goes to the window
     whose centre is nearest. A NaN separates windows that do not touch (a gap in the line).
+    ``rev_times``: :func:`revolution_times` of ``pulses`` (computed here when not given;
+    pass it to share it between probes and orders).
     """
-    from scipy.interpolate import PchipInterpolator
-
     r = track
     sel = (
         (r.probe == probe)
@@ -203,28 +289,34 @@ def order_waveforms(
     rev_a, rev_b, j, eps = rev_a[keep], rev_b[keep], j[keep], eps[keep]
     if not j.size:
         return np.empty(0), np.empty(0)
+    if rev_times is None:
+        rev_times = revolution_times(pulses)
     m = WAVE_POINTS_PER_REV
     frac = np.arange(m + 1) / m  # both ends of each revolution
-    # shaft angle 2 pi k at mark k; times at uniform angle steps from a monotone cubic
-    # through (k, mark time), which follows the acceleration within a revolution
-    t_of_rev = PchipInterpolator(np.arange(pulses.size, dtype=float), pulses)
-    t = t_of_rev(rev_i[:, None] + frac[None, :])
+    t = rev_times[rev_i]
     x = amp[j, None] * np.cos(order * 2 * np.pi * frac[None, :] - ph[j, None])
-    # drop the duplicate first point of a revolution that continues the previous one
+    # a revolution that continues the previous one (same window, touching) drops its
+    # duplicate first point; a new run of revolutions starts after a NaN (a gap in the line)
     cont = np.r_[False, (np.abs(rev_a[1:] - rev_b[:-1]) < eps[1:]) & (j[1:] == j[:-1])]
-    t_parts, x_parts = [], []
-    start = 0
-    for k in range(1, j.size + 1):
-        if k == j.size or not cont[k]:
-            tt = np.concatenate([t[start, :1], t[start:k, 1:].ravel()])
-            xx = np.concatenate([x[start, :1], x[start:k, 1:].ravel()])
-            if t_parts:
-                t_parts.append(np.array([0.5 * (t_parts[-1][-1] + tt[0])]))
-                x_parts.append(np.array([np.nan]))
-            t_parts.append(tt)
-            x_parts.append(xx)
-            start = k
-    return np.concatenate(t_parts), np.concatenate(x_parts)
+    keep = np.ones(t.shape, dtype=bool)
+    keep[:, 0] = ~cont
+    tt, xx = t[keep], x[keep]
+    new = np.flatnonzero(~cont)[1:]
+    at = (np.cumsum(m + (~cont)) - (m + (~cont)))[new]  # index of each new run's first point
+    gap_t = 0.5 * (t[new - 1, -1] + t[new, 0])
+    return np.insert(tt, at, gap_t), np.insert(xx, at, np.nan)
+
+
+def revolution_times(pulses: np.ndarray) -> np.ndarray:
+    """``(revolutions, WAVE_POINTS_PER_REV + 1)`` times [s] of uniform shaft-angle steps
+    (both ends) of each revolution between consecutive marks: shaft angle 2 pi k at mark
+    k, times from a monotone cubic (PCHIP) through (k, mark time), which follows the
+    acceleration within a revolution."""
+    from scipy.interpolate import PchipInterpolator
+
+    frac = np.arange(WAVE_POINTS_PER_REV + 1) / WAVE_POINTS_PER_REV
+    t_of_rev = PchipInterpolator(np.arange(pulses.size, dtype=float), pulses)
+    return t_of_rev(np.arange(pulses.size - 1)[:, None] + frac[None, :])
 
 
 def log_waveforms(
@@ -238,9 +330,10 @@ def log_waveforms(
 ) -> dict[str, int]:
     """``/signals/<probe>/1X`` and ``/2X`` [um] on ``time``; returns points per series."""
     counts = {}
+    rev_times = revolution_times(pulses) if pulses.size >= 2 else None
     for p in probes:
         for n in (1, 2):
-            t, x = order_waveforms(track, pulses, p, n, segments)
+            t, x = order_waveforms(track, pulses, p, n, segments, rev_times=rev_times)
             if not t.size:
                 continue
             path = f"signals/{p}/{n}X"
@@ -252,7 +345,7 @@ def log_waveforms(
             stream.send_columns(
                 path,
                 indexes=[NsTimeColumn.from_seconds(t)],
-                columns=rr.Scalars.columns(scalars=x * UM_PER_M),
+                columns=[scalar_column(rr, x * UM_PER_M)],
             )
             counts[path] = int(np.isfinite(x).sum())
     return counts

@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from rotorlab.viz.rerun_signals import NsTimeColumn, strips_column
+
 WIDTH, HEIGHT = 1000.0, 420.0
 #: Flag classes of measured points, most severe first; colours on the dark viewer background.
 FLAG_CLASSES = ("unstable", "clipped", "transient", "ramp", "dwell")
@@ -317,6 +319,7 @@ def log_speed_plots(rr: Any, content: SpeedContent, *, stream: Any) -> dict[str,
     counts: dict[str, int] = {}
     xr = content.speed_range_rpm
     amp_range = amplitude_range(content)
+    cls = None if content.measured is None else _flag_classes(content.measured)
     for p in content.probes:
         frames = {
             "amplitude": Frame(f"compare/{p}/amplitude", xr, amp_range, log_y=True),
@@ -357,7 +360,7 @@ def log_speed_plots(rr: Any, content: SpeedContent, *, stream: Any) -> dict[str,
             _resonance_labels(rr, stream, fr, meas, pred)
             for n in (1, 2):
                 counts.update(_predicted_curve(rr, stream, fr, kind, content.predicted, p, n))
-                counts.update(_measured_points(rr, stream, fr, kind, content.measured, p, n))
+                counts.update(_measured_points(rr, stream, fr, kind, content.measured, p, n, cls))
             _cursor(rr, stream, fr, content.cursor)
             draw_legend(rr, stream, fr, _legend_entries(content))
     if content.campbell is not None or content.measured_resonances or content.predicted_resonances:
@@ -385,12 +388,15 @@ def _predicted_curve(rr, stream, fr, kind, track, probe, n) -> dict[str, int]:
     return {path: int(rpm.size)}
 
 
-def _measured_points(rr, stream, fr, kind, track, probe, n) -> dict[str, int]:
+def _flag_classes(track) -> np.ndarray:
+    seg = track.extra.get("segment", np.full(len(track), "dwell", dtype=object))
+    return np.array([flag_class(f, s) for f, s in zip(track.flags, seg, strict=True)], dtype=object)
+
+
+def _measured_points(rr, stream, fr, kind, track, probe, n, cls) -> dict[str, int]:
     if track is None:
         return {}
     sel = (track.probe == probe) & (track.order == n)
-    seg = track.extra.get("segment", np.full(len(track), "dwell", dtype=object))
-    cls = np.array([flag_class(f, s) for f, s in zip(track.flags, seg, strict=True)], dtype=object)
     out = {}
     for c in FLAG_CLASSES:
         m = sel & (cls == c) & np.isfinite(track.amplitude_m)
@@ -432,8 +438,8 @@ def _cursor(rr, stream, fr, cursor) -> None:
     strips = [np.array([[v, 0.0], [v, -HEIGHT]]) for v in x]
     stream.send_columns(
         f"{fr.path}/cursor",
-        indexes=[rr.TimeColumn("time", duration=t)],
-        columns=rr.LineStrips2D.columns(strips=strips).partition([1] * len(strips)),
+        indexes=[NsTimeColumn.from_seconds(t)],
+        columns=[strips_column(rr, strips)],
     )
     stream.log(
         f"{fr.path}/cursor",

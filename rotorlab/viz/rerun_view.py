@@ -11,11 +11,14 @@ rerun is imported only inside :func:`rerun_view` (``import rotorlab.viz`` stays 
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import tempfile
+import time
 import types
 import uuid
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -42,12 +45,24 @@ class _Inputs:
     shown: list[str] = field(default_factory=list)
     progress: bool = False
 
+    sources: list[str] = field(default_factory=list)
+    #: stage name -> (wall [s], CPU of the calling thread [s]) of the logging stages
+    times: dict[str, tuple[float, float]] = field(default_factory=dict)
+
     def say(self, stage: str) -> None:
         """One progress line on stderr (with ``progress=True``)."""
         if self.progress:
             print(f"rerun view: {stage}", file=sys.stderr, flush=True)
 
-    sources: list[str] = field(default_factory=list)
+    @contextlib.contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        """Add the wall and calling-thread CPU time of the block to ``times[name]``."""
+        t0, c0 = time.perf_counter(), time.thread_time()
+        try:
+            yield
+        finally:
+            w, c = self.times.get(name, (0.0, 0.0))
+            self.times[name] = (w + time.perf_counter() - t0, c + time.thread_time() - c0)
 
 
 def rerun_view(
@@ -63,6 +78,7 @@ def rerun_view(
     spawn: bool = False,
     progress: bool = False,
     application_id: str = "rotorlab",
+    stage_times: dict[str, tuple[float, float]] | None = None,
 ) -> Path | None:
     """Write and/or show the Rerun view of a run-up (measured vs predicted).
 
@@ -95,6 +111,12 @@ def rerun_view(
         Progress bar on stderr.
     application_id
         Rerun application id.
+    stage_times
+        If given, filled with ``stage -> (wall [s], CPU of the calling thread [s])`` of
+        the logging stages: ``raw`` (reading and sending every sample), ``speed``,
+        ``waveforms``, ``windows``, ``speed_plots``, ``finish`` (notes, flush: waiting for
+        rerun's encoder thread to drain, footer). Not staged: reading the inputs,
+        tracking, prediction, the blueprint and the final rename.
 
     Returns
     -------
@@ -116,6 +138,8 @@ def rerun_view(
         _resolve(inp, recording, measured, predicted, correlation, test_log, model, mapping)
         return _write(inp, save_path, spawn, progress, application_id)
     finally:
+        if stage_times is not None:
+            stage_times.update(inp.times)
         if inp.owns_rec and inp.rec is not None:
             inp.rec.close()
 
@@ -383,30 +407,40 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
             if pair is not None:  # raw orbits, then the ramp windows' spectrum spans
                 spans = raw_orbit_spans(wins, inp.pulses) + ramp_spectrum_spans(wins)[0]
             raw: dict[int, dict[str, list]] = {}
-            sig.log_raw(
-                rr,
-                rec,
-                probes,
-                stream=stream,
-                tick=None if bar is None else bar.update,
-                capture=spans,
-                captured=raw,
-            )
-            sig.log_speed(rr, inp.measured.speed, inp.pulses, stream=stream)
-            if inp.pulses is not None:
-                sig.log_waveforms(
+            with inp.stage("raw"):
+                sig.log_raw(
                     rr,
-                    inp.measured.to_ordertrack(),
-                    inp.pulses,
+                    rec,
                     probes,
                     stream=stream,
-                    segments=inp.measured.segments,
+                    tick=None if bar is None else bar.update,
+                    capture=spans,
+                    captured=raw,
                 )
+            with inp.stage("speed"):
+                sig.log_speed(rr, inp.measured.speed, inp.pulses, stream=stream)
+            if inp.pulses is not None:
+                with inp.stage("waveforms"):
+                    sig.log_waveforms(
+                        rr,
+                        inp.measured.to_ordertrack(),
+                        inp.pulses,
+                        probes,
+                        stream=stream,
+                        segments=inp.measured.segments,
+                    )
                 inp.shown.append("1X/2X waveforms A_n cos(n theta - phi_n) per tracked window")
             if has_windows:
-                n = log_windows(
-                    rr, rec=rec, measured=inp.measured, wins=wins, pair=pair, raw=raw, stream=stream
-                )
+                with inp.stage("windows"):
+                    n = log_windows(
+                        rr,
+                        rec=rec,
+                        measured=inp.measured,
+                        wins=wins,
+                        pair=pair,
+                        raw=raw,
+                        stream=stream,
+                    )
                 inp.shown.append(
                     f"{n['dwell']} dwell and {n['ramp']} ramp windows: filtered orbits "
                     f"({n['orbits']}), order vectors; raw orbits where the keyphasor gives "
@@ -419,19 +453,24 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
                 )
         if bar is not None:
             bar.close()
-        log_speed_plots(rr, c, stream=stream)
+        with inp.stage("speed_plots"):
+            log_speed_plots(rr, c, stream=stream)
+
+    def finish() -> None:
         stream.log("notes", rr.TextDocument(_notes(inp), media_type="text/markdown"), static=True)
+        stream.flush()
 
     if save_path is None:
         stream.spawn(default_blueprint=bp)
         log_all()
-        stream.flush()
+        finish()
         return None
     with atomic_path(save_path) as tmp:
         stream.save(tmp, default_blueprint=bp)
         log_all()
-        stream.flush()
-        stream.disconnect()
+        with inp.stage("finish"):
+            finish()
+            stream.disconnect()
     if spawn:
         _spawn_file(save_path)
     return save_path

@@ -127,7 +127,7 @@ def log_windows(
     if pair is not None:
         dirs = [rec.probes[q].direction_deg for q in pair]
         for n in (1, 2):
-            paths = [_filtered_orbit(w, pair, dirs, n) for w in wins]
+            paths = _filtered_orbits(wins, pair, dirs, n)
             counts["orbits"] += sum(p is not None for p in paths)
             _send_strips(rr, stream, f"window/orbit/{n}X", times, paths)
             stream.log(
@@ -176,24 +176,30 @@ def log_windows(
 
 
 def _send_strips(rr, stream, path, times, paths) -> None:
-    strips = [p for p in paths if p is not None]
-    lengths = [0 if p is None else 1 for p in paths]
-    stream.send_columns(
-        path,
-        indexes=[times],
-        columns=rr.LineStrips2D.columns(strips=strips).partition(lengths),
-    )
+    from rotorlab.viz.rerun_signals import strips_column
+
+    stream.send_columns(path, indexes=[times], columns=[strips_column(rr, paths)])
 
 
-def _filtered_orbit(w, pair, dirs, n) -> np.ndarray | None:
+def _filtered_orbits(wins, pair, dirs, n) -> list[np.ndarray | None]:
+    """Per window the order-``n`` orbit ellipse (y, -z) [um] from its probe vectors, 181
+    points over one cycle (``None`` without both vectors); all windows in one pass."""
     from rotorlab.signal.orbit import to_yz
 
-    pa, pb = _vector(w["rows"].get((pair[0], n))), _vector(w["rows"].get((pair[1], n)))
-    if pa is None or pb is None:
-        return None
-    y, z = to_yz(np.array([pa]), np.array([pb]), direction1_deg=dirs[0], direction2_deg=dirs[1])
+    va = [_vector(w["rows"].get((pair[0], n))) for w in wins]
+    vb = [_vector(w["rows"].get((pair[1], n))) for w in wins]
+    ok = [a is not None and b is not None for a, b in zip(va, vb, strict=True)]
+    out: list[np.ndarray | None] = [None] * len(wins)
+    if not any(ok):
+        return out
+    pa_ = np.array([a for a, k in zip(va, ok, strict=True) if k])
+    pb_ = np.array([b for b, k in zip(vb, ok, strict=True) if k])
+    y, z = to_yz(pa_, pb_, direction1_deg=dirs[0], direction2_deg=dirs[1])
     e = np.exp(1j * n * np.linspace(0.0, 2 * np.pi, 181))
-    return np.c_[(y[0] * e).real, -(z[0] * e).real] * UM_PER_M
+    pts = np.stack([(y[:, None] * e).real, -(z[:, None] * e).real], axis=-1) * UM_PER_M
+    for i, k in enumerate(np.flatnonzero(ok)):
+        out[k] = pts[i]
+    return out
 
 
 def _raw_orbit(pieces, pair, dirs) -> np.ndarray | None:
@@ -214,43 +220,89 @@ def _spectra(
 ) -> None:
     """Full spectrum of the probe pair (else one probe's) per window: dwells from the
     tracker's spectra, ramp windows from the samples of their span (``span_of[k]`` indexes
-    ``span_samples``; computed once per span); cleared where there is none."""
+    ``span_samples``; computed once per span, drawn up to SPECTRUM_MAX_ORDER times the
+    highest 1X of the span's windows, so that the windows of a span share one chart);
+    cleared where there is none. One ``send_columns`` for all windows."""
+    import pyarrow as pa
+
     from rotorlab.viz.rerun_signals import NsTimeColumn
 
     table: dict[float, dict[str, Any]] = {}
     for name, rpm, sp in getattr(measured, "spectra", []) or []:
         table.setdefault(float(rpm), {})[name] = sp
-    t_on, vals, absc, t_off = [], [], [], []
-    done: dict[int, dict[str, Any]] = {}  # one spectrum per span (windows share spans)
+    span_rpm: dict[int, float] = {}
     for k, w in enumerate(wins):
-        sp = _nearest(table, w["rpm"]) if w["kind"] == "dwell" else {}
+        if span_of[k] is not None:
+            span_rpm[span_of[k]] = max(span_rpm.get(span_of[k], 0.0), w["rpm"])
+    t_on, t_off = [], []
+    charts: dict[tuple, tuple[Any, Any] | None] = {}  # (kind, index) -> arrow rows
+    rows: list[tuple[Any, Any]] = []
+    for k, w in enumerate(wins):
         j = span_of[k]
-        if j is not None and pair is not None and fs:
-            if j not in done:
-                done[j] = _ramp_spectrum(span_samples.get(j, {}), pair, dirs, fs, rotation_sign, w)
-            sp = done[j]
-        if not sp:
+        key = ("span", j) if j is not None else ("window", k)
+        if key not in charts:
+            if j is not None and pair is not None and fs:
+                sp = _ramp_spectrum(span_samples.get(j, {}), pair, dirs, fs, rotation_sign, w)
+                rpm = span_rpm[j]
+            else:
+                sp = _nearest(table, w["rpm"]) if w["kind"] == "dwell" else {}
+                rpm = w["rpm"]
+            charts[key] = _chart(rr, sp, rpm) if sp else None
+        if charts[key] is None:
             t_off.append(w["t"])
             continue
-        full = [v for name, v in sp.items() if "+" in name]
-        if full:
-            f = np.concatenate([-full[0].freq_hz[:0:-1], full[0].freq_hz])
-            a = np.concatenate([full[0].backward_m[:0:-1], full[0].forward_m])
-        else:
-            f, a = sp[sorted(sp)[0]]
-        lim = np.abs(f) <= SPECTRUM_MAX_ORDER * w["rpm"] / 60.0
         t_on.append(w["t"])
-        vals.append(a[lim] * UM_PER_M)
-        absc.append(f[lim])
-    for t, v, f in zip(t_on, vals, absc, strict=True):
-        stream.set_time("time", duration=t)
-        stream.log("window/spectrum", rr.BarChart(v, abscissa=f, color=SPECTRUM_COLOR))
+        rows.append(charts[key])
+    if rows:
+        stream.send_columns(
+            "window/spectrum",
+            indexes=[NsTimeColumn.from_seconds(np.array(t_on))],
+            columns=[
+                rr.ComponentColumn(desc, _ArrowBatch(pa.concat_arrays([r[i] for r in rows])))
+                for i, desc in enumerate(
+                    (rr.BarChart.descriptor_values(), rr.BarChart.descriptor_abscissa())
+                )
+            ]
+            + [
+                rr.ComponentColumn(
+                    rr.BarChart.descriptor_color(),
+                    rr.components.ColorBatch([SPECTRUM_COLOR] * len(rows)),
+                )
+            ],
+        )
     if t_off:
         stream.send_columns(
             "window/spectrum",
             indexes=[NsTimeColumn.from_seconds(np.array(t_off))],
             columns=rr.Clear.columns(is_recursive=[False] * len(t_off)),
         )
+
+
+class _ArrowBatch:
+    """A ready arrow array as a rerun component batch (``ComponentBatchLike``)."""
+
+    def __init__(self, arr: Any) -> None:
+        self._arr = arr
+
+    def as_arrow_array(self) -> Any:
+        return self._arr
+
+
+def _chart(rr, sp: dict[str, Any], rpm: float) -> tuple[Any, Any]:
+    """Arrow rows (values, abscissa) of the bar chart of spectrum ``sp`` [um vs Hz] up to
+    SPECTRUM_MAX_ORDER x the 1X frequency at ``rpm`` (full spectrum: negative = backward)."""
+    full = [v for name, v in sp.items() if "+" in name]
+    if full:
+        f = np.concatenate([-full[0].freq_hz[:0:-1], full[0].freq_hz])
+        a = np.concatenate([full[0].backward_m[:0:-1], full[0].forward_m])
+    else:
+        f, a = sp[sorted(sp)[0]]
+    lim = np.abs(f) <= SPECTRUM_MAX_ORDER * rpm / 60.0
+    chart = rr.BarChart(a[lim] * UM_PER_M, abscissa=f[lim])
+    got = {
+        b.component_descriptor().component: b.as_arrow_array() for b in chart.as_component_batches()
+    }
+    return got["BarChart:values"], got["BarChart:abscissa"]
 
 
 def _ramp_spectrum(pieces, pair, dirs, fs, rotation_sign, w) -> dict[str, Any]:
