@@ -133,6 +133,16 @@ def rerun_view(
     save_path = None if save is None else Path(save)
     if save_path is not None:
         check_writable(save_path)
+    if spawn:
+        from rotorlab.viz.rerun_spawn import viewer_display_problem
+
+        problem = viewer_display_problem()
+        if problem is not None:
+            raise RotorlabError(
+                f"cannot open the Rerun viewer (spawn): {problem}; write the .rrd without "
+                "spawn (CLI: drop --spawn) and open it with `rerun FILE.rrd` where there "
+                "is a display"
+            )
     inp = _Inputs(progress=progress)
     try:
         _resolve(inp, recording, measured, predicted, correlation, test_log, model, mapping)
@@ -463,7 +473,10 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
     if save_path is None:
         stream.spawn(default_blueprint=bp)
         log_all()
-        finish()
+        try:
+            finish()
+        except RuntimeError as exc:  # the SDK's gRPC client: the viewer did not come up
+            raise RotorlabError(f"could not stream to the Rerun viewer: {exc}") from None
         return None
     with atomic_path(save_path) as tmp:
         stream.save(tmp, default_blueprint=bp)
@@ -472,7 +485,9 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
             finish()
             stream.disconnect()
     if spawn:
-        _spawn_file(save_path)
+        from rotorlab.viz.rerun_spawn import spawn_file
+
+        spawn_file(save_path)
     return save_path
 
 
@@ -494,16 +509,6 @@ def _bar(progress, rec, probes):
 
     total = sum(rec.probes[p].n_samples for p in probes) / 1e6
     return tqdm(total=total, unit="MS", desc="rerun: raw samples", file=sys.stderr, leave=False)
-
-
-def _spawn_file(path: Path) -> None:
-    import subprocess
-
-    subprocess.Popen(
-        [sys.executable, "-m", "rerun", str(path)],
-        stdin=subprocess.DEVNULL,
-        start_new_session=True,
-    )
 
 
 def _notes(inp) -> str:
