@@ -11,9 +11,10 @@ fresh interpreter, each operation best of REPEATS runs:
   orbits, spectra and vectors, and the comparison curves, written to a new .rrd in /tmp
   (the previous one is deleted before the timer starts). Its stages are printed from
   ``rerun_view(stage_times=...)``;
-* ``floor``: only the raw samples, sent the way the view sends them (same blocks, columns
-  built from the sample buffers), to rerun's file sink and to its in-memory sink (no
-  encoding, no file): what rerun itself costs, with nothing of ours.
+* ``floor``: rerun alone: the raw samples, read into memory first (not timed), sent the way
+  the view sends them (same blocks, columns built from the sample buffers) to rerun's
+  file sink and to its in-memory sink (no encoding, no file), then flushed: what rerun
+  itself costs for the raw traces, with nothing of ours.
 
 Counted in ``log``: everything ``rerun_view`` does with given tracks, including reading the
 samples again. Not counted: tracking the recording (orders, spectra) and the model
@@ -102,12 +103,20 @@ def _clock(fn, *args, **kw) -> tuple[float, float, float]:
     return time.perf_counter() - t0, time.process_time() - c0, time.thread_time() - h0
 
 
-def _floor(rec, sink: str, out: Path) -> None:
-    """Only the raw samples, sent as the view sends them, to rerun's file or memory sink."""
+def _blocks(rec) -> list:
+    """The raw blocks as the view reads them (RAW_BLOCK_S), held in memory."""
+    from rotorlab.viz.rerun_signals import RAW_BLOCK_S
+
+    return list(rec.iter_blocks(block_s=RAW_BLOCK_S))
+
+
+def _floor(blocks, sink: str, out: Path) -> None:
+    """rerun alone: send the raw samples of ``blocks`` (already read) as the view sends
+    them (same blocks, columns from the buffers), to rerun's file or memory sink, flush."""
     import numpy as np
     import rerun as rr
 
-    from rotorlab.viz.rerun_signals import RAW_BLOCK_S, NsTimeColumn, scalar_column
+    from rotorlab.viz.rerun_signals import NsTimeColumn, scalar_column
 
     stream = rr.RecordingStream("rotorlab-bench", recording_id="floor")
     if sink == "file":
@@ -115,7 +124,7 @@ def _floor(rec, sink: str, out: Path) -> None:
     else:
         stream.memory_recording()
     offsets = None
-    for blk in rec.iter_blocks(block_s=RAW_BLOCK_S):
+    for blk in blocks:
         n = blk.n_samples
         if offsets is None or offsets.size < n + 1:
             offsets = np.arange(n + 1, dtype=np.int32)
@@ -183,10 +192,12 @@ def _child(path: str) -> None:
             keep("log", r, st)
             size = out.stat().st_size
             out.unlink()
-            keep("floor_file", _clock(_floor, rec, "file", out))
+            blocks = _blocks(rec)
+            keep("floor_file", _clock(_floor, blocks, "file", out))
             floor_size = out.stat().st_size
             out.unlink()
-            keep("floor_mem", _clock(_floor, rec, "mem", out))
+            keep("floor_mem", _clock(_floor, blocks, "mem", out))
+            del blocks
     print(
         json.dumps(
             {
@@ -252,14 +263,16 @@ def main() -> int:
     )
     ff, fm = b["floor_file"], b["floor_mem"]
     print(
-        f"rerun floor, raw samples only ({r['floor_bytes'] / 1e6:.0f} MB): file sink wall "
-        f"{ff[0]:.3f} s = {ff[0] / read:.2f} x read (CPU all threads {ff[1]:.3f} s, calling "
-        f"thread {ff[2]:.3f} s); memory sink (no encoding, no file) wall {fm[0]:.3f} s = "
-        f"{fm[0] / read:.2f} x read (CPU {fm[1]:.3f} s)"
+        f"rerun alone, the raw samples already in memory, send_columns + flush "
+        f"({r['floor_bytes'] / 1e6:.0f} MB): file sink wall {ff[0]:.3f} s = "
+        f"{ff[0] / read:.2f} x read (CPU all threads {ff[1]:.3f} s, calling thread "
+        f"{ff[2]:.3f} s, so rerun's encoder thread {ff[1] - ff[2]:.3f} s); memory sink "
+        f"(no encoding, no file) wall {fm[0]:.3f} s = {fm[0] / read:.2f} x read"
     )
     print(
-        f"ours (log - file-sink floor): wall {b['log'][0] - ff[0]:.3f} s = "
-        f"{(b['log'][0] - ff[0]) / read:.2f} x read"
+        f"read + rerun alone (file sink) = {(read + ff[0]) / read:.2f} x read; the rest of "
+        f"the log: {b['log'][0] - read - ff[0]:.3f} s = "
+        f"{(b['log'][0] - read - ff[0]) / read:.2f} x read"
     )
     return 0
 

@@ -110,7 +110,51 @@ def strips_column(rr: Any, paths: Sequence[np.ndarray | None]) -> Any:
     )
     per_row = np.r_[0, np.cumsum([0 if p is None else 1 for p in paths])].astype(np.int32)
     col = pa.ListArray.from_arrays(pa.array(per_row), per_strip)
-    return _ArrowColumn(rr.LineStrips2D.descriptor_strips(), col)
+    # rerun's exact type (non-nullable items): the viewer ignores strips of any other type
+    ref = next(iter(rr.LineStrips2D.columns(strips=[np.zeros((1, 2))]))).as_arrow_array().type
+    return _ArrowColumn(rr.LineStrips2D.descriptor_strips(), col.cast(ref))
+
+
+def tensor_column(rr: Any, descriptor: Any, rows: Sequence[np.ndarray]) -> Any:
+    """A column of 1-D float64 tensors (``TensorData``, e.g. ``BarChart:values``), one per
+    row, built from one concatenated buffer in rerun's ``TensorData`` arrow layout (taken
+    from a one-bar chart); ``rr.BarChart`` per row converts each (measured 10-20x slower)."""
+    import pyarrow as pa
+
+    proto = rr.BarChart(np.zeros(1)).as_component_batches()[0].as_arrow_array().type
+    shape_t, names_t, buf_t = (proto.field(i).type for i in range(3))
+    k = len(rows)
+    n = np.array([r.size for r in rows], dtype=np.uint64)
+    shape = pa.ListArray.from_arrays(pa.array(np.arange(k + 1, dtype=np.int32)), pa.array(n))
+    names = [buf_t.field(i).name for i in range(buf_t.num_fields)]
+    children = [pa.nulls(0, type=buf_t.field(i).type) for i in range(buf_t.num_fields)]
+    f64 = names.index("F64")
+    values = np.concatenate(rows).astype(np.float64) if k else np.empty(0)
+    children[f64] = pa.ListArray.from_arrays(
+        pa.array(np.r_[0, np.cumsum(n)].astype(np.int32)), pa.array(values)
+    ).cast(buf_t.field(f64).type)
+    types = pa.array(np.full(k, buf_t.type_codes[f64], dtype=np.int8))
+    offs = pa.array(np.arange(k, dtype=np.int32))
+    buffer = pa.Array.from_buffers(
+        type=buf_t,
+        length=k,
+        buffers=[None, types.buffers()[1], offs.buffers()[1]],
+        children=children,
+    )
+    col = pa.StructArray.from_arrays(
+        [shape.cast(shape_t), pa.nulls(k, type=names_t), buffer], fields=list(proto)
+    )
+    return rr.ComponentColumn(descriptor, _ArrowBatch(col))
+
+
+class _ArrowBatch:
+    """A ready arrow array as a rerun component batch (``ComponentBatchLike``)."""
+
+    def __init__(self, arr: Any) -> None:
+        self._arr = arr
+
+    def as_arrow_array(self) -> Any:
+        return self._arr
 
 
 def _blocks(rec: Any, probes: Sequence[str], block_s: float) -> Iterator[Any]:

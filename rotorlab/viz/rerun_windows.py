@@ -223,9 +223,7 @@ def _spectra(
     ``span_samples``; computed once per span, drawn up to SPECTRUM_MAX_ORDER times the
     highest 1X of the span's windows, so that the windows of a span share one chart);
     cleared where there is none. One ``send_columns`` for all windows."""
-    import pyarrow as pa
-
-    from rotorlab.viz.rerun_signals import NsTimeColumn
+    from rotorlab.viz.rerun_signals import NsTimeColumn, tensor_column
 
     table: dict[float, dict[str, Any]] = {}
     for name, rpm, sp in getattr(measured, "spectra", []) or []:
@@ -235,8 +233,8 @@ def _spectra(
         if span_of[k] is not None:
             span_rpm[span_of[k]] = max(span_rpm.get(span_of[k], 0.0), w["rpm"])
     t_on, t_off = [], []
-    charts: dict[tuple, tuple[Any, Any] | None] = {}  # (kind, index) -> arrow rows
-    rows: list[tuple[Any, Any]] = []
+    charts: dict[tuple, tuple[np.ndarray, np.ndarray] | None] = {}  # (kind, index) -> bars
+    rows: list[tuple[np.ndarray, np.ndarray]] = []
     for k, w in enumerate(wins):
         j = span_of[k]
         key = ("span", j) if j is not None else ("window", k)
@@ -247,7 +245,7 @@ def _spectra(
             else:
                 sp = _nearest(table, w["rpm"]) if w["kind"] == "dwell" else {}
                 rpm = w["rpm"]
-            charts[key] = _chart(rr, sp, rpm) if sp else None
+            charts[key] = _chart(sp, rpm) if sp else None
         if charts[key] is None:
             t_off.append(w["t"])
             continue
@@ -258,16 +256,12 @@ def _spectra(
             "window/spectrum",
             indexes=[NsTimeColumn.from_seconds(np.array(t_on))],
             columns=[
-                rr.ComponentColumn(desc, _ArrowBatch(pa.concat_arrays([r[i] for r in rows])))
-                for i, desc in enumerate(
-                    (rr.BarChart.descriptor_values(), rr.BarChart.descriptor_abscissa())
-                )
-            ]
-            + [
+                tensor_column(rr, rr.BarChart.descriptor_values(), [r[0] for r in rows]),
+                tensor_column(rr, rr.BarChart.descriptor_abscissa(), [r[1] for r in rows]),
                 rr.ComponentColumn(
                     rr.BarChart.descriptor_color(),
                     rr.components.ColorBatch([SPECTRUM_COLOR] * len(rows)),
-                )
+                ),
             ],
         )
     if t_off:
@@ -278,18 +272,8 @@ def _spectra(
         )
 
 
-class _ArrowBatch:
-    """A ready arrow array as a rerun component batch (``ComponentBatchLike``)."""
-
-    def __init__(self, arr: Any) -> None:
-        self._arr = arr
-
-    def as_arrow_array(self) -> Any:
-        return self._arr
-
-
-def _chart(rr, sp: dict[str, Any], rpm: float) -> tuple[Any, Any]:
-    """Arrow rows (values, abscissa) of the bar chart of spectrum ``sp`` [um vs Hz] up to
+def _chart(sp: dict[str, Any], rpm: float) -> tuple[np.ndarray, np.ndarray]:
+    """Bars (values [um], abscissa [Hz]) of the chart of spectrum ``sp`` up to
     SPECTRUM_MAX_ORDER x the 1X frequency at ``rpm`` (full spectrum: negative = backward)."""
     full = [v for name, v in sp.items() if "+" in name]
     if full:
@@ -298,11 +282,7 @@ def _chart(rr, sp: dict[str, Any], rpm: float) -> tuple[Any, Any]:
     else:
         f, a = sp[sorted(sp)[0]]
     lim = np.abs(f) <= SPECTRUM_MAX_ORDER * rpm / 60.0
-    chart = rr.BarChart(a[lim] * UM_PER_M, abscissa=f[lim])
-    got = {
-        b.component_descriptor().component: b.as_arrow_array() for b in chart.as_component_batches()
-    }
-    return got["BarChart:values"], got["BarChart:abscissa"]
+    return a[lim] * UM_PER_M, f[lim]
 
 
 def _ramp_spectrum(pieces, pair, dirs, fs, rotation_sign, w) -> dict[str, Any]:
