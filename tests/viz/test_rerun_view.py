@@ -467,5 +467,9 @@ def test_viewer_renders_the_view_headless(view, tmp_path):
         len(views) >= 12
     )  # 2 probes + speed + orbit/vectors/spectrum + 4 plots + Campbell + notes
     assert all("reports=[]" in ln for ln in views), views
+    # a component of an unexpected arrow type is not drawn and only warned about in the log
+    log = out.stdout + out.stderr
+    assert "none of the expected physical arrow types" not in log, log[-3000:]
+    assert "re_viewer_context" not in log and "re_view_" not in log, log[-3000:]
     img = np.asarray(pil.open(png).convert("L"), float)
     assert img.std() > 10.0  # plots drawn, not an empty window
