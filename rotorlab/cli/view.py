@@ -31,7 +31,11 @@ def register(subparsers) -> None:
         metavar="FILE.rrd",
         help="output file (default without --spawn: <recording name>.rrd in the current folder)",
     )
-    p.add_argument("--spawn", action="store_true", help="open the Rerun viewer on the result")
+    p.add_argument(
+        "--spawn",
+        action="store_true",
+        help="open the Rerun viewer shipped with rerun-sdk on the result (needs a display)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
