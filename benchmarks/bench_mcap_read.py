@@ -5,16 +5,20 @@
 Generates (in --tmp, default /tmp) a recording of 2 probes x RATE Hz x S s
 (default 20 kHz x 300 s; --quick: 60 s) written by rotorlab (protobuf, zstd), the
 same samples as a raw float64 file, and a JSON-encoded MCAP, then measures in one
-run (best of 3, warm page cache), all as MB/s of float64 sample payload:
+run (best of 5 interleaved rounds, 3 without --quick; warm page cache), all as MB/s of
+float64 sample payload:
 
 - ``np.fromfile``                 the raw bytes, the upper bound of any reader
 - ``mcap raw``                    the mcap library iterating the file's raw messages
                                   (SeekingReader.iter_messages, no decoding)
 - ``rotorlab (numpy decode)``     Recording.read of both probes into float64 arrays
 - ``rotorlab (upb decode)``       the same with the protobuf runtime's decoder
-- ``mcap raw / rotorlab json``    the JSON-encoded file
+- ``mcap raw / rotorlab json``    the JSON-encoded file (rotorlab also without its chunk
+                                  CRC check, which the mcap library skips by default)
 
-and prints the ratios; the issue's requirement is rotorlab >= 50 % of mcap raw.
+and prints the ratios; the requirement is rotorlab >= 50 % of mcap raw, for the protobuf
+file and for the JSON file (JSON samples are parsed by simdjson into a float64 buffer,
+see rotorlab.io.mcap.schema).
 """
 
 from __future__ import annotations
@@ -73,13 +77,14 @@ class SyntheticBackend(RecordingBackend):
 
 
 def best_of(fn, n=3):
-    """Minimum wall time of ``n`` calls and the last result."""
-    best, out = float("inf"), None
+    """Minimum wall time of ``n`` calls, minimum CPU time, and the last result."""
+    best, cpu, out = float("inf"), float("inf"), None
     for _ in range(n):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         out = fn()
         best = min(best, time.perf_counter() - t)
-    return best, out
+        cpu = min(cpu, time.process_time() - c)
+    return best, cpu, out
 
 
 def main(argv=None) -> int:
@@ -128,9 +133,9 @@ def main(argv=None) -> int:
 
         return run
 
-    def rotorlab_read(path, decoder=None):
+    def rotorlab_read(path, decoder=None, **options):
         def run():
-            with read_recording(path) as r:
+            with read_recording(path, **options) as r:
                 if decoder is not None:
                     for t in r.backend._tables.values():
                         t.decode = decoder
@@ -140,6 +145,7 @@ def main(argv=None) -> int:
         return run
 
     upb = lambda d, lt: ms.decode_sample_block_upb(d)  # noqa: E731
+    orjson_path = lambda d, lt: ms.decode_sample_block_json_general(d)  # noqa: E731
     rows = [
         ("np.fromfile", fromfile),
         ("mcap raw (protobuf+zstd)", mcap_raw(pb)),
@@ -147,13 +153,25 @@ def main(argv=None) -> int:
         ("rotorlab (upb decode)", rotorlab_read(pb, upb)),
         ("mcap raw (json)", mcap_raw(js)),
         ("rotorlab json", rotorlab_read(js)),
+        ("rotorlab json, orjson path", rotorlab_read(js, orjson_path)),
+        ("rotorlab json, no CRC check", rotorlab_read(js, validate_crcs=False)),
     ]
+    # Interleaved rounds (each row once per round, best time per row): on a shared machine the
+    # load changes within seconds, and a ratio of two rows measured minutes apart says little.
+    rounds = 5 if args.quick else 3
+    best = dict.fromkeys((name for name, _ in rows), float("inf"))
+    cpu = dict(best)
+    for _ in range(rounds):
+        for name, fn in rows:
+            dt, dc, _n = best_of(fn, 1)
+            best[name] = min(best[name], dt)
+            cpu[name] = min(cpu[name], dc)
     rates = {}
-    for name, fn in rows:
-        reps = 1 if "json" in name and not args.quick else 3
-        dt, n = best_of(fn, reps)
+    for name, _fn in rows:
+        dt = best[name]
         rates[name] = mb / dt
-        print(f"{name:28s} {dt:8.3f} s  {mb / dt:9.1f} MB/s")
+        print(f"{name:28s} {dt:8.3f} s  {mb / dt:9.1f} MB/s  (CPU {cpu[name]:.3f} s)")
+    print(f"(best of {rounds} interleaved rounds)")
     # check the two decoders and the raw file agree (bit-exact) once
     with read_recording(pb) as r:
         raw_all = np.fromfile(raw, dtype="<f8")
@@ -172,12 +190,28 @@ def main(argv=None) -> int:
         f"ratio rotorlab / np.fromfile: {rates['rotorlab (numpy decode)'] / rates['np.fromfile']:.3f}; "
         f"mcap raw / np.fromfile: {rates['mcap raw (protobuf+zstd)'] / rates['np.fromfile']:.3f}"
     )
+    ratio_json = rates["rotorlab json"] / rates["mcap raw (json)"]
     print(
-        f"ratio rotorlab json / mcap raw json: {rates['rotorlab json'] / rates['mcap raw (json)']:.2f}"
+        f"ratio rotorlab json orjson path / mcap raw json: "
+        f"{rates['rotorlab json, orjson path'] / rates['mcap raw (json)']:.2f} (wall), "
+        f"{cpu['mcap raw (json)'] / cpu['rotorlab json, orjson path']:.2f} (CPU)"
+    )
+    print(
+        f"ratio rotorlab json / mcap raw json, CPU time: "
+        f"{cpu['mcap raw (json)'] / cpu['rotorlab json']:.2f}"
+    )
+    # the mcap library does not check chunk CRCs by default; rotorlab does (validate_crcs)
+    print(
+        "ratio rotorlab json without its chunk CRC check / mcap raw json: "
+        f"{rates['rotorlab json, no CRC check'] / rates['mcap raw (json)']:.2f}"
+    )
+    print(
+        f"ratio rotorlab json / mcap raw json: {ratio_json:.2f}  (requirement >= 0.50: "
+        f"{'PASS' if ratio_json >= 0.5 else 'FAIL'})"
     )
     for p in (pb, js, raw):
         p.unlink()
-    return 0 if ratio >= 0.5 else 1
+    return 0 if ratio >= 0.5 and ratio_json >= 0.5 else 1
 
 
 if __name__ == "__main__":

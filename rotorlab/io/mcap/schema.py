@@ -17,16 +17,21 @@ from the file's own descriptor after checking the field types
 (:func:`sample_block_layout`), so a foreign schema that has the same fields under
 other numbers is decoded correctly, and a schema that does not fit is an error.
 
-JSON messages are parsed with orjson (about 5x the standard library on 10k-sample
-blocks); messages orjson rejects — e.g. ``NaN``/``Infinity`` tokens, which Python's json
-writer emits for non-finite samples — fall back to :func:`json.loads`, so every file the
-standard parser reads still reads, with the same values.
+JSON SampleBlocks are parsed with simdjson (pysimdjson), which writes the ``samples``
+array straight into a float64 buffer without making a Python float per sample (about
+twice orjson + :func:`numpy.fromiter` on 10k-sample blocks; both parse numbers correctly
+rounded, so the values are bit-identical). Anything simdjson does not take — non-number
+or nested elements, ``NaN``/``Infinity`` tokens (which Python's json writer emits for
+non-finite samples), numbers out of range — goes the general way: orjson, and
+:func:`json.loads` where orjson refuses, so every file the standard parser reads still
+reads, with the same values, and malformed blocks give the same errors.
 """
 
 from __future__ import annotations
 
 import json
 import struct
+import threading
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -378,8 +383,68 @@ def _float_array(values, what: str) -> np.ndarray:
         raise DecodeError(f"JSON {what} must be an array of numbers ({exc})") from None
 
 
+_SIMDJSON = threading.local()  # one parser per thread (a parser is not thread-safe)
+
+
+def _simdjson_parser():
+    """This thread's parser and the module (for its Object and Array types)."""
+    parser = getattr(_SIMDJSON, "parser", None)
+    if parser is None:
+        import simdjson
+
+        parser = _SIMDJSON.parser = (simdjson.Parser(), simdjson)
+    return parser
+
+
+def _decode_sample_block_simdjson(data) -> tuple[int, float, np.ndarray] | None:
+    """The simdjson path of :func:`decode_sample_block_json`; ``None`` where it does not apply.
+
+    Applies to an object with numeric ``t0_ns``-or-string, ``sample_rate_hz`` and a flat
+    array ``samples`` of numbers (the only ``[`` in the message: simdjson's buffer export
+    would flatten nested arrays). Everything else, including every malformed message, is
+    left to the general path, which reports the error.
+    """
+    buf = bytes(data)
+    first = buf.find(b"[")
+    if first < 0 or buf.rfind(b"[") != first:
+        return None
+    parser, simdjson = _simdjson_parser()
+    try:
+        doc = parser.parse(buf)
+    except (ValueError, RuntimeError):  # not JSON simdjson takes (e.g. NaN tokens)
+        return None
+    try:
+        if not isinstance(doc, simdjson.Object):
+            return None
+        t0 = doc.get("t0_ns", doc.get("t0Ns"))
+        rate = doc.get("sample_rate_hz", doc.get("sampleRateHz"))
+        samples = doc.get("samples")
+        if t0 is None or not isinstance(rate, int | float) or isinstance(rate, bool):
+            return None
+        if not isinstance(samples, simdjson.Array):
+            return None
+        try:
+            arr = np.frombuffer(samples.as_buffer(of_type="d"), dtype=np.float64).copy()
+        except (TypeError, ValueError):  # an element that is not a number
+            return None
+        return _json_int(t0), float(rate), arr
+    finally:
+        del doc  # the parser is reused only once no document of it is referenced
+
+
 def decode_sample_block_json(data) -> tuple[int, float, np.ndarray]:
     """Decode a JSON SampleBlock (``t0_ns`` may be an integer or a string, as in proto3 JSON)."""
+    fast = _decode_sample_block_simdjson(data)
+    if fast is not None:
+        return fast
+    return decode_sample_block_json_general(data)
+
+
+def decode_sample_block_json_general(data) -> tuple[int, float, np.ndarray]:
+    """:func:`decode_sample_block_json` without the simdjson path: orjson, else json.loads.
+
+    The path every message simdjson does not take goes; also the benchmark's baseline.
+    """
     obj = json_loads(data)
     if not isinstance(obj, dict):
         raise DecodeError("JSON message is not an object")
