@@ -155,6 +155,7 @@ def test_table_7_2_analytical_column_exact_stiffness():
     assert e.info["converged"]
 
 
+@pytest.mark.slow
 def test_exact_converged_model_ranges_cross_checked_by_floquet():
     # What the exact, converged model says (not a thesis number): ranges from the robust
     # basic criterion with U by convergence, and an independent Floquet monodromy (solve_ivp,
@@ -200,6 +201,7 @@ def test_narrow_tongues_of_the_exact_model_found_from_a_coarse_grid():
     )
 
 
+@pytest.mark.slow
 def test_linearized_model_converged_vs_U1(linearized):
     # The thesis' U = 1 is a truncation of its own linearized model: with U by convergence
     # (basic criterion) the same six ranges remain, shifted by the truncation error. Stated

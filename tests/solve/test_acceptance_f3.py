@@ -54,6 +54,7 @@ def test_zero_speed_frequencies_equal_table_f13(system):
     np.testing.assert_allclose(w, TABLE_F13_RAD_S, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_six_unstable_ranges_floquet_hill_and_thesis(system):
     # undamped: stable Floquet exponents are round-off (< 1e-12 1/s over the whole 0.5 rpm
     # scan); unstable ones are >= 0.17 1/s at the range centres, so 1e-6 1/s separates them

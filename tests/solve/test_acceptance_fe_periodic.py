@@ -61,6 +61,7 @@ def _hill_nearest(system, omega, U, targets):
 
 
 @pytest.mark.parametrize("beam", ["rayleigh", "timoshenko"])
+@pytest.mark.slow
 def test_table_7_2_fem_columns_with_hill_u1_fixed_frame(beam):
     # thesis: fixed frame, Hill U = 1 (the values it prints do not sum to exactly 2 Omega,
     # which is the U = 1 truncation signature; converged values do). Tolerance 0.01 rad/s
@@ -93,6 +94,7 @@ def _growth(system, rpm):
     return eigen_constant(system, rpm * RPM).max_growth - 0.01
 
 
+@pytest.mark.slow
 def test_f2_2asym_rigid_unstable_ranges(asym_rigid):
     # thesis 7.2.2.1: 8400-9470 rpm and 2.1e4-2.7e4 rpm. Measured (Timoshenko, 24 elements):
     # 8246, 9338, 20820, 26476 rpm: residuals -1.8 %, -1.4 %, -0.9 %, -1.9 %; tolerance 2 %
@@ -175,6 +177,7 @@ def test_f2_visco_stability_hill_equals_floquet(visco_reduced, rpm, unstable):
 
 
 @pytest.mark.parametrize("load", ["unbalance", "gravity"])
+@pytest.mark.slow
 def test_f2_visco_response_hill_equals_time_integration(visco_reduced, load):
     # stable speeds 660 rpm (gravity resonance region) and 1000 rpm: Hill vs shooting time
     # integration of the same periodic ODE, 1e-6 relative (measured ~3e-10)

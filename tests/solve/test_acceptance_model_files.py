@@ -161,6 +161,7 @@ def f2():
     return model
 
 
+@pytest.mark.slow
 def test_f2_uniform_rigid_unstable_ranges(f2):
     # coarse grid, finer where the first range (350 rpm wide) lies: an undamped range
     # between two grid points cannot be seen (growth is exactly 0 around it)

@@ -11,6 +11,7 @@ two modes below ~130 rpm measured <= 3.9 on laval2dof_aniso), while a swap betwe
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from rotorlab.model import load_model
 from rotorlab.solve.campbell_diagram import campbell
@@ -60,6 +61,7 @@ def test_laval2dof_aniso_lines_are_continuous():
     assert not np.any(np.isfinite(f[res.speeds_rpm < 330]))  # 2 Omega < 70 rad/s: none
 
 
+@pytest.mark.slow
 def test_fe_laval_aniso_lines_are_continuous():
     # F.2-type FE rotor (6 s), Hill auto U: before, the basic-copy choice jumped near 220 and
     # 360 rpm (the ~285 and ~420 rad/s modes) -- a 10 rpm grid across both

@@ -81,6 +81,7 @@ def test_damping_shrinks_the_unstable_region_and_bearing_anisotropy_splits_it():
     assert zones >= 2
 
 
+@pytest.mark.slow
 def test_process_pool_gives_the_same_chart():
     kw = dict(
         mu_s=[0.1, 0.3], mu_b=[0.5], speed_ratio=SPEEDS[::4], stiffness_ratio=[1.0], damping=[0.0]
