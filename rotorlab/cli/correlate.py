@@ -61,7 +61,13 @@ def register(subparsers) -> None:
     )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument(
-        "--recording", metavar="PATH", help="recording (.mcap, .mat, folder of .mat dwells)"
+        "--recording",
+        metavar="PATH",
+        nargs="+",
+        action="extend",
+        help="recording (.mcap, .mat, folder of .mat dwells); several recordings (repeat the "
+        "option or list them) or a campaign folder correlate a campaign: DIR/<name>/ per "
+        "recording and one summary row per recording",
     )
     src.add_argument(
         "--test-log",
@@ -93,6 +99,22 @@ def register(subparsers) -> None:
         "--rrd",
         metavar="FILE.rrd",
         help="also write a Rerun recording of measured vs predicted (open with `rerun FILE.rrd`)",
+    )
+    camp = p.add_argument_group("campaigns (several recordings or a campaign folder)")
+    camp.add_argument(
+        "--summary",
+        metavar="FILE",
+        help="write the one-row-per-recording summary as .csv or .parquet (atomically; "
+        "default DIR/summary.csv)",
+    )
+    camp.add_argument(
+        "--jobs", type=int, default=1, metavar="N", help="worker processes (default 1: serial)"
+    )
+    camp.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a Dask distributed scheduler (tcp://host:8786; needs the dask extra; the "
+        "workers write the reports, so DIR must be a path they can write)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
     p.set_defaults(func=run)
@@ -140,7 +162,7 @@ def _check_inputs(args: argparse.Namespace) -> None:
             "--slow-roll needs a --recording (a test log has no order vectors)", key="--slow-roll"
         )
     for flag, path in (
-        ("--recording", args.recording),
+        *(("--recording", r) for r in args.recording or ()),
         ("--test-log", args.test_log),
         ("--model", args.model),
         ("--map", args.mapping),
@@ -183,9 +205,54 @@ def _rerun_view():
     return rerun_view
 
 
+def _campaign_paths(args: argparse.Namespace) -> list[Path] | None:
+    """The campaign's recordings, or ``None`` for one recording (the single report)."""
+    from rotorlab.errors import RotorlabError
+    from rotorlab.signal.campaign import expand_recordings
+
+    if not args.recording:
+        paths = None
+    else:
+        try:
+            found = expand_recordings(args.recording)
+        except ValueError as exc:
+            raise RotorlabError(str(exc), key="--recording") from None
+        single = len(args.recording) == 1 and [str(p) for p in found] == [args.recording[0]]
+        paths = None if single else found
+    if paths is None and (args.summary or args.jobs != 1 or args.scheduler):
+        raise RotorlabError(
+            "--summary, --jobs and --scheduler apply to campaigns: give several recordings "
+            "or a campaign folder with --recording",
+            key="--summary" if args.summary else "--jobs" if args.jobs != 1 else "--scheduler",
+        )
+    if paths is not None:
+        if args.rrd:
+            raise RotorlabError(
+                "--rrd writes one recording's Rerun view; correlate that recording alone",
+                key="--rrd",
+            )
+        if args.jobs < 1:
+            raise RotorlabError(f"--jobs {args.jobs}: expected 1 or more", key="--jobs")
+        if args.summary:
+            from rotorlab.cli._common import check_output_path
+
+            if not str(args.summary).lower().endswith((".csv", ".parquet")):
+                raise RotorlabError(
+                    "expected a .csv or .parquet file name", path=args.summary, key="--summary"
+                )
+            check_output_path(args.summary, "--summary")
+    return paths
+
+
 def run(args: argparse.Namespace) -> int:
-    """Correlate, write the report, print the verdict; returns 0 (2 on bad input)."""
+    """Correlate, write the report, print the verdict; returns 0 (2 on bad input; 1 when a
+    recording of a campaign failed)."""
     _check_inputs(args)
+    paths = _campaign_paths(args)
+    if paths is not None:
+        return _run_campaign(args, paths)
+    if args.recording:
+        args.recording = args.recording[0]
     rerun_view = _rerun_view() if args.rrd else None
     progress = _Progress(enabled=not args.quiet and sys.stderr.isatty())
     try:
@@ -254,3 +321,69 @@ def _run(args, progress, rerun_view) -> int:
     if rrd is not None:
         print(f"rerun: {rrd}")
     return 0
+
+
+def _run_campaign(args: argparse.Namespace, paths: list[Path]) -> int:
+    """Correlate every recording; reports in DIR/<name>/, the summary table printed and
+    written; 1 if any recording failed."""
+    import pandas as pd
+
+    from rotorlab.correlate.campaign import correlate_many
+    from rotorlab.parallel import get_executor
+
+    print(f"campaign: {len(paths)} recordings", file=sys.stderr)
+    bar = None
+    if not args.quiet and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(paths), file=sys.stderr, leave=False, desc="correlate", unit="rec")
+    try:
+        with get_executor(workers=args.jobs, dask_scheduler=args.scheduler) as ex:
+            res = correlate_many(
+                paths,
+                model=args.model,
+                report_dir=args.report,
+                executor=ex,
+                progress=None if bar is None else bar.update,
+                mapping=args.mapping,
+                slow_roll_rpm=args.slow_roll,
+                operating_range_rpm=args.operating_range,
+                update=args.update,
+            )
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.close()
+        print(
+            "rotorlab correlate: interrupted; the reports written so far are complete, "
+            "no summary written",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        if bar is not None:
+            bar.close()
+    table = res.to_dataframe()
+    summary = Path(args.summary) if args.summary else Path(args.report) / "summary.csv"
+    res.write_summary(summary)
+    cols = [
+        "recording",
+        "status",
+        "measured_unstable_ranges_rpm",
+        "predicted_unstable_ranges_rpm",
+        "resonance_rms_error_rpm",
+        "edge_rms_error_rpm",
+        "log_amplitude_rms_1x",
+        "frac_1x",
+        "rules_failed",
+    ]
+    show = table[cols].assign(recording=[Path(p).name for p in table.recording])
+    with pd.option_context("display.width", 200, "display.max_columns", 20):
+        print(show.to_string(index=False, float_format=lambda v: f"{v:.4g}", na_rep="-"))
+    for item in res.items:
+        if not item.ok:
+            print(f"error: {item.recording}: {item.error}", file=sys.stderr)
+    n_bad = res.n_failed
+    print(f"wrote {len(table)} summary rows to {summary}")
+    print(f"reports: {Path(args.report) / '<recording>'}/report.html")
+    print(f"{len(paths) - n_bad} of {len(paths)} recordings correlated ({res.executor})")
+    return 1 if n_bad else 0

@@ -27,6 +27,8 @@ _LAZY: dict[str, str] = {
     "CorrelationResult": "rotorlab.correlate.result:CorrelationResult",
     "Thresholds": "rotorlab.correlate.rules:Thresholds",
     "update_model": "rotorlab.correlate.update:update_model",
+    "correlate_many": "rotorlab.correlate.campaign:correlate_many",
+    "CorrelationCampaign": "rotorlab.correlate.campaign:CorrelationCampaign",
 }
 
 __getattr__, __dir__ = lazy_attributes(__name__, _LAZY, globals())
