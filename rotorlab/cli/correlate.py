@@ -381,7 +381,8 @@ def _run_campaign(args: argparse.Namespace, paths: list[Path]) -> int:
         print(show.to_string(index=False, float_format=lambda v: f"{v:.4g}", na_rep="-"))
     for item in res.items:
         if not item.ok:
-            print(f"error: {item.recording}: {item.error}", file=sys.stderr)
+            where = "" if item.recording in item.error else f"{item.recording}: "
+            print(f"error: {where}{item.error}", file=sys.stderr)
     n_bad = res.n_failed
     print(f"wrote {len(table)} summary rows to {summary}")
     print(f"reports: {Path(args.report) / '<recording>'}/report.html")

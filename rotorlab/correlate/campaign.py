@@ -212,6 +212,7 @@ def correlate_one(task: tuple[str, str | None, dict[str, Any]]) -> CampaignCorre
             from rotorlab.report import write_report
 
             report = str(write_report(result, report_dir))
+        row = summary_row(result)
     except (RotorlabError, OSError, ValueError) as exc:
         if os.environ.get("ROTORLAB_DEBUG"):
             raise
@@ -220,7 +221,6 @@ def correlate_one(task: tuple[str, str | None, dict[str, Any]]) -> CampaignCorre
         if os.environ.get("ROTORLAB_DEBUG"):
             raise
         return _failed(path, digest, f"internal error: {type(exc).__name__}: {exc}")
-    row = summary_row(result)
     row.update(recording=str(path), sha256=digest, report=report)
     return CampaignCorrelation(str(path), None, digest, report, row, result.to_dict())
 
@@ -344,7 +344,9 @@ def summary_row(result: Any) -> dict[str, Any]:
     (without ``recording``, ``sha256`` and ``report``, which the caller knows)."""
     import numpy as np
 
-    s = result.summary
+    from rotorlab.correlate.core import summarize
+
+    s = result.summary or summarize(result.resonance_pairs, result.range_pairs)
     speed = np.array([] if result.measured is None else result.measured.speed_rpm, dtype=float)
     speed = speed[np.isfinite(speed)]
     row: dict[str, Any] = {

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -202,3 +203,83 @@ def test_engine_input_errors_are_one_line(capsys, tmp_path):
     err = _err(capsys, [*base, "--test-log", str(bad)])
     assert f"{bad} [unstable]: unknown key 'unstable'" in err
     assert not rep.exists()
+
+
+def test_campaign_reports_summary_and_exit_code(capsys, tmp_path, monkeypatch):
+    """A campaign folder: one report folder per recording, the summary table (Parquet here),
+    exit 1 because one recording is not readable; the correlation itself is the factory's
+    result (the engine is tested in tests/correlate/test_campaign.py)."""
+    import pandas as pd
+
+    import rotorlab.correlate.core as core
+
+    result = _factory()(with_update=False)
+    seen = []
+
+    def fake_correlate(**kw):
+        seen.append(kw)
+        if Path(kw["recording"]).read_bytes()[:4] != REC.read_bytes()[:4]:
+            raise core.CorrelationInputError("not an MCAP file", path=kw["recording"])
+        return result
+
+    monkeypatch.setattr(core, "correlate", fake_correlate)
+    camp = tmp_path / "camp"
+    camp.mkdir()
+    for name in ("run1.mcap", "run2.mcap"):
+        (camp / name).write_bytes(REC.read_bytes())
+    (camp / "bad.mcap").write_bytes(b"junk")
+    rep, summary = tmp_path / "rep", tmp_path / "s.parquet"
+    argv = ["correlate", "--recording", str(camp), "--model", str(MODEL), "--report", str(rep)]
+    rc = main([*argv, "--summary", str(summary), "--slow-roll", "100", "--quiet"])
+    out, err = capsys.readouterr()
+    assert rc == 1, err
+    assert "2 of 3 recordings correlated (serial)" in out and "bad.mcap" in err
+    assert {kw["slow_roll_rpm"] for kw in seen} == {100.0}
+    table = pd.read_parquet(summary)
+    assert list(table.status) == ["error", "ok", "ok"]
+    e = [q.error_rpm for q in result.resonance_pairs if q.status == "paired"]
+    assert e and table.resonance_rms_error_rpm[1] == pytest.approx(
+        math.sqrt(sum(x * x for x in e) / len(e))
+    )
+    for name in ("run1", "run2"):
+        assert (rep / name / "report.html").is_file() and (rep / name / "metrics.json").is_file()
+    # two recordings listed after one --recording, default summary in the report folder
+    rc = main(
+        [
+            "correlate",
+            "--recording",
+            str(camp / "run1.mcap"),
+            str(camp / "run2.mcap"),
+            "--model",
+            str(MODEL),
+            "--report",
+            str(tmp_path / "rep2"),
+            "--quiet",
+        ]
+    )
+    assert rc == 0 and "2 of 2 recordings correlated" in capsys.readouterr().out
+    assert len(pd.read_csv(tmp_path / "rep2" / "summary.csv")) == 2
+
+
+def test_campaign_options_refused_where_they_do_not_apply(capsys, tmp_path):
+    rep = str(tmp_path / "rep")
+    one = ["correlate", "--recording", str(REC), "--model", str(MODEL), "--report", rep]
+    err = _err(capsys, [*one, "--summary", str(tmp_path / "s.csv")])
+    assert "[--summary]: --summary, --jobs and --scheduler apply to campaigns" in err
+    err = _err(capsys, [*one, "--jobs", "2"])
+    assert "[--jobs]" in err
+    two = [*one, "--recording", str(REC.parent / "thesis_rig_rigid.mcap")]
+    err = _err(capsys, [*two, "--rrd", str(tmp_path / "v.rrd")])
+    assert "[--rrd]: --rrd writes one recording's Rerun view" in err
+    err = _err(capsys, [*two, "--summary", str(tmp_path / "s.xlsx")])
+    assert "s.xlsx [--summary]: expected a .csv or .parquet file name" in err
+    err = _err(capsys, [*two, "--jobs", "0"])
+    assert "--jobs 0: expected 1 or more" in err
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "x.txt").write_text("")
+    err = _err(
+        capsys, ["correlate", "--recording", str(empty), "--model", str(MODEL), "--report", rep]
+    )
+    assert "campaign folder holds no recording" in err
+    assert not Path(rep).exists()
