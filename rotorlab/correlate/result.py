@@ -177,7 +177,12 @@ class ParameterUpdate(_DictMixin):
 
 @dataclass
 class UpdateResult(_DictMixin):
-    """Model updating: parameters, metrics before/after, convergence, the updated model."""
+    """Model updating: parameters, metrics before/after, convergence, the updated model.
+
+    ``n_evaluations`` counts full evaluations (a prediction each); ``jacobian`` says how
+    the Jacobian was computed, ``jacobian_info`` the local columns, their fallbacks to
+    full evaluations and the single-speed solves they spent.
+    """
 
     parameters: list[ParameterUpdate]
     before: dict[str, float]
@@ -191,6 +196,8 @@ class UpdateResult(_DictMixin):
     range_pairs_after: list[RangePair] = field(default_factory=list)
     seconds_per_evaluation: float = float("nan")
     unbalance_fit_after: list[UnbalanceFit] = field(default_factory=list)
+    jacobian: str = ""
+    jacobian_info: dict[str, int] = field(default_factory=dict)
 
 
 @dataclass

@@ -208,13 +208,34 @@ class _Evaluator:
         return out
 
     def _residuals(self, f: dict[str, Any]) -> np.ndarray:
+        """The residual vector; ``f["layout"]`` gets the model features the residuals
+        depend on, as ``(features, rows, scales)`` (:mod:`rotorlab.correlate.sensitivity`)."""
+        from rotorlab.correlate.sensitivity import Feature
+
         r: list[float] = []
+        feats: list[Feature] = []
+        rows: list[int] = []
+        scales: list[float] = []
+
+        def depends(feature: Feature, s: float) -> None:
+            feats.append(feature)
+            rows.append(len(r) - 1)
+            scales.append(s)
+
+        probe_map = f["prediction"].probe_map
         by_m = {id(p.measured): p for p in f["resonance_pairs"] if p.measured is not None}
         for m in self.m_res:
             s = max(m.uncertainty_rpm, 0.1) if math.isfinite(m.uncertainty_rpm) else 1.0
             p = by_m.get(id(m))
             if p is not None and p.status == "paired":
                 r.append(p.error_rpm / s)
+                q = p.predicted
+                depends(
+                    Feature(
+                        "peak", q.speed_rpm, probe=probe_map.get(q.probe, q.probe), order=q.order
+                    ),
+                    s,
+                )
             else:
                 r.append(self.max_pct / 100.0 * m.speed_rpm / s)
         by_r = {id(p.measured): p for p in f["range_pairs"] if p.measured is not None}
@@ -231,6 +252,9 @@ class _Evaluator:
                     open_p = p.predicted.open_lo if edge == "lo" else p.predicted.open_hi
                     e = p.lo_error_rpm if edge == "lo" else p.hi_error_rpm
                     r.append(e / s if not open_p else (m.hi_rpm - m.lo_rpm) / s)
+                    if not open_p:
+                        v = p.predicted.lo_rpm if edge == "lo" else p.predicted.hi_rpm
+                        depends(Feature(edge, v), s)
                 else:
                     r.append((m.hi_rpm - m.lo_rpm) / s)
         if self.curves and self.measured is not None:
@@ -243,7 +267,14 @@ class _Evaluator:
                     if am.size:
                         la = np.log10(am / np.abs(xp))
                         r += list(la / (self.sigma_log * math.sqrt(am.size)))
+        f["layout"] = (feats, np.array(rows, dtype=int), np.array(scales, dtype=float))
         return np.array(r, dtype=float)
+
+    def system(self, values: Sequence[float]) -> Any:
+        """The assembled system of the model at ``values`` (as the prediction assembles it)."""
+        model = self.model(values)
+        st = self.kw["stiffness"]
+        return model.assemble(frame="auto", **({} if st is None else {"stiffness": st}))
 
     def metrics(self, values: Sequence[float]) -> dict[str, float]:
         f = self.features(values)
@@ -285,6 +316,7 @@ def update_model(
     max_nfev: int = 60,
     max_pair_error_pct: float = 20.0,
     rpm_tol: float = 0.01,
+    jacobian: str = "auto",
     progress: Callable[[str, float], None] | None = None,
 ) -> UpdateResult:
     """Fit model-file parameters to a measured track or a test log.
@@ -312,6 +344,11 @@ def update_model(
         Evaluation budget of :func:`scipy.optimize.least_squares`.
     max_pair_error_pct, rpm_tol
         Pairing distance and feature refinement tolerance [rpm].
+    jacobian
+        ``"local"``: the Jacobian from solves next to each paired feature
+        (:mod:`rotorlab.correlate.sensitivity`; test logs only: no curve residuals, no
+        unbalance re-fit); ``"full"``: forward differences of full evaluations;
+        ``"auto"`` (default): local for a test log, full otherwise.
     progress
         ``progress(stage, fraction)``.
 
@@ -393,12 +430,49 @@ def update_model(
         warnings.append(
             f"{r0.size} residuals for {len(refs)} parameters: the fit is underdetermined"
         )
+    if jacobian not in ("auto", "local", "full"):
+        raise CorrelationInputError(
+            f"jacobian={jacobian!r}: expected 'auto', 'local' or 'full'", key="jacobian"
+        )
+    if jacobian == "local" and (use_curves or measured is not None):
+        raise CorrelationInputError(
+            "jacobian='local' needs a test log (curve residuals and the unbalance re-fit of a "
+            "recording need full evaluations): use 'full' or 'auto'",
+            key="jacobian",
+        )
+    step = 1e-3  # forward-difference step in the scaled parameters (both Jacobians)
+    local = None
+    jac: Any = "2-point"
+    if jacobian == "local" or (jacobian == "auto" and measured is None):
+        from rotorlab.correlate.sensitivity import LocalJacobian
+
+        local = LocalJacobian(stiffness=stiffness, method=method, harmonics=harmonics)
+
+        def full_column(x: np.ndarray, j: int, h: float) -> np.ndarray:
+            xj = np.array(x, dtype=float)
+            xj[j] += h
+            return (fun(xj) - fun(x)) / h
+
+        def jac(x: np.ndarray) -> np.ndarray:
+            feats, rows, scales = ev.features(to_p(x))["layout"]
+            return local.columns(
+                np.asarray(x, dtype=float),
+                feats,
+                rows,
+                scales,
+                lambda xx: ev.system(to_p(xx)),
+                full_column,
+                r0.size,
+                full_step=step,
+            )
+
     sol = scipy.optimize.least_squares(
         fun,
         x0,
+        jac=jac,
         bounds=(np.zeros(len(refs)), np.ones(len(refs))),
         method="trf",
-        diff_step=1e-3,
+        diff_step=step,
         x_scale="jac",
         max_nfev=max_nfev,
     )
@@ -465,5 +539,13 @@ def update_model(
         range_pairs_after=final["range_pairs"],
         seconds_per_evaluation=ev.seconds / max(ev.n_eval, 1),
         unbalance_fit_after=final["unbalance_fit"],
+        jacobian="finite differences of full evaluations" if local is None else "local",
+        jacobian_info={}
+        if local is None
+        else {
+            "n_local_columns": local.n_columns,
+            "n_fallback_columns": local.n_fallbacks,
+            "n_local_solves": local.n_solves,
+        },
     )
     return result
