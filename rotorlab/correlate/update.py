@@ -97,8 +97,9 @@ def check_update_keys(model: Any, keys: str | Sequence[str]) -> list[ParameterRe
     return refs
 
 
-class _Evaluator:
-    """Model features for a parameter vector (cached)."""
+class Evaluator:
+    """Model features and residuals of a parameter vector (cached per vector); used by
+    :func:`update_model`."""
 
     def __init__(
         self,
@@ -367,6 +368,16 @@ def update_model(
         )
     if (measured is None) == (test_log is None):
         raise CorrelationInputError("update_model needs exactly one of measured=, test_log=")
+    if jacobian not in ("auto", "local", "full"):
+        raise CorrelationInputError(
+            f"jacobian={jacobian!r}: expected 'auto', 'local' or 'full'", key="jacobian"
+        )
+    if jacobian == "local" and measured is not None:
+        raise CorrelationInputError(
+            "jacobian='local' needs a test log (curve residuals and the unbalance re-fit of a "
+            "recording need full evaluations): use 'full' or 'auto'",
+            key="jacobian",
+        )
     path = Path(model)
     raw = path.read_bytes()
     data = tomllib.loads(raw.decode("utf-8"))
@@ -398,7 +409,7 @@ def update_model(
     lo_a, hi_a = np.array(lower), np.array(upper)
     x0_p = np.array([r.initial for r in refs])
     use_curves = (measured is not None) if curves == "auto" else bool(curves)
-    ev = _Evaluator(
+    ev = Evaluator(
         data,
         path,
         refs,
@@ -429,16 +440,6 @@ def update_model(
     if r0.size < len(refs):
         warnings.append(
             f"{r0.size} residuals for {len(refs)} parameters: the fit is underdetermined"
-        )
-    if jacobian not in ("auto", "local", "full"):
-        raise CorrelationInputError(
-            f"jacobian={jacobian!r}: expected 'auto', 'local' or 'full'", key="jacobian"
-        )
-    if jacobian == "local" and (use_curves or measured is not None):
-        raise CorrelationInputError(
-            "jacobian='local' needs a test log (curve residuals and the unbalance re-fit of a "
-            "recording need full evaluations): use 'full' or 'auto'",
-            key="jacobian",
         )
     step = 1e-3  # forward-difference step in the scaled parameters (both Jacobians)
     local = None

@@ -143,3 +143,82 @@ def test_fe_model_update_by_material_key():
     (after,) = [q for q in r.update.resonance_pairs_after if q.status == "paired"]
     assert after.predicted.speed_rpm == pytest.approx(peak, abs=0.1)
     assert abs(after.error_rpm) < abs(r.resonance_pairs[0].error_rpm)
+
+
+def test_local_jacobian_against_finite_differences():
+    """The local Jacobian (features re-located from a few solves next to each) equals a
+    forward difference of full evaluations whose features are refined to 1e-4 rpm (step
+    1e-3 of the range moves them by ~0.3 rpm: noise < 0.1 %, curvature ~0.3 %): 1 %."""
+    from pathlib import Path
+
+    from rotorlab.correlate import load_test_log
+    from rotorlab.correlate.sensitivity import LocalJacobian
+    from rotorlab.correlate.update import Evaluator
+    from rotorlab.model.params import resolve
+
+    path = Path(MODELS / "laval2dof_rigid.toml")
+    data = tomllib.loads(path.read_text())
+    refs = [resolve(data, k, path=path) for k in RIGID_KEYS.split(",")]
+    ev = Evaluator(
+        data,
+        path,
+        refs,
+        measured=None,
+        test_log=load_test_log(TESTLOGS / "thesis_rigid.toml"),
+        stiffness="linearized",
+        method="auto",
+        harmonics="auto",
+        probe_info=None,
+        curves=False,
+        sigma_log=0.02,
+        max_pair_error_pct=20.0,
+        rpm_tol=1e-4,
+    )
+    p0 = np.array([r.initial for r in refs])
+    lo, hi = 0.5 * p0, 2.0 * p0
+    x0 = (p0 - lo) / (hi - lo)
+    f0 = ev.features(p0)
+    feats, rows, scales = f0["layout"]
+    assert sorted(f.kind for f in feats) == ["hi", "lo", "peak"]  # 1 resonance, 1 range
+    lj = LocalJacobian(stiffness="linearized", method="auto", harmonics="auto")
+    J = lj.columns(
+        x0, feats, rows, scales, lambda x: ev.system(lo + x * (hi - lo)), None, f0["residuals"].size
+    )
+    assert lj.n_fallbacks == 0 and lj.n_columns == 2
+    for j in range(2):
+        x = x0.copy()
+        x[j] += 1e-3
+        col = (ev.features(lo + x * (hi - lo))["residuals"] - f0["residuals"]) / 1e-3
+        np.testing.assert_allclose(J[:, j], col, rtol=0.01, atol=0.01 * np.abs(col).max())
+
+
+def test_local_and_full_jacobian_reach_the_same_fit():
+    # the same least-squares problem: the optimum may differ by the optimiser's tolerance
+    # and the features' rpm_tol, far below the parameters' standard errors
+    kw = dict(
+        model=MODELS / "laval2dof_rigid.toml",
+        test_log=TESTLOGS / "thesis_rigid.toml",
+        stiffness="linearized",
+        update=RIGID_KEYS,
+    )
+    full = rotorlab.correlate(**kw, update_options={"jacobian": "full"}).update
+    local = rotorlab.correlate(**kw).update  # auto: local for a test log
+    assert (full.jacobian, local.jacobian) == ("finite differences of full evaluations", "local")
+    assert local.jacobian_info["n_local_columns"] > 0
+    assert local.n_evaluations < full.n_evaluations
+    for a, b in zip(full.parameters, local.parameters, strict=True):
+        assert abs(a.final - b.final) < 0.2 * a.std
+        assert b.std == pytest.approx(a.std, rel=0.15)
+    assert local.after["chi2"] == pytest.approx(full.after["chi2"], rel=0.01)
+
+
+def test_jacobian_option_checked_first():
+    from rotorlab.correlate import CorrelationInputError
+    from rotorlab.correlate.update import update_model
+
+    model = MODELS / "laval2dof_rigid.toml"
+    # the measured side is not looked at: the option fails before any solving
+    with pytest.raises(CorrelationInputError, match="jacobian='local' needs a test log"):
+        update_model(model, RIGID_KEYS, measured=object(), jacobian="local")
+    with pytest.raises(CorrelationInputError, match="expected 'auto', 'local' or 'full'"):
+        update_model(model, RIGID_KEYS, test_log=object(), jacobian="exact")
