@@ -56,7 +56,10 @@ def register(subparsers) -> None:
             "ranges on the measured speeds, pairs resonances and ranges, fits the unbalance "
             "and a speed scale, checks API 613/684-style rules, optionally updates model "
             "parameters, and writes DIR/report.html, DIR/metrics.json and the figures. "
-            "Speeds in rpm; the report shows amplitudes in um pk-pk and phase lags in deg."
+            "Speeds in rpm; the report shows amplitudes in um pk-pk and phase lags in deg. "
+            "Several recordings or a campaign folder: one report per recording in "
+            "DIR/<name>/ and one summary row per recording (--summary, default "
+            "DIR/summary.csv); exit code 1 if a recording failed."
         ),
     )
     src = p.add_mutually_exclusive_group(required=True)
