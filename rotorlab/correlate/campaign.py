@@ -209,9 +209,7 @@ def correlate_one(task: tuple[str, str | None, dict[str, Any]]) -> CampaignCorre
         result = correlate(recording=path, **kw)
         report = None
         if report_dir is not None:
-            from rotorlab.report import write_report
-
-            report = str(write_report(result, report_dir))
+            report = str(result.write_report(report_dir))
         row = summary_row(result)
     except (RotorlabError, OSError, ValueError) as exc:
         if os.environ.get("ROTORLAB_DEBUG"):
