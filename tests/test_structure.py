@@ -8,6 +8,7 @@ line. Imports inside functions count too: a lazy import is still a dependency.
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -46,6 +47,11 @@ def _modules() -> dict[str, Path]:
 MODULES = _modules()
 
 
+@functools.cache
+def _tree(path: Path) -> ast.Module:
+    return ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+
+
 def _resolve(mod: str, path: Path, node: ast.ImportFrom) -> str:
     if not node.level:
         return node.module or ""
@@ -67,7 +73,7 @@ def _type_checking_nodes(tree: ast.AST) -> set[int]:
 
 def _imports(mod: str, path: Path):
     """Yield ``(target_module, imported_name_or_None, lineno)`` for rotorlab imports."""
-    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    tree = _tree(path)
     skip = _type_checking_nodes(tree)
     for node in ast.walk(tree):
         if id(node) in skip:
@@ -122,7 +128,7 @@ def test_no_private_attribute_of_another_module():
     """``module._helper(...)`` on an imported rotorlab module is a private import too."""
     bad = []
     for mod, path in MODULES.items():
-        tree = ast.parse(path.read_text(encoding="utf-8"))
+        tree = _tree(path)
         aliases: dict[str, str] = {}
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):

@@ -11,6 +11,7 @@ import pytest
 from rotorlab.cli import main
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_chart_csv_and_plot(tmp_path, capsys):
     out, png = tmp_path / "c.csv", tmp_path / "c.png"
     rc = main(
@@ -91,6 +92,7 @@ def test_chart_bad_options(tmp_path, capsys):
     assert "START:STOP:STEP" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_chart_on_a_dask_scheduler_matches_serial(tmp_path):
     # --dask-scheduler ADDRESS: a real (in-process, 1 worker) distributed cluster; the chart
     # must be identical to the serial one

@@ -107,6 +107,7 @@ def test_option_combinations(capsys, tmp_path):
     assert "one of the arguments --recording --test-log is required" in err
 
 
+@pytest.mark.slow  # 7 s on a loaded 2-core machine
 def test_verdict_and_report_from_the_result(capsys, tmp_path, monkeypatch):
     """The CLI passes its options to correlate() and prints the result's verdict."""
     import rotorlab.correlate as corr_pkg
@@ -159,6 +160,7 @@ def test_verdict_and_report_from_the_result(capsys, tmp_path, monkeypatch):
     assert meta["speed_scale"]["factor"] == result.speed_scale.factor
 
 
+@pytest.mark.slow  # 7 s on a loaded 2-core machine
 def test_rrd_option_calls_the_rerun_view_and_links_it(capsys, tmp_path, monkeypatch):
     import rotorlab.correlate as corr_pkg
     import rotorlab.viz as viz
@@ -205,6 +207,7 @@ def test_engine_input_errors_are_one_line(capsys, tmp_path):
     assert not rep.exists()
 
 
+@pytest.mark.slow  # 31 s on a loaded 2-core machine
 def test_campaign_reports_summary_and_exit_code(capsys, tmp_path, monkeypatch):
     """A campaign folder: one report folder per recording, the summary table (Parquet here),
     exit 1 because one recording is not readable; the correlation itself is the factory's

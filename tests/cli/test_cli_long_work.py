@@ -64,6 +64,7 @@ def test_worker_warnings_reach_the_parent(cli):
     assert p.stderr.count("\n") == 1 and "at 5 speeds" in p.stderr
 
 
+@pytest.mark.slow  # 1 s on a loaded 2-core machine
 def test_library_still_raises_the_warnings():
     from rotorlab.errors import ConvergenceWarning
     from rotorlab.model import load_model
@@ -142,6 +143,7 @@ def test_ctrl_c_stops_workers_at_once_and_exits_130(group):
 # ------------------------------------------------------------------ grid guard
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_huge_grid_is_refused_before_allocating(cli):
     t0 = time.monotonic()
     p = cli("stability", LAVAL2, "--rpm", "0:1e9:1", timeout=30)
@@ -170,6 +172,7 @@ def test_help_documents_the_limit_and_the_tongue_cost(cli):
 # ------------------------------------------------------------------ floquet on FE
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_floquet_on_fe_model_is_refused_with_a_pointer(cli):
     t0 = time.monotonic()
     p = cli("campbell", FE, "--rpm", "0:1500:10", "--method", "floquet")
@@ -181,6 +184,7 @@ def test_floquet_on_fe_model_is_refused_with_a_pointer(cli):
 # ------------------------------------------------------------------ tongues
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 def test_tongue_search_costs_a_small_multiple_of_the_sweep():
     """The tongue search stays within its budget and still finds the 391.81 rpm tongue.
 
@@ -221,6 +225,7 @@ def test_tongue_search_costs_a_small_multiple_of_the_sweep():
     assert stop[-1].speed_rad_s > 0
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_tongue_ranges_printed_with_digits_that_show_their_width(cli):
     p = cli("stability", ANISO2, "--rpm", "380:400:10", "--tongues")
     assert p.returncode == 0

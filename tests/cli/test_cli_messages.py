@@ -37,6 +37,7 @@ def truncated(tmp_path_factory) -> Path:
 # ------------------------------------------------------------------ model path
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_recording_given_as_model_names_file_and_expectation(cli):
     p = cli("campbell", "recordings/sample_runup.mcap", "--rpm", "0:100:50")
     assert p.returncode == 2
@@ -45,12 +46,14 @@ def test_recording_given_as_model_names_file_and_expectation(cli):
     assert "codec" not in p.stderr  # no UnicodeDecodeError wording
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_folder_given_as_model(cli):
     p = cli("stability", "analysis/models", "--rpm", "0:100:50")
     assert p.returncode == 2
     assert "is a folder" in p.stderr and "TOML" in p.stderr and "Errno" not in p.stderr
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_stiffness_on_fe_model_says_it_applies_to_laval_models(cli):
     p = cli("stability", FE, "--rpm", "0:100:50", "--stiffness", "linearized")
     assert p.returncode == 2
@@ -90,6 +93,7 @@ def test_unknown_suffix_lists_formats_in_cli_words(cli, tmp_path):
     assert p.returncode == 2 and "--to F" in p.stderr
 
 
+@pytest.mark.slow  # 1 s on a loaded 2-core machine
 def test_junk_mat_file_does_not_leak_internal_exception(cli, tmp_path):
     f = tmp_path / "x.mat"
     f.write_bytes(b"x" * 126)  # scipy's header probe raised IndexError on it
@@ -155,6 +159,7 @@ def test_closed_stdout_exits_quietly_like_unix_tools(argv, read):
     assert code == 141  # 128 + SIGPIPE, what a shell reports for `yes | head`
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 @pytest.mark.parametrize(
     "argv",
     [
@@ -218,6 +223,7 @@ def test_track_csv_um_pp_converts_every_length_column(cli, tmp_path):
 # ------------------------------------------------------------------ --recover
 
 
+@pytest.mark.slow  # 1 s on a loaded 2-core machine
 def test_ingest_recover_reports_what_was_salvaged(cli, truncated):
     before = digest(truncated)
     p = cli("ingest", truncated, "--recover")

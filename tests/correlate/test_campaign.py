@@ -44,6 +44,7 @@ def single():
     return rotorlab.correlate(recording=REC, model=MODEL)
 
 
+@pytest.mark.slow  # 12 s on a loaded 2-core machine
 def test_rows_errors_and_reports(serial, folder):
     res, out = serial
     table = res.to_dataframe()
@@ -62,6 +63,7 @@ def test_rows_errors_and_reports(serial, folder):
     assert table.n_resonance_pairs.dtype == "Int64"  # counts stay integers beside errors
 
 
+@pytest.mark.slow  # 5 s on a loaded 2-core machine
 def test_row_is_the_single_correlation(serial, single):
     """The campaign row holds what correlating the recording alone finds, pooled over
     probes as documented (independent recomputation of the pooled curve metrics from the

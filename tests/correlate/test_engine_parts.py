@@ -51,6 +51,7 @@ def aniso_pred():
     )
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 def test_unbalance_fit_recovers_a_known_unbalance_exactly(aniso_pred):
     u_true = 3.1e-4 * np.exp(1j * math.radians(123.0))
     p = predict(
@@ -218,6 +219,7 @@ def test_key_paths_set_and_round_trip():
         resolve(data, "bearings[middle].k_yy_N_per_m")
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_correlate_a_track_against_its_own_model(aniso_pred):
     # the measured side IS the model (with another unbalance): zero errors, perfect curves,
     # the unbalance recovered, progress reported, both tracks in the data frame

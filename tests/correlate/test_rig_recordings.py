@@ -61,6 +61,7 @@ def test_aniso_verdict(aniso):
     assert not any("has no predicted counterpart" in w for w in aniso.warnings)
 
 
+@pytest.mark.slow  # 17 s on a loaded 2-core machine
 def test_measured_ranges_against_the_rig_truth(aniso, rigid):
     # measured edges (midway between dwells, +-2.5 rpm at the 5 rpm refinement steps) vs
     # the truth model's own ranges: within 5 rpm (half a step plus one dwell flagged just

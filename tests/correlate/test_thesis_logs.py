@@ -130,6 +130,7 @@ def test_aniso_log_linearized_laval():
     assert any(abs(lo - narrow[0]["predicted"]["lo_rpm"]) < 0.2 for lo, _hi in ranges)
 
 
+@pytest.mark.slow  # 1 s on a loaded 2-core machine
 def test_rigid_log_fe_model():
     r = rotorlab.correlate(
         model=MODELS / "laval_rigid.toml", test_log=TESTLOGS / "thesis_rigid.toml"

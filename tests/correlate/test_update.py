@@ -19,6 +19,7 @@ from .conftest import MODELS, TESTLOGS
 RIGID_KEYS = "shaft.I_eta_m4,shaft.I_zeta_m4"
 
 
+@pytest.mark.slow  # 4 s on a loaded 2-core machine
 def test_rigid_update_fits_range_and_resonance():
     # rigid bearings, linearized (constant coefficients: fast): the shaft's two second moments
     # set the gravity resonance (mean stiffness) and the unstable range (its edges are the
@@ -57,6 +58,7 @@ def test_rigid_update_fits_range_and_resonance():
     )
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_parameter_at_bound_is_reported():
     # the rig is stiffer than the model: capping I_eta and I_zeta at +1 % must hit the bounds
     i_eta, i_zeta = 1.4082e-10, 1.9576e-10
@@ -120,6 +122,7 @@ def test_aniso_update_exact_laval():
         assert (p.predicted.lo_rpm, p.predicted.hi_rpm) == pytest.approx((lo, hi), abs=0.3)
 
 
+@pytest.mark.slow  # 5 s on a loaded 2-core machine
 def test_fe_model_update_by_material_key():
     # FE file: a material key path; the rig is stiffer than the model (thesis 4.3.3), so the
     # fitted modulus rises; the resonance error shrinks (independent: the updated file's own
@@ -192,6 +195,7 @@ def test_local_jacobian_against_finite_differences():
         np.testing.assert_allclose(J[:, j], col, rtol=0.01, atol=0.01 * np.abs(col).max())
 
 
+@pytest.mark.slow  # 3 s on a loaded 2-core machine
 def test_local_and_full_jacobian_reach_the_same_fit():
     # the same least-squares problem: the optimum may differ by the optimiser's tolerance
     # and the features' rpm_tol, far below the parameters' standard errors

@@ -37,6 +37,7 @@ def test_files_written_and_no_temporaries(written):
     assert (d / "updated_model.toml").read_text() == result.update.updated_model_toml
 
 
+@pytest.mark.slow  # 4 s on a loaded 2-core machine
 def test_figures_embedded_equal_the_png_files(written):
     _, d, _, html = written
     meta = json.loads((d / "metrics.json").read_text())

@@ -93,6 +93,7 @@ def _ramp_track(substeps):
     return df, rec
 
 
+@pytest.mark.slow  # 2 s on a loaded 2-core machine
 def test_tracked_ramp_through_resonance_converges():
     a, rec = _ramp_track(1)
     b, _ = _ramp_track(4)
