@@ -3,7 +3,7 @@
 The summary reads no probe samples unless ``scan=True``: probe layout comes from
 the backend's index, speed range and dwell steps from the per-revolution speed of the
 keyphasor pulse times (one int64 per revolution) or, without a keyphasor, from the
-speed channel. Dwells are found by :func:`rotorlab.dwell.segment_rpm`, the detector
+speed channel. Dwells are found by :func:`rotorlab.segmentation.segment_rpm`, the detector
 the order tracker uses: on a clean pulse train both report the same dwells. (The
 tracker repairs missed or doubled pulses first; the summary leaves dropout intervals
 out of the speed instead, and splits the speed at pauses of the probe samples as the
@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rotorlab.dwell import Segment, segment_rpm
+from rotorlab.segmentation import Segment, segment_rpm
 
 if TYPE_CHECKING:
     from rotorlab.io.recording import Recording
@@ -48,7 +48,7 @@ class DwellStep:
 
     @classmethod
     def from_segment(cls, seg: Segment) -> DwellStep:
-        """The summary's view of a dwell :class:`rotorlab.dwell.Segment`."""
+        """The summary's view of a dwell :class:`rotorlab.segmentation.Segment`."""
         return cls(seg.mean_rpm, seg.t_start_s, seg.t_stop_s, seg.n_revolutions)
 
     def to_dict(self) -> dict[str, Any]:
@@ -294,7 +294,7 @@ def pulse_intervals_in_pauses(times_s: np.ndarray, spans_s: np.ndarray) -> np.nd
 def dwell_steps(
     t_s: np.ndarray, rpm: np.ndarray, *, breaks_s: np.ndarray | None = None
 ) -> list[DwellStep]:
-    """The dwells :func:`rotorlab.dwell.segment_rpm` finds in a speed trace (default options).
+    """The dwells :func:`rotorlab.segmentation.segment_rpm` finds in a speed trace (default options).
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
 """Dwell/ramp segments of a speed trace as a table.
 
 The detector itself (:func:`segment_speed`, :class:`Segment`) lives in
-:mod:`rotorlab.dwell`, one level below io and signal, so the recording summary and the
+:mod:`rotorlab.segmentation`, one level below io and signal, so the recording summary and the
 order tracker use the same one; it is re-exported here for the signal package.
 """
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from rotorlab.dwell import Segment, segment_speed
+from rotorlab.segmentation import Segment, segment_speed
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd

@@ -1,4 +1,4 @@
-"""Shared mapping TOML on the MCAP side, and zero-length gaps in summaries (issue 4 follow-ups)."""
+"""Shared mapping TOML on the MCAP side, and zero-length gaps in summaries."""
 
 import dataclasses
 

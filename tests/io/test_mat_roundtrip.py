@@ -45,7 +45,7 @@ def _recording(n=12_345):
         gravity_direction_deg=90.0,
         dwell_setpoints_rpm=(1500.0,),
         notes="µ-probe test – non-ASCII text",
-        extra={"operator": "H5", "run": 7},
+        extra={"operator": "A. Tester", "run": 7},
     )
     return Recording(ArrayBackend(probes, tacho_ns=tacho, speed=speed, metadata=meta)), y, z
 
@@ -80,7 +80,7 @@ def test_round_trip_is_bit_exact(tmp_path, version):
             rec.metadata.notes,
         )
         assert m.gravity_direction_deg == 90.0 and m.dwell_setpoints_rpm == (1500.0,)
-        assert m.extra["operator"] == "H5" and m.extra["run"] == 7
+        assert m.extra["operator"] == "A. Tester" and m.extra["run"] == 7
         assert m.extra["mat_version"] == version
         # SI conversion on top of the exact file values: mm -> m is the factor 1e-3 exactly
         s = back.read("disk_y", t_start=0.5, t_stop=0.6)

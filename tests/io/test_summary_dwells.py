@@ -1,6 +1,6 @@
 """One dwell detector: ``rotorlab ingest`` (the summary) and ``rotorlab track`` agree.
 
-Both segment the speed with :func:`rotorlab.dwell.segment_rpm`; on the bundled recordings
+Both segment the speed with :func:`rotorlab.segmentation.segment_rpm`; on the bundled recordings
 (clean keyphasor trains, no repairs) they see the same per-revolution speed samples, so the
 dwell spans must be identical and the dwell speeds equal to rounding (the summary computes
 ``60 / dt``, the tracker ``2 pi / dt`` in rad/s converted to rpm: a few ulp apart).
