@@ -19,13 +19,19 @@ def build_blueprint(
     rrb: Any,
     *,
     probes: Sequence[str],
+    shared_raw: bool = False,
     has_signals: bool,
     has_windows: bool,
     has_campbell: bool,
     compare_probes: Sequence[str],
     plot_bounds: tuple[list[float], list[float]],
 ) -> Any:
-    """The :class:`rerun.blueprint.Blueprint` for the given content."""
+    """The :class:`rerun.blueprint.Blueprint` for the given content.
+
+    ``shared_raw``: the raw traces of all ``probes`` are the series of one entity
+    ``/signals`` (one row per sample instant); each probe's trace view then shows that
+    entity with only its own series visible, plus its ``/signals/<probe>/**`` (1X, 2X).
+    """
     import rerun as rr
 
     left = []
@@ -35,10 +41,18 @@ def build_blueprint(
         end=rr.TimeRangeBoundary.cursor_relative(seconds=SCOPE_HALF_WIDTH_S),
     )
     if has_signals:
-        for p in probes:
+        for k, p in enumerate(probes):
+            own: dict[str, Any] = {}
+            if shared_raw:
+                visible = [i == k for i in range(len(probes))]
+                own = {
+                    "contents": ["+ /signals", f"+ /signals/{p}/**"],
+                    "overrides": {"/signals": rr.SeriesLines.from_fields(visible_series=visible)},
+                }
             left.append(
                 rrb.TimeSeriesView(
                     origin=f"/signals/{p}",
+                    **own,
                     name=f"{p}: raw, 1X, 2X [um], time cursor +-{SCOPE_HALF_WIDTH_S:g} s",
                     plot_legend=rrb.PlotLegend(corner="RightTop"),
                     time_ranges=scope,

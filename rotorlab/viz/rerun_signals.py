@@ -10,7 +10,7 @@ passed in by :mod:`rotorlab.viz.rerun_view`, which is the only importer of rerun
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -67,16 +67,26 @@ class _Float64Batch:
 
 
 def scalar_column(rr: Any, values: np.ndarray, offsets: np.ndarray | None = None) -> Any:
-    """``Scalars:scalars`` column with one value per row, for ``send_columns``.
+    """``Scalars:scalars`` column for ``send_columns``: one row per entry of ``values``
+    (shape ``(n,)``), or per row of ``values`` (shape ``(n, k)``: ``k`` scalars per row,
+    i.e. ``k`` series of one entity).
 
-    Equivalent to ``rr.Scalars.columns(scalars=values)`` (a list array of unit-length
-    rows), built from the float64 buffer directly: ``Scalars.columns`` validates and
-    converts element-wise (measured 0.2 s per 12 M samples, 40 % of rerun's own send
-    cost). ``offsets``: a reusable ``arange(>= n + 1, dtype=int32)``.
+    Equivalent to ``rr.Scalars.columns(scalars=values)`` (a list array of rows of
+    length 1 or ``k``), built from the float64 buffer directly: ``Scalars.columns``
+    validates and converts element-wise (measured 0.2 s per 12 M samples, 40 % of rerun's
+    own send cost). ``offsets``: a reusable ``arange(>= n + 1, dtype=int32)`` (used for
+    ``k == 1``).
     """
-    n = values.size
-    off = np.arange(n + 1, dtype=np.int32) if offsets is None else offsets[: n + 1]
-    return rr.ComponentColumn(rr.Scalars.descriptor_scalars(), _Float64Batch(values), offsets=off)
+    v = np.asarray(values)
+    n = v.shape[0]
+    k = 1 if v.ndim == 1 else v.shape[1]
+    if k == 1:
+        off = np.arange(n + 1, dtype=np.int32) if offsets is None else offsets[: n + 1]
+    else:
+        off = np.arange(0, n * k + 1, k, dtype=np.int32)
+    return rr.ComponentColumn(
+        rr.Scalars.descriptor_scalars(), _Float64Batch(v.reshape(-1)), offsets=off
+    )
 
 
 class _ArrowColumn:
@@ -157,21 +167,30 @@ class _ArrowBatch:
         return self._arr
 
 
-def _blocks(rec: Any, probes: Sequence[str], block_s: float) -> Iterator[Any]:
-    """Blocks of all ``probes`` together when they share one layout (one pass over the
-    file), else of each probe alone (``iter_blocks`` never resamples)."""
+def shared_clock(rec: Any, probes: Sequence[str]) -> bool:
+    """Whether all ``probes`` (two or more) share one sample clock (rate, start, length,
+    segments), i.e. ``rec.iter_blocks`` streams them together; then their raw traces go
+    into one entity, one row per sample instant."""
     from rotorlab.io import RecordingError
 
+    if len(probes) < 2:
+        return False
+    it = rec.iter_blocks(list(probes), block_s=1e-3)
     try:
-        it = rec.iter_blocks(list(probes), block_s=block_s)
-        first = next(it, None)
+        next(it, None)
     except RecordingError:
-        for p in probes:
-            yield from rec.iter_blocks([p], block_s=block_s)
-        return
-    if first is not None:
-        yield first
-        yield from it
+        return False
+    finally:
+        it.close()
+    return True
+
+
+def raw_entity(probes: Sequence[str], probe: str, shared: bool) -> tuple[str, int]:
+    """(entity path, series index) of ``probe``'s raw trace: ``/signals`` (series
+    ``probes.index(probe)``) when the probes share one clock, else ``/signals/<probe>``."""
+    if shared:
+        return "signals", list(probes).index(probe)
+    return f"signals/{probe}", 0
 
 
 def log_raw(
@@ -180,61 +199,79 @@ def log_raw(
     probes: Sequence[str],
     *,
     stream: Any,
+    shared: bool | None = None,
     tick: Callable[[float], None] | None = None,
     capture: Sequence[tuple[float, float] | None] = (),
     captured: dict[int, dict[str, list[np.ndarray]]] | None = None,
 ) -> dict[str, int]:
-    """Send every sample of each probe on ``time`` as ``/signals/<probe>`` [um].
+    """Send every sample of each probe on ``time`` [um]; returns samples per probe.
 
-    One ``send_columns`` per probe and block of RAW_BLOCK_S; probes of one layout share
-    the read and the time column. ``capture``: time spans ``[a, b)`` [s] whose samples
-    [m] are also copied into ``captured[span index][probe]`` (pieces in time order)
-    while the blocks stream by, so that short excerpts (the raw orbits) need no second
-    read of the file.
+    Probes that share one sample clock (``shared``; :func:`shared_clock` when ``None``)
+    go into one entity ``/signals``, one row per sample instant carrying one scalar per
+    probe (series ``<probe> raw [um]`` in the order of ``probes``): rerun's per-row cost
+    (row id, time, list offset: 28 bytes) is paid once for all probes. Otherwise each
+    probe is its own entity ``/signals/<probe>``. One ``send_columns`` per entity and
+    block of RAW_BLOCK_S. ``capture``: time spans ``[a, b)`` [s] whose samples [m] are
+    also copied into ``captured[span index][probe]`` (pieces in time order) while the
+    blocks stream by, so that short excerpts (the raw orbits) need no second read.
 
-    The raw trace is the parent entity of the filtered ones (``/signals/<probe>/1X``), so
-    the viewer draws it first and the filtered waveforms on top.
+    The raw entity is the parent of the filtered ones (``/signals/<probe>/1X``), so the
+    viewer draws it first and the filtered waveforms on top.
     """
-    for k, p in enumerate(probes):
-        stream.log(
-            f"signals/{p}",
-            rr.SeriesLines(
-                names=f"{p} raw [um]",
-                colors=PROBE_COLORS[k % 2],
-                widths=1.0,
-                aggregation_policy="minmax",
-            ),
-            static=True,
-        )
+    probes = list(probes)
+    if shared is None:
+        shared = shared_clock(rec, probes)
+    names = [f"{p} raw [um]" for p in probes]
+    colors = [PROBE_COLORS[k % 2] for k in range(len(probes))]
+    style = {"widths": 1.0, "aggregation_policy": "minmax"}
+    if shared:
+        stream.log("signals", rr.SeriesLines(names=names, colors=colors, **style), static=True)
+        groups = [probes]
+    else:
+        for p, name, color in zip(probes, names, colors, strict=True):
+            stream.log(
+                f"signals/{p}", rr.SeriesLines(names=name, colors=color, **style), static=True
+            )
+        groups = [[p] for p in probes]
     counts = dict.fromkeys(probes, 0)
     offsets = np.empty(0, dtype=np.int32)
     dt_ns: dict[float, np.ndarray] = {}  # per sample rate: ns offsets from a block start
     spans = [(k, s) for k, s in enumerate(capture) if s is not None]
-    for blk in _blocks(rec, probes, RAW_BLOCK_S):
-        n = blk.n_samples
-        if offsets.size < n + 1:
-            offsets = np.arange(n + 1, dtype=np.int32)
-        if blk.times_s is None:  # uniform: integer ns offsets from the block start
-            fs = blk.sample_rate_hz
-            d = dt_ns.get(fs)
-            if d is None or d.size < n:
-                d = dt_ns[fs] = np.round(np.arange(n) * (1e9 / fs)).astype(np.int64)
-            tcol = NsTimeColumn(int(round(blk.t0_s * 1e9)) + d[:n])
-            t_last = blk.t0_s + (n - 1) / fs
-        else:
-            tcol = NsTimeColumn.from_seconds(blk.times_s)
-            t_last = float(blk.times_s[-1])
-        hit = [ks for ks in spans if ks[1][0] <= t_last and ks[1][1] > blk.t0_s]
-        t = blk.times() if hit and captured is not None else None
-        for p, x in blk.samples.items():
-            stream.send_columns(
-                f"signals/{p}", indexes=[tcol], columns=[scalar_column(rr, x * UM_PER_M, offsets)]
-            )
-            if t is not None:
-                _capture(t, x, p, hit, captured)
-            counts[p] += x.size
-        if tick is not None:
-            tick(n * len(blk.samples) / 1e6)
+    for group in groups:
+        for blk in rec.iter_blocks(group, block_s=RAW_BLOCK_S):
+            n = blk.n_samples
+            if offsets.size < n + 1:
+                offsets = np.arange(n + 1, dtype=np.int32)
+            if blk.times_s is None:  # uniform: integer ns offsets from the block start
+                fs = blk.sample_rate_hz
+                d = dt_ns.get(fs)
+                if d is None or d.size < n:
+                    d = dt_ns[fs] = np.round(np.arange(n) * (1e9 / fs)).astype(np.int64)
+                tcol = NsTimeColumn(int(round(blk.t0_s * 1e9)) + d[:n])
+                t_last = blk.t0_s + (n - 1) / fs
+            else:
+                tcol = NsTimeColumn.from_seconds(blk.times_s)
+                t_last = float(blk.times_s[-1])
+            hit = [ks for ks in spans if ks[1][0] <= t_last and ks[1][1] > blk.t0_s]
+            t = blk.times() if hit and captured is not None else None
+            um = np.empty((n, len(group))) if shared else None
+            for i, p in enumerate(group):
+                x = blk.samples[p]
+                if um is not None:
+                    np.multiply(x, UM_PER_M, out=um[:, i])
+                else:
+                    stream.send_columns(
+                        f"signals/{p}",
+                        indexes=[tcol],
+                        columns=[scalar_column(rr, x * UM_PER_M, offsets)],
+                    )
+                if t is not None:
+                    _capture(t, x, p, hit, captured)
+                counts[p] += x.size
+            if um is not None:
+                stream.send_columns("signals", indexes=[tcol], columns=[scalar_column(rr, um)])
+            if tick is not None:
+                tick(n * len(group) / 1e6)
     return counts
 
 

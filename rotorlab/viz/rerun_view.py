@@ -395,10 +395,12 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
     rec = inp.rec
     probes = list(rec.probes) if rec is not None else []
     pair = _pair(rec, probes)
+    shared = rec is not None and sig.shared_clock(rec, probes)
     has_windows = inp.measured is not None
     bp = build_blueprint(
         rrb,
         probes=probes,
+        shared_raw=shared,
         has_signals=rec is not None,
         has_windows=has_windows,
         has_campbell=c.campbell is not None
@@ -423,6 +425,7 @@ def _write(inp, save_path, spawn, progress, application_id) -> Path | None:
                     rec,
                     probes,
                     stream=stream,
+                    shared=shared,
                     tick=None if bar is None else bar.update,
                     capture=spans,
                     captured=raw,

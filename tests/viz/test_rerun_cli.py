@@ -67,13 +67,15 @@ def _notes(path: Path) -> str:
     raise AssertionError("no /notes text")
 
 
-def _n_samples(chunks) -> int:
+def _n_samples(chunks, *, series: int = 1) -> int:
+    """Scalars on ``time`` over ``chunks``, per series (``series`` scalars per row)."""
     n = 0
     for ch in chunks:
         rb = ch.to_record_batch()
         if "Scalars:scalars" in rb.schema.names and "time" in rb.schema.names:
             n += len(rb.column("Scalars:scalars").flatten())
-    return n
+    assert n % series == 0
+    return n // series
 
 
 @pytest.fixture
@@ -91,7 +93,7 @@ class _Viewer:
 
     def __init__(self, args, **kw):
         path = Path(args[-1])
-        n = _n_samples(_entities(path)["/signals/disk_y"])
+        n = _n_samples(_entities(path)["/signals"], series=2)  # disk_y and disk_z
         type(self).calls.append((list(args), kw, n))
         if self.message:
             kw["stderr"].write(self.message.encode())
@@ -133,7 +135,7 @@ def test_spawn_viewer_failing_at_once_is_reported(tmp_path, monkeypatch, display
     monkeypatch.setattr(rerun_spawn.subprocess, "Popen", _Viewer)
     with pytest.raises(RotorlabError, match="exited with status 1.*Failed to open X server"):
         rerun_view(recording=_recording(), save=tmp_path / "v.rrd", spawn=True)
-    assert _n_samples(_entities(tmp_path / "v.rrd")["/signals/disk_y"]) > 0
+    assert _n_samples(_entities(tmp_path / "v.rrd")["/signals"], series=2) > 0
 
 
 def test_spawn_without_save_streams_the_view(tmp_path, monkeypatch, display):
@@ -155,8 +157,8 @@ def test_spawn_without_save_streams_the_view(tmp_path, monkeypatch, display):
     reader = rr.chunk.RrdReader(tmp_path / "streamed.rrd")
     assert len(reader.recordings()) == 1 and len(reader.blueprints()) == 1
     data = _entities(tmp_path / "streamed.rrd")
-    for p in ("disk_y", "disk_z"):
-        assert _n_samples(data[f"/signals/{p}"]) == rec.probes[p].n_samples
+    for p in ("disk_y", "disk_z"):  # the two series of /signals (one shared clock)
+        assert _n_samples(data["/signals"], series=2) == rec.probes[p].n_samples
         assert f"/signals/{p}/1X" in data
     assert "/window/orbit/1X" in data and "/notes" in data
 
@@ -206,7 +208,7 @@ def test_cli_recording_without_keyphasor_states_the_omission(mcap, tmp_path, cap
     assert main(["view", "--recording", str(mcap / "no_tacho.mcap"), "--save", str(out)]) == 0
     assert "Traceback" not in capsys.readouterr().err
     data = _entities(out)
-    assert _n_samples(data["/signals/disk_y"]) == int(6.0 * FS)
+    assert _n_samples(data["/signals"], series=2) == int(6.0 * FS)  # disk_y, disk_z
     assert "/signals/disk_y/1X" not in data
     notes = _notes(out)
     left_out = notes.split("### left out")[1]

@@ -30,6 +30,17 @@ def test_scalar_column_equals_scalars_columns():
         assert got.type == ref.type and got.equals(ref)
 
 
+def test_scalar_column_of_several_series_equals_scalars_columns():
+    """(n, k) values: one row per sample instant carrying k scalars (k series)."""
+    from rotorlab.viz.rerun_signals import scalar_column
+
+    x = np.random.default_rng(1).standard_normal((1000, 2))
+    (ref,) = _arrow(rr.Scalars.columns(scalars=x))
+    got = scalar_column(rr, x).as_arrow_array()
+    assert got.type == ref.type and got.equals(ref)
+    assert len(got) == 1000 and got[3].as_py() == list(x[3])
+
+
 def test_strips_column_equals_linestrips_columns():
     from rotorlab.viz.rerun_signals import strips_column
 

@@ -106,6 +106,27 @@ def _column(chunks, name: str, *, timeline: str | None = "time"):
     return None, v
 
 
+def _static(chunks, name: str) -> list:
+    """Values of static component ``name`` over ``chunks`` (one list per chunk row)."""
+    rb = [c.to_record_batch() for c in chunks if c.is_static]
+    return [v for b in rb if name in b.schema.names for v in b.column(name).to_pylist()]
+
+
+def _raw(data, probe: str):
+    """(times [s], values [um]) of ``probe``'s raw trace: series ``<probe> raw [um]`` of the
+    shared entity ``/signals`` (one row per sample instant, one scalar per probe, in the
+    order of the static SeriesLines names), else the entity ``/signals/<probe>``."""
+    name = f"{probe} raw [um]"
+    names = _static(data.get("/signals", []), "SeriesLines:names")
+    if names and name in names[0]:
+        k, m = names[0].index(name), len(names[0])
+        t, v = _column(data["/signals"], "Scalars:scalars")
+        assert v.size == t.size and v.size % m == 0
+        return t[k::m], v[k::m]
+    assert _static(data[f"/signals/{probe}"], "SeriesLines:names") == [[name]]
+    return _column(data[f"/signals/{probe}"], "Scalars:scalars")
+
+
 @pytest.fixture(scope="module")
 def view(tmp_path_factory):
     from rotorlab.signal.track import TrackOptions, track
@@ -129,8 +150,11 @@ def test_entities_timelines_and_blueprint(view):
     data = view["data"]
     reader = rr.chunk.RrdReader(view["path"])
     assert len(reader.recordings()) == 1 and len(reader.blueprints()) == 1
+    # the probes share one clock: their raw traces are the two series of /signals
+    assert _static(data["/signals"], "SeriesLines:names") == [[f"{p} raw [um]" for p in TRUE]]
+    assert not any(f"/signals/{p}" in data for p in TRUE)
     for p in TRUE:
-        for e in (f"/signals/{p}", f"/signals/{p}/1X", f"/signals/{p}/2X"):
+        for e in ("/signals", f"/signals/{p}/1X", f"/signals/{p}/2X"):
             assert any("time" in c.timeline_names for c in data[e]), e
         for kind in ("amplitude", "phase"):
             assert f"/compare/{p}/{kind}/measured/1X/dwell" in data
@@ -146,15 +170,35 @@ def test_raw_traces_are_every_sample(view):
     """All samples of each probe, in um, at their sample times (ns rounding)."""
     rec = view["rec"]
     for p in TRUE:
-        t, v = _column(view["data"][f"/signals/{p}"], "Scalars:scalars")
+        t, v = _raw(view["data"], p)
         x = rec.read(p).samples * 1e6
         assert v.size == rec.probes[p].n_samples
         np.testing.assert_allclose(v, x, rtol=1e-12, atol=0.0)
         np.testing.assert_allclose(t, view["t"], rtol=0.0, atol=1e-9)
-        # the series is drawn with min/max aggregation
-        rb = [c.to_record_batch() for c in view["data"][f"/signals/{p}"] if c.is_static]
-        pol = [b.column("SeriesLines:aggregation_policy").flatten().to_pylist() for b in rb]
-        assert [5] in pol  # rerun.components.AggregationPolicy.MinMax
+    # the series are drawn with min/max aggregation
+    pol = _static(view["data"]["/signals"], "SeriesLines:aggregation_policy")
+    assert [5] in pol  # rerun.components.AggregationPolicy.MinMax
+
+
+def test_raw_traces_of_probes_on_different_clocks(tmp_path):
+    """Probes with different sample rates cannot share rows: each is its own entity
+    ``/signals/<probe>`` with every sample at its own times, and its trace view shows it."""
+    from rotorlab.io import Recording
+    from rotorlab.viz import rerun_view
+
+    rng = np.random.default_rng(3)
+    y, z = rng.standard_normal(4000), rng.standard_normal(3000)
+    rec = Recording.from_arrays(
+        {"disk_y": (y, 4000.0, 0.0, 0.2), "disk_z": (z, 3000.0, 90.0, 0.2)},
+        speed_rpm=(np.full(4000, 600.0), 4000.0),
+        unit="um",
+    )
+    data = _read(rerun_view(recording=rec, save=tmp_path / "v.rrd"))
+    assert "/signals" not in data
+    for p, x, fs in (("disk_y", y, 4000.0), ("disk_z", z, 3000.0)):
+        t, v = _raw(data, p)
+        np.testing.assert_allclose(v, x, rtol=1e-12, atol=0.0)
+        np.testing.assert_allclose(t, np.arange(x.size) / fs, rtol=0.0, atol=1e-9)
 
 
 def test_keyphasor_marks(view):
@@ -388,7 +432,7 @@ def test_test_log_with_model(tmp_path):
     a, b, step = (float(v) for v in grid.split(":"))
     st = stability(load_model(model), rpm_to_rad_s(np.arange(a, b + step / 2, step)))
     np.testing.assert_allclose(np.c_[plo, phi], np.array(st.unstable_ranges_rpm), atol=0.1)
-    assert "/signals/disk_y" not in data
+    assert "/signals" not in data and "/signals/disk_y" not in data
 
 
 def test_correlation_result_is_the_source(tmp_path):
