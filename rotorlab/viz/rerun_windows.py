@@ -232,6 +232,14 @@ def _spectra(
     for k, w in enumerate(wins):
         if span_of[k] is not None:
             span_rpm[span_of[k]] = max(span_rpm.get(span_of[k], 0.0), w["rpm"])
+    ramp: dict[int, dict[str, Any]] = {}
+    if pair is not None and fs:
+        first_rpm: dict[int, float] = {}
+        for k, w in enumerate(wins):
+            if span_of[k] is not None:
+                first_rpm.setdefault(span_of[k], w["rpm"])
+        pieces = {j: span_samples.get(j, {}) for j in first_rpm}
+        ramp = ramp_spectra(pieces, pair, dirs, fs, rotation_sign, first_rpm)
     t_on, t_off = [], []
     charts: dict[tuple, tuple[np.ndarray, np.ndarray] | None] = {}  # (kind, index) -> bars
     rows: list[tuple[np.ndarray, np.ndarray]] = []
@@ -240,7 +248,7 @@ def _spectra(
         key = ("span", j) if j is not None else ("window", k)
         if key not in charts:
             if j is not None and pair is not None and fs:
-                sp = _ramp_spectrum(span_samples.get(j, {}), pair, dirs, fs, rotation_sign, w)
+                sp = ramp.get(j, {})
                 rpm = span_rpm[j]
             else:
                 sp = _nearest(table, w["rpm"]) if w["kind"] == "dwell" else {}
@@ -285,18 +293,72 @@ def _chart(sp: dict[str, Any], rpm: float) -> tuple[np.ndarray, np.ndarray]:
     return a[lim] * UM_PER_M, f[lim]
 
 
-def _ramp_spectrum(pieces, pair, dirs, fs, rotation_sign, w) -> dict[str, Any]:
-    from rotorlab.signal.orbit import full_spectrum, to_yz
+#: Ramp spans whose spectra are computed in one Welch call (bounds the memory: 32 spans of
+#: 2 s at 20 kHz are 20 MB of complex samples).
+RAMP_SPECTRUM_BATCH = 32
 
-    s1 = np.concatenate(pieces.get(pair[0], [np.empty(0)]))
-    s2 = np.concatenate(pieces.get(pair[1], [np.empty(0)]))
-    if s1.size != s2.size or s1.size < fs / w["rpm"] * 60.0 * 4:  # 4 revolutions at least
-        return {}
-    y, z = to_yz(s1, s2, direction1_deg=dirs[0], direction2_deg=dirs[1])
-    # a power-of-two segment (an FFT of 40 000 points took 30x longer than of 32 768)
-    n = 2 ** int(np.floor(np.log2(min(y.size, fs / RAMP_SPECTRUM_RES_HZ))))
-    sp = full_spectrum(y, z, fs, nperseg=n, rotation_sign=rotation_sign, speed_rpm=w["rpm"])
-    return {"+".join(pair): sp}
+
+def ramp_spectra(
+    span_samples: dict[int, dict[str, list[np.ndarray]]],
+    pair: tuple[str, str],
+    dirs: list[float],
+    fs: float,
+    rotation_sign: int,
+    span_rpm: dict[int, float],
+) -> dict[int, dict[str, Any]]:
+    """Full spectrum of the probe pair for each span ``j`` of ``span_samples`` (pieces of
+    the samples [m] of each probe, in time order), as ``{j: {"<p1>+<p2>": FullSpectrum}}``;
+    spans with fewer than 4 revolutions at ``span_rpm[j]`` (or unequal probe lengths) are
+    left out.
+
+    The same spectrum as :func:`rotorlab.signal.orbit.full_spectrum` (flat-top Welch of
+    ``y + j z``, forward = positive frequencies for ``rotation_sign`` > 0) with a
+    power-of-two segment (an FFT of 40 000 points took 30x longer than of 32 768), but
+    spans of equal length go through one ``scipy.signal.welch`` call (``axis=-1``):
+    per call scipy builds the window and its scale (measured 3.5 ms of the 7 ms per span).
+    """
+    from scipy.signal import welch
+
+    from rotorlab.signal.orbit import FullSpectrum, to_yz
+
+    groups: dict[int, list[tuple[int, np.ndarray, np.ndarray]]] = {}
+    for j, pieces in span_samples.items():
+        s1 = np.concatenate(pieces.get(pair[0], [np.empty(0)]))
+        s2 = np.concatenate(pieces.get(pair[1], [np.empty(0)]))
+        if s1.size != s2.size or s1.size < fs / span_rpm[j] * 60.0 * 4:  # 4 revolutions
+            continue
+        groups.setdefault(s1.size, []).append((j, s1, s2))
+    out: dict[int, dict[str, Any]] = {}
+    name = "+".join(pair)
+    for size, items in groups.items():
+        n = 2 ** int(np.floor(np.log2(min(size, fs / RAMP_SPECTRUM_RES_HZ))))
+        for b in range(0, len(items), RAMP_SPECTRUM_BATCH):
+            part = items[b : b + RAMP_SPECTRUM_BATCH]
+            y, z = to_yz(
+                np.stack([it[1] for it in part]),
+                np.stack([it[2] for it in part]),
+                direction1_deg=dirs[0],
+                direction2_deg=dirs[1],
+            )
+            f, p = welch(
+                y + 1j * z,
+                fs=fs,
+                window="flattop",
+                nperseg=n,
+                return_onesided=False,
+                scaling="spectrum",
+                detrend="constant",
+                axis=-1,
+            )
+            f, p = np.fft.fftshift(f), np.fft.fftshift(p, axes=-1)
+            pos = f >= 0
+            fp, neg_f = f[pos], -f[~pos][::-1]
+            for (j, _, _), row in zip(part, p, strict=True):
+                # the negative side, mirrored onto the positive frequencies
+                neg = np.interp(fp, neg_f, row[~pos][::-1], left=0.0, right=0.0)
+                fwd, bwd = (row[pos], neg) if rotation_sign >= 0 else (neg, row[pos])
+                out[j] = {name: FullSpectrum(fp, np.sqrt(fwd), np.sqrt(bwd), span_rpm[j])}
+    return out
 
 
 def _vectors(rr, wins, times, stream) -> None:
