@@ -12,9 +12,11 @@ fresh interpreter, each operation best of REPEATS runs:
   (the previous one is deleted before the timer starts). Its stages are printed from
   ``rerun_view(stage_times=...)``;
 * ``floor``: rerun alone: the raw samples, read into memory first (not timed), sent the way
-  the view sends them (same blocks, columns built from the sample buffers) to rerun's
-  file sink and to its in-memory sink (no encoding, no file), then flushed: what rerun
-  itself costs for the raw traces, with nothing of ours.
+  the view sends them (same blocks, columns built from the sample buffers, both probes in
+  one row per sample instant) to rerun's file sink and to its in-memory sink (no
+  encoding, no file), then flushed: what rerun itself costs for the raw traces, with
+  nothing of ours; and, for comparison, to the file sink as one entity per probe (one
+  scalar per row: rerun's per-row cost paid twice per sample instant).
 
 Counted in ``log``: everything ``rerun_view`` does with given tracks, including reading the
 samples again. Not counted: tracking the recording (orders, spectra) and the model
@@ -110,9 +112,11 @@ def _blocks(rec) -> list:
     return list(rec.iter_blocks(block_s=RAW_BLOCK_S))
 
 
-def _floor(blocks, sink: str, out: Path) -> None:
+def _floor(blocks, sink: str, out: Path, *, shared: bool = True) -> None:
     """rerun alone: send the raw samples of ``blocks`` (already read) as the view sends
-    them (same blocks, columns from the buffers), to rerun's file or memory sink, flush."""
+    them (same blocks, columns from the buffers; ``shared``: one entity, one row per
+    sample instant carrying both probes, as the view does for probes on one clock; else
+    one entity per probe, one scalar per row), to rerun's file or memory sink, flush."""
     import numpy as np
     import rerun as rr
 
@@ -130,6 +134,12 @@ def _floor(blocks, sink: str, out: Path) -> None:
             offsets = np.arange(n + 1, dtype=np.int32)
             dt = np.round(np.arange(n) * (1e9 / blk.sample_rate_hz)).astype(np.int64)
         tcol = NsTimeColumn(int(round(blk.t0_s * 1e9)) + dt[:n])
+        if shared:
+            um = np.empty((n, len(blk.samples)))
+            for i, x in enumerate(blk.samples.values()):
+                np.multiply(x, 1e6, out=um[:, i])
+            stream.send_columns("signals", indexes=[tcol], columns=[scalar_column(rr, um)])
+            continue
         for p, x in blk.samples.items():
             stream.send_columns(
                 f"signals/{p}", indexes=[tcol], columns=[scalar_column(rr, x * 1e6, offsets)]
@@ -197,6 +207,9 @@ def _child(path: str) -> None:
             floor_size = out.stat().st_size
             out.unlink()
             keep("floor_mem", _clock(_floor, blocks, "mem", out))
+            keep("floor_file_1", _clock(_floor, blocks, "file", out, shared=False))
+            floor_size_1 = out.stat().st_size
+            out.unlink()
             del blocks
     print(
         json.dumps(
@@ -205,6 +218,7 @@ def _child(path: str) -> None:
                 "track_s": t_track,
                 "rrd_bytes": size,
                 "floor_bytes": floor_size,
+                "floor_bytes_1": floor_size_1,
                 "pred_rows": len(pred),
                 "best": best,
                 "stages": stages,
@@ -268,6 +282,12 @@ def main() -> int:
         f"{ff[0] / read:.2f} x read (CPU all threads {ff[1]:.3f} s, calling thread "
         f"{ff[2]:.3f} s, so rerun's encoder thread {ff[1] - ff[2]:.3f} s); memory sink "
         f"(no encoding, no file) wall {fm[0]:.3f} s = {fm[0] / read:.2f} x read"
+    )
+    f1 = b["floor_file_1"]
+    print(
+        f"  the same, one entity per probe (one scalar per row, {r['floor_bytes_1'] / 1e6:.0f} "
+        f"MB): file sink wall {f1[0]:.3f} s = {f1[0] / read:.2f} x read, CPU all threads "
+        f"{f1[1]:.3f} s (two probes per row: {ff[1] / f1[1]:.2f} of it)"
     )
     print(
         f"read + rerun alone (file sink) = {(read + ff[0]) / read:.2f} x read; the rest of "
