@@ -30,7 +30,9 @@ def build_blueprint(
 
     ``shared_raw``: the raw traces of all ``probes`` are the series of one entity
     ``/signals`` (one row per sample instant); each probe's trace view then shows that
-    entity with only its own series visible, plus its ``/signals/<probe>/**`` (1X, 2X).
+    entity with only its own series visible. Likewise for ``/signals/filtered`` (the 1X
+    and 2X waveforms of all probes, 1X then 2X per probe, when they share one time grid),
+    else the view shows ``/signals/<probe>/**`` (its own 1X, 2X).
     """
     import rerun as rr
 
@@ -42,17 +44,24 @@ def build_blueprint(
     )
     if has_signals:
         for k, p in enumerate(probes):
-            own: dict[str, Any] = {}
+            # the shared entities (when logged) with only this probe's series visible
+            own = [i == k for i in range(len(probes))]
+            overrides = {
+                "/signals/filtered": rr.SeriesLines.from_fields(
+                    visible_series=[v for v in own for _ in (1, 2)]
+                )
+            }
             if shared_raw:
-                visible = [i == k for i in range(len(probes))]
-                own = {
-                    "contents": ["+ /signals", f"+ /signals/{p}/**"],
-                    "overrides": {"/signals": rr.SeriesLines.from_fields(visible_series=visible)},
-                }
+                overrides["/signals"] = rr.SeriesLines.from_fields(visible_series=own)
             left.append(
                 rrb.TimeSeriesView(
                     origin=f"/signals/{p}",
-                    **own,
+                    contents=[
+                        "+ /signals" if shared_raw else f"+ /signals/{p}",
+                        "+ /signals/filtered",
+                        f"+ /signals/{p}/**",
+                    ],
+                    overrides=overrides,
                     name=f"{p}: raw, 1X, 2X [um], time cursor +-{SCOPE_HALF_WIDTH_S:g} s",
                     plot_legend=rrb.PlotLegend(corner="RightTop"),
                     time_ranges=scope,

@@ -400,6 +400,10 @@ def revolution_times(pulses: np.ndarray) -> np.ndarray:
     return t_of_rev(np.arange(pulses.size - 1)[:, None] + frac[None, :])
 
 
+#: Entity of the 1X/2X waveforms of all probes when they share one time grid.
+FILTERED_ENTITY = "signals/filtered"
+
+
 def log_waveforms(
     rr: Any,
     track: Any,
@@ -409,24 +413,46 @@ def log_waveforms(
     stream: Any,
     segments: Sequence[Any] = (),
 ) -> dict[str, int]:
-    """``/signals/<probe>/1X`` and ``/2X`` [um] on ``time``; returns points per series."""
-    counts = {}
+    """The 1X/2X waveforms [um] of each probe on ``time``; returns finite points per
+    series ``<probe>/<n>X``.
+
+    The waveforms of all probes and orders are evaluated at the same shaft angles of the
+    same revolutions (one PCHIP), so their times normally coincide: then they are the
+    series of one entity ``/signals/filtered`` (one row per time, one scalar per series,
+    named ``<probe> <n>X filtered [um]``, in the order probe by probe, 1X then 2X), which
+    pays rerun's per-row cost once. Where they do not (an order missing in some window
+    of one probe, or everywhere), each is its own entity ``/signals/<probe>/<n>X``.
+    """
     rev_times = revolution_times(pulses) if pulses.size >= 2 else None
+    series = []
     for p in probes:
         for n in (1, 2):
             t, x = order_waveforms(track, pulses, p, n, segments, rev_times=rev_times)
-            if not t.size:
-                continue
-            path = f"signals/{p}/{n}X"
-            stream.log(
-                path,
-                rr.SeriesLines(names=f"{p} {n}X filtered [um]", colors=ORDER_COLORS[n], widths=1.5),
-                static=True,
-            )
-            stream.send_columns(
-                path,
-                indexes=[NsTimeColumn.from_seconds(t)],
-                columns=[scalar_column(rr, x * UM_PER_M)],
-            )
-            counts[path] = int(np.isfinite(x).sum())
+            if t.size:
+                series.append((p, n, t, x))
+    counts = {f"{p}/{n}X": int(np.isfinite(x).sum()) for p, n, _, x in series}
+    if not series:
+        return counts
+    names = [f"{p} {n}X filtered [um]" for p, n, _, _ in series]
+    colors = [ORDER_COLORS[n] for _, n, _, _ in series]
+    t0 = series[0][2]
+    complete = len(series) == 2 * len(probes)  # the blueprint's series order
+    if complete and all(np.array_equal(s[2], t0) for s in series[1:]):
+        stream.log(
+            FILTERED_ENTITY, rr.SeriesLines(names=names, colors=colors, widths=1.5), static=True
+        )
+        stream.send_columns(
+            FILTERED_ENTITY,
+            indexes=[NsTimeColumn.from_seconds(t0)],
+            columns=[scalar_column(rr, np.column_stack([s[3] for s in series]) * UM_PER_M)],
+        )
+        return counts
+    for (p, n, t, x), name, color in zip(series, names, colors, strict=True):
+        path = f"signals/{p}/{n}X"
+        stream.log(path, rr.SeriesLines(names=name, colors=color, widths=1.5), static=True)
+        stream.send_columns(
+            path,
+            indexes=[NsTimeColumn.from_seconds(t)],
+            columns=[scalar_column(rr, x * UM_PER_M)],
+        )
     return counts

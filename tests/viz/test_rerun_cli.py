@@ -159,7 +159,7 @@ def test_spawn_without_save_streams_the_view(tmp_path, monkeypatch, display):
     data = _entities(tmp_path / "streamed.rrd")
     for p in ("disk_y", "disk_z"):  # the two series of /signals (one shared clock)
         assert _n_samples(data["/signals"], series=2) == rec.probes[p].n_samples
-        assert f"/signals/{p}/1X" in data
+    assert "/signals/filtered" in data  # the 1X/2X waveforms of both probes
     assert "/window/orbit/1X" in data and "/notes" in data
 
 
@@ -209,7 +209,7 @@ def test_cli_recording_without_keyphasor_states_the_omission(mcap, tmp_path, cap
     assert "Traceback" not in capsys.readouterr().err
     data = _entities(out)
     assert _n_samples(data["/signals"], series=2) == int(6.0 * FS)  # disk_y, disk_z
-    assert "/signals/disk_y/1X" not in data
+    assert "/signals/filtered" not in data and "/signals/disk_y/1X" not in data
     notes = _notes(out)
     left_out = notes.split("### left out")[1]
     assert "no keyphasor" in left_out and "1X/2X filtered waveforms" in left_out

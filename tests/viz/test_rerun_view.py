@@ -127,6 +127,21 @@ def _raw(data, probe: str):
     return _column(data[f"/signals/{probe}"], "Scalars:scalars")
 
 
+def _filtered(data, probe: str, n: int):
+    """(times [s], values [um]) of ``probe``'s nX waveform: series ``<probe> <n>X filtered
+    [um]`` of the shared entity ``/signals/filtered``, else the entity
+    ``/signals/<probe>/<n>X``."""
+    name = f"{probe} {n}X filtered [um]"
+    names = _static(data.get("/signals/filtered", []), "SeriesLines:names")
+    if names and name in names[0]:
+        k, m = names[0].index(name), len(names[0])
+        t, v = _column(data["/signals/filtered"], "Scalars:scalars")
+        assert v.size == t.size and v.size % m == 0
+        return t[k::m], v[k::m]
+    assert _static(data[f"/signals/{probe}/{n}X"], "SeriesLines:names") == [[name]]
+    return _column(data[f"/signals/{probe}/{n}X"], "Scalars:scalars")
+
+
 @pytest.fixture(scope="module")
 def view(tmp_path_factory):
     from rotorlab.signal.track import TrackOptions, track
@@ -153,9 +168,13 @@ def test_entities_timelines_and_blueprint(view):
     # the probes share one clock: their raw traces are the two series of /signals
     assert _static(data["/signals"], "SeriesLines:names") == [[f"{p} raw [um]" for p in TRUE]]
     assert not any(f"/signals/{p}" in data for p in TRUE)
+    # the waveforms share one time grid: the four series of /signals/filtered
+    want = [f"{p} {n}X filtered [um]" for p in TRUE for n in (1, 2)]
+    assert _static(data["/signals/filtered"], "SeriesLines:names") == [want]
+    assert not any(f"/signals/{p}/{n}X" in data for p in TRUE for n in (1, 2))
+    for e in ("/signals", "/signals/filtered"):
+        assert any("time" in c.timeline_names for c in data[e]), e
     for p in TRUE:
-        for e in ("/signals", f"/signals/{p}/1X", f"/signals/{p}/2X"):
-            assert any("time" in c.timeline_names for c in data[e]), e
         for kind in ("amplitude", "phase"):
             assert f"/compare/{p}/{kind}/measured/1X/dwell" in data
             assert f"/compare/{p}/{kind}/predicted/2X" in data
@@ -217,7 +236,7 @@ def test_filtered_waveforms_match_order_track_and_true_components(view):
     pulses = view["rec"].tacho_times()
     for p, (_, a1, p1, a2, p2) in TRUE.items():
         for n, a, ph in ((1, a1, p1), (2, a2, p2)):
-            t, v = _column(view["data"][f"/signals/{p}/{n}X"], "Scalars:scalars")
+            t, v = _filtered(view["data"], p, n)
             ok = np.isfinite(v)
             rows = np.flatnonzero((tr.probe == p) & (tr.order == n) & (seg == "dwell"))
             assert rows.size == 3
@@ -232,6 +251,51 @@ def test_filtered_waveforms_match_order_track_and_true_components(view):
             assert np.max(np.abs(v[ok] - true)) < 0.015 * n * a
             # revolutions covered: the whole tracked span except the tiny gaps between windows
             assert ok.sum() > 0.9 * 64 * (pulses.size - 1)
+
+
+def test_filtered_waveforms_on_different_grids_are_separate_entities(view, tmp_path):
+    """One order missing in one window of one probe gives that series another time grid:
+    then every waveform is its own entity ``/signals/<probe>/<n>X``, with the same values
+    as the shared entity gives where the window is present (exact: same formula)."""
+    from rotorlab.viz.rerun_signals import log_waveforms
+
+    tr = view["measured"].to_ordertrack()
+    seg = tr.extra["segment"]
+    first = np.flatnonzero((tr.probe == "disk_z") & (tr.order == 2) & (seg == "dwell"))[0]
+    part = tr.take(np.arange(len(tr)) != first)
+    path = tmp_path / "w.rrd"
+    stream = rr.RecordingStream("rotorlab-test", recording_id="w")
+    stream.save(path)
+    pulses = view["rec"].tacho_times()
+    counts = log_waveforms(
+        rr, part, pulses, list(TRUE), stream=stream, segments=view["measured"].segments
+    )
+    stream.flush()
+    stream.disconnect()
+    data = _read(path)
+    assert "/signals/filtered" not in data
+    t0, t1 = tr.extra["t_start_s"][first], tr.extra["t_stop_s"][first]
+    for p in TRUE:
+        for n in (1, 2):
+            t, v = _filtered(data, p, n)  # asserts the entity /signals/<p>/<n>X
+            tw, vw = _filtered(view["data"], p, n)
+            assert counts[f"{p}/{n}X"] == np.isfinite(v).sum()
+            if (p, n) != ("disk_z", 2):
+                # two points at one time (a window boundary) may come back in either order
+                o, ow = np.lexsort((v, t)), np.lexsort((vw, tw))
+                np.testing.assert_array_equal(t[o], tw[ow])
+                np.testing.assert_array_equal(v[o], vw[ow])
+                continue
+            inside = (tw > t0 + 1e-6) & (tw < t1 - 1e-6)
+            assert inside.sum() > 64 and not np.any((t > t0 + 1e-6) & (t < t1 - 1e-6))
+            # elsewhere the same values, compared at the times that occur once in both
+            once = np.unique(np.r_[t, tw], return_counts=True)
+            single = once[0][once[1] == 2]
+            keep = np.isin(t, single) & np.isfinite(v)
+            assert keep.sum() > 0.8 * t.size
+            k = np.searchsorted(tw, t[keep])
+            np.testing.assert_array_equal(tw[k], t[keep])
+            np.testing.assert_array_equal(v[keep], vw[k])
 
 
 def test_speed_axis_values_are_the_tracks(view):
@@ -350,7 +414,8 @@ def test_no_keyphasor_is_stated(tmp_path):
     path = rerun_view(recording=rec, predicted=_predicted(), save=tmp_path / "v.rrd")
     notes = _notes(path)
     assert "no keyphasor" in notes and "left out" in notes
-    assert "/signals/disk_y/1X" not in _read(path)
+    data = _read(path)
+    assert "/signals/filtered" not in data and "/signals/disk_y/1X" not in data
 
 
 def test_model_probes_not_matching_are_stated(tmp_path):
