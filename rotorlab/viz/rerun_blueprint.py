@@ -19,13 +19,21 @@ def build_blueprint(
     rrb: Any,
     *,
     probes: Sequence[str],
+    shared_raw: bool = False,
     has_signals: bool,
     has_windows: bool,
     has_campbell: bool,
     compare_probes: Sequence[str],
     plot_bounds: tuple[list[float], list[float]],
 ) -> Any:
-    """The :class:`rerun.blueprint.Blueprint` for the given content."""
+    """The :class:`rerun.blueprint.Blueprint` for the given content.
+
+    ``shared_raw``: the raw traces of all ``probes`` are the series of one entity
+    ``/signals`` (one row per sample instant); each probe's trace view then shows that
+    entity with only its own series visible. Likewise for ``/signals/filtered`` (the 1X
+    and 2X waveforms of all probes, 1X then 2X per probe, when they share one time grid),
+    else the view shows ``/signals/<probe>/**`` (its own 1X, 2X).
+    """
     import rerun as rr
 
     left = []
@@ -35,10 +43,25 @@ def build_blueprint(
         end=rr.TimeRangeBoundary.cursor_relative(seconds=SCOPE_HALF_WIDTH_S),
     )
     if has_signals:
-        for p in probes:
+        for k, p in enumerate(probes):
+            # the shared entities (when logged) with only this probe's series visible
+            own = [i == k for i in range(len(probes))]
+            overrides = {
+                "/signals/filtered": rr.SeriesLines.from_fields(
+                    visible_series=[v for v in own for _ in (1, 2)]
+                )
+            }
+            if shared_raw:
+                overrides["/signals"] = rr.SeriesLines.from_fields(visible_series=own)
             left.append(
                 rrb.TimeSeriesView(
                     origin=f"/signals/{p}",
+                    contents=[
+                        "+ /signals" if shared_raw else f"+ /signals/{p}",
+                        "+ /signals/filtered",
+                        f"+ /signals/{p}/**",
+                    ],
+                    overrides=overrides,
                     name=f"{p}: raw, 1X, 2X [um], time cursor +-{SCOPE_HALF_WIDTH_S:g} s",
                     plot_legend=rrb.PlotLegend(corner="RightTop"),
                     time_ranges=scope,
