@@ -1,0 +1,314 @@
+"""Reduced Hill with full-order refinement: one speed of a fast periodic sweep.
+
+The modal reduction of :mod:`rotorlab.solve.reduction` (Galerkin projection on the
+lowest averaged modes plus attachment modes) finds *which* eigenvalues there are at a
+speed: the reduced Hill matrix (size ``2 m (2U + 1)``, ``m`` a few modes) is solved
+completely, the basic copies are the eigenvectors whose displacement energy lives in
+harmonic block ``u = 0``, and the truncation ``U`` is raised until the watched
+eigenvalues (``|lambda| <= cutoff``) change by less than ``tol`` from ``U`` to ``U + 1``
+(the reduced model's own convergence, capped at ``u_max``).
+
+Each watched eigenvalue is then *refined on the full model* by Newton's method on the
+full second-order Hill operator at the same ``U``::
+
+    Z(lambda)[u, v] = s_v^2 M_{u-v} + s_v C_{u-v} + K_{u-v},   s_v = lambda + j 2 v Omega,
+
+(block-banded, ``n (2U + 1)`` unknowns: a banded LU per step instead of the dense
+``2n(2U+1)`` eigenproblem), started from the expanded reduced eigenvector: the
+inverse iteration ``y = Z^-1 Z' x``, ``lambda <- lambda - (w^H x)/(w^H y)``, which
+converges quadratically. The result is the eigenvalue of the full truncated Hill
+problem (the one dense full-order Hill computes), so the reduction's error is removed,
+not only estimated; its size (the total Newton correction) and the last Newton step
+(the remaining error) are reported in ``info``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg.lapack import zgbtrf, zgbtrs
+
+from rotorlab.model.system import PeriodicSystem
+from rotorlab.solve.hill_basic import hill_eig, hill_eigenproblem
+from rotorlab.solve.reduction import Reduction, reduce_system
+from rotorlab.solve.types import SpeedEigen
+
+#: default number of retained averaged modes (plus attachment modes)
+DEFAULT_MODES = 8
+#: relative step below which a refined eigenvalue counts as converged
+REFINE_TOL = 1e-10
+#: refinement steps per LU ...
+REFINE_STEPS = 3
+#: ... and LU renewals at the current eigenvalue estimate when they did not converge
+REFINE_RESTARTS = 4
+#: the truncation check watches |lambda| <= WINDOW_FACTOR * 2 Omega (U + 1)
+WINDOW_FACTOR = 2.0
+#: relative size of the moved starts tried when a refinement stalls
+EPS_REL = 1e-3
+
+
+@dataclass
+class ReducedHill:
+    """Reduced model of a periodic system plus the full model it refines on.
+
+    Attributes
+    ----------
+    system
+        Full periodic system (fixed frame).
+    reduction
+        Its Galerkin reduction.
+    cutoff_rad_s
+        Watched range: eigenvalues with ``|lambda| <= cutoff_rad_s`` are converged in U,
+        refined on the full model and reported (default: half the ``n_modes``-th Ritz
+        frequency; modes near the truncation are not represented well enough to start
+        Newton from).
+    """
+
+    system: PeriodicSystem
+    reduction: Reduction
+    cutoff_rad_s: float
+    _ops: dict = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def build(
+        cls,
+        system: PeriodicSystem,
+        *,
+        n_modes: int = DEFAULT_MODES,
+        cutoff_rad_s: float | None = None,
+    ) -> ReducedHill:
+        """Reduce ``system`` to ``n_modes`` averaged modes (plus attachment modes)."""
+        n_modes = int(min(n_modes, system.ndof))
+        red = reduce_system(system, n_modes)
+        wk = np.sort(red.frequencies_rad_s)
+        cut = 0.5 * float(wk[min(n_modes, wk.size) - 1]) if cutoff_rad_s is None else cutoff_rad_s
+        return cls(system=system, reduction=red, cutoff_rad_s=float(cut))
+
+    # ---------------------------------------------------------------- reduced model
+
+    def reduced_spectrum(
+        self, omega: float, U: int, *, vectors: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Every eigenvalue (and eigenvector) of the reduced Hill matrix at truncation U."""
+        A, B = hill_eigenproblem(self.reduction.system, omega, U)
+        return hill_eig(A, B, U, vectors=vectors)
+
+    def truncation_error(self, e: SpeedEigen) -> float:
+        """Full-order truncation check of a refined result at U.
+
+        Each eigenpair inside the harmonic window ``|lambda| <= 4 Omega (U + 1)`` (the
+        window of :func:`rotorlab.solve.hill.eigen_hill`'s test; at least the lowest
+        eigenvalue) is refined again at U + 1 (its vector padded with zero blocks); the
+        largest relative change is returned.
+        """
+        U = int(e.info["harmonics"])
+        n = self.system.ndof
+        blocks = e.info["blocks"]
+        lam_all = np.asarray(e.eigenvalues)
+        if lam_all.size == 0:
+            return 0.0
+        window = max(WINDOW_FACTOR * 2.0 * e.omega * (U + 1), float(np.min(np.abs(lam_all))))
+        err = 0.0
+        for a, lam in enumerate(lam_all):
+            if abs(lam) > window:
+                continue
+            x = np.zeros((2 * U + 3, n), dtype=complex)
+            x[1:-1] = blocks[:, :, a]
+            lam1, _, _, _ = self.refine(e.omega, U + 1, lam, x.reshape(-1))
+            err = max(err, abs(lam1 - lam) / max(abs(lam1), e.omega, 1e-300))
+        return float(err)
+
+    def eigen_converged(
+        self, omega: float, start: int, *, tol: float, u_max: int, check: bool = True
+    ) -> tuple[SpeedEigen, int]:
+        """:meth:`eigen` at the smallest U >= ``start`` that passes the full-order
+        truncation check (:meth:`truncation_error` <= ``tol``), capped at ``u_max``.
+
+        Returns the result (``info["converged"]``, ``info["convergence_error"]``) and the
+        U to start the next speed with (one lower when the check passed by a factor 100).
+        With ``check=False`` the reduced result at ``start`` is returned unrefined and
+        unchecked (``converged`` None).
+        """
+        U = int(min(max(start, 1), u_max))
+        while True:
+            e = self.eigen(omega, U, refine=check)
+            if not check:
+                e.info["converged"], e.info["convergence_error"] = None, None
+                return e, U
+            err = self.truncation_error(e)
+            if err <= tol or U >= u_max:
+                break
+            U += 1
+        e.info["converged"], e.info["convergence_error"] = bool(err <= tol), err
+        nxt = max(1, U - 1) if err <= 1e-2 * tol else U
+        return e, nxt
+
+    # ---------------------------------------------------------------- full model
+
+    def _operator(self, omega: float, U: int) -> dict:
+        key = (float(omega), int(U))
+        op = self._ops.get(key)
+        if op is not None:
+            return op
+        sysm = self.system
+        n = sysm.ndof
+        Mk, Ck, Kk = sysm.matrices(omega)
+        hmax = min(max(abs(k) for k in (*Mk, *Ck, *Kk)), 2 * U)
+        nb = 2 * U + 1
+        N = n * nb
+        bw = n * (hmax + 1) - 1
+        zero = np.zeros((n, n))
+        # band storage (LAPACK, with bw rows of fill-in workspace) of A2, A1, A0 where
+        # Z(lambda) = lambda^2 A2 + lambda A1 + A0, block (u, v) = s_v^2 M_{u-v} + s_v
+        # C_{u-v} + K_{u-v} and s_v = lambda + d_v, d_v = j 2 v Omega
+        band = np.zeros((3, 3 * bw + 1, N), dtype=complex)
+        dense = np.zeros((3, N, N), dtype=complex)
+        r = np.arange(n)
+        for k in range(-hmax, hmax + 1):
+            m_, c_, k_ = Mk.get(k, zero), Ck.get(k, zero), Kk.get(k, zero)
+            for v in range(nb):
+                u = v + k
+                if not 0 <= u < nb:
+                    continue
+                d = 2j * omega * (v - U)
+                blocks = (m_, 2.0 * d * m_ + c_, d * d * m_ + d * c_ + k_)
+                rows = u * n + r
+                cols = v * n + r
+                for q, b in enumerate(blocks):
+                    dense[q][np.ix_(rows, cols)] = b
+                    band[q][2 * bw + rows[:, None] - cols[None, :], cols[None, :]] = b
+        op = {"A": dense, "band": band, "bw": bw, "N": N}
+        if len(self._ops) >= 3:  # a speed at U and U + 1 (truncation check) at a time
+            self._ops.pop(next(iter(self._ops)))
+        self._ops[key] = op
+        return op
+
+    def refine(
+        self, omega: float, U: int, lam0: complex, x0: np.ndarray, *, tol: float = REFINE_TOL
+    ) -> tuple[complex, np.ndarray, float, float]:
+        """Full-order eigenpair of the truncated Hill operator nearest ``(lam0, x0)``.
+
+        Residual inverse iteration (Neumaier 1985) on ``Z(lambda) = lambda^2 A2 + lambda A1
+        + A0``: a banded LU of ``Z(sigma)``, ``sigma = lam0``; each step solves the scalar
+        quadratic ``u^H Z(lambda) x = 0`` (``u = Z(sigma)^-H w``) for ``lambda`` and corrects
+        ``x <- x - Z(sigma)^-1 Z(lambda) x``. It converges linearly at a rate proportional
+        to ``|sigma - lambda*|``; after ``REFINE_STEPS`` steps without convergence the LU is
+        renewed at the current ``lambda`` (up to ``REFINE_RESTARTS`` times).
+
+        ``x0``: full-DOF displacement blocks (``(2U + 1) n``). Returns the eigenvalue, its
+        vector, the total relative correction and the last relative step.
+        """
+        op = self._operator(omega, U)
+        scale = max(abs(lam0), omega, 1e-300)
+        # a start half-way between two eigenvalues of the full operator (near an eigenvalue
+        # collision, where the reduced model's edge of a tongue differs from the full
+        # one's) converges slowly: then starts moved off by EPS_REL |lambda| are tried
+        eps = EPS_REL * scale
+        best = None
+        for shift in (0.0, eps, 1j * eps, -1j * eps):
+            res = self._iterate(op, complex(lam0) + shift, x0, scale, tol)
+            if best is None or res[2] < best[2]:
+                best = res
+            if res[2] <= tol:
+                break
+        lam, x, step = best
+        total = abs(lam - lam0) / scale
+        return lam, x, float(total), float(step)
+
+    @staticmethod
+    def _iterate(op: dict, lam: complex, x0: np.ndarray, scale: float, tol: float):
+        bw = op["bw"]
+        A2, A1, A0 = op["A"]
+        band = op["band"]
+        w = x0 / np.linalg.norm(x0)
+        x = x0 / np.vdot(w, x0)
+        step = np.inf
+        for _ in range(REFINE_RESTARTS + 1):
+            sigma = lam
+            lu, piv, info = zgbtrf((sigma * sigma) * band[0] + sigma * band[1] + band[2], bw, bw)
+            if info != 0:  # exactly singular: sigma is an eigenvalue of the full operator
+                return sigma, x, 0.0
+            u, _ = zgbtrs(lu, bw, bw, w, piv, trans=2)
+            ua2, ua1, ua0 = u.conj() @ A2, u.conj() @ A1, u.conj() @ A0
+            for _ in range(REFINE_STEPS):
+                a, b, c = ua2 @ x, ua1 @ x, ua0 @ x
+                disc = np.sqrt(b * b - 4.0 * a * c)
+                r1, r2 = (-b + disc) / (2.0 * a), (-b - disc) / (2.0 * a)
+                new = r1 if abs(r1 - lam) <= abs(r2 - lam) else r2
+                step = abs(new - lam) / scale
+                lam = complex(new)
+                res = (lam * lam) * (A2 @ x) + lam * (A1 @ x) + A0 @ x
+                dx, _ = zgbtrs(lu, bw, bw, res, piv)
+                x = x - dx
+                x = x / np.vdot(w, x)
+                if step <= tol:
+                    return lam, x, float(step)
+        return lam, x, float(step)
+
+    # ---------------------------------------------------------------- one speed
+
+    def eigen(self, omega: float, U: int, *, refine: bool = True) -> SpeedEigen:
+        """Watched basic eigenvalues at ``omega`` and truncation ``U``, refined on the full model.
+
+        Returns a :class:`SpeedEigen` in the format of :func:`rotorlab.solve.hill.eigen_hill`
+        (fixed frame: ``info["harmonic_energy"]``, full-DOF ``modes`` of block u = 0), with
+        ``info`` also holding ``reduction_error`` (largest relative Newton correction:
+        the reduced model's error) and ``refine_residual`` (largest last Newton step).
+        """
+        omega = float(omega)
+        rs = self.reduction.system
+        m = rs.ndof
+        n = self.system.ndof
+        nb = 2 * U + 1
+        lam, vec = self.reduced_spectrum(omega, U)
+        blocks = vec.reshape(nb, 2 * m, -1)[:, :m, :]
+        e = np.sum(np.abs(blocks) ** 2, axis=1)  # (nb, K) modal-coordinate energies
+        # basic: the copy living in u = 0; inside a parametric tongue two copies share the
+        # energy (a tie within 10 %): both kept. Conjugates dropped (Im >= 0 suffices for
+        # a real system), as are the eigenvalues above the watched range.
+        sel = (e[U] >= 0.9 * np.max(e, axis=0)) & (lam.imag >= -1e-9 * np.abs(lam))
+        sel &= np.abs(lam) <= self.cutoff_rad_s
+        idx = np.flatnonzero(sel)
+        V = self.reduction.basis
+        reduced = lam[idx]
+        out = np.empty(idx.size, dtype=complex)
+        full_blocks = np.empty((nb, n, idx.size), dtype=complex)
+        red_err = 0.0
+        resid = 0.0
+        for a, i in enumerate(idx):
+            x0 = (blocks[:, :, i] @ V.T).reshape(-1)
+            if refine:
+                li, xi, tot, stp = self.refine(omega, U, lam[i], x0)
+                red_err, resid = max(red_err, tot), max(resid, stp)
+            else:
+                li, xi = lam[i], x0
+            out[a] = li
+            full_blocks[:, :, a] = xi.reshape(nb, n)
+        en = np.sum(np.abs(full_blocks) ** 2, axis=1)
+        tot_en = en.sum(axis=0)
+        en = en / np.where(tot_en > 0, tot_en, 1.0)
+        order = np.lexsort((out.real, np.abs(out.imag)))
+        out, en, full_blocks = out[order], en[:, order], full_blocks[:, :, order]
+        reduced = reduced[order]
+        modes = full_blocks[U]
+        dom = np.argmax(en, axis=0) if out.size else np.zeros(0, dtype=int)
+        return SpeedEigen(
+            omega=omega,
+            eigenvalues=out,
+            max_growth=float(np.max(out.real)) if out.size else -np.inf,
+            modes=modes,
+            method="hill-reduced",
+            info={
+                "harmonics": int(U),
+                "harmonic_energy": en,
+                "dominant_modes": full_blocks[dom, :, np.arange(dom.size)].T,
+                "blocks": full_blocks,
+                "reduced_eigenvalues": reduced,
+                "reduction_error": red_err,
+                "refine_residual": resid,
+                "refined": bool(refine),
+                "n_coordinates": int(m),
+                "cutoff_rad_s": self.cutoff_rad_s,
+            },
+        )
