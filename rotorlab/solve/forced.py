@@ -10,7 +10,7 @@ This is thesis eq. (6.68) for unbalance and eq. (6.75) for gravity in the
 rotating frame (unbalance: n = 0, a static deflection of the rotating shaft;
 gravity: n = +-1), and their fixed-frame counterparts for circular rotors
 (unbalance n = +-1, gravity n = 0). The fixed-frame probe orders follow from
-:func:`rotorlab.solve.types.probe_orders_from_harmonics`.
+:func:`rotorlab.solve.speed_results.probe_orders_from_harmonics`.
 """
 
 from __future__ import annotations
@@ -22,8 +22,9 @@ import scipy.linalg
 
 from rotorlab.errors import SolverError
 from rotorlab.model.system import PeriodicSystem
-from rotorlab.solve.modal import constant_matrices
-from rotorlab.solve.types import SpeedResponse, probe_orders_from_harmonics
+from rotorlab.solve.constant import constant_matrices
+from rotorlab.solve.speed_results import SpeedResponse, probe_orders_from_harmonics
+from rotorlab.units import RAD_S_TO_RPM
 
 LOADS = ("unbalance", "gravity", "both")
 
@@ -104,7 +105,7 @@ def response_constant(
         except (scipy.linalg.LinAlgError, ValueError) as exc:
             raise SolverError(
                 f"dynamic stiffness singular for order {n} at Omega = {omega:g} rad/s "
-                f"({omega * 60 / (2 * np.pi):.4g} rpm): undamped resonance ({exc})"
+                f"({omega * RAD_S_TO_RPM:.4g} rpm): undamped resonance ({exc})"
             ) from None
         cond = max(cond, float(np.linalg.cond(Z)))
         dof[n] = q

@@ -25,8 +25,9 @@ import scipy.signal
 from rotorlab.model import load_model
 from rotorlab.model.laval_periodic import LavalParameters, laval_periodic_system
 from rotorlab.solve.hill import eigen_hill, response_hill
+from rotorlab.units import RPM_TO_RAD_S
 
-RPM = math.pi / 30.0
+RPM = RPM_TO_RAD_S  # rad/s per rpm
 E, L = 2.1e11, 0.446
 F1 = LavalParameters(
     mass_kg=2.125,
@@ -112,7 +113,7 @@ def test_six_unstable_ranges_linearized_U1_plain_criterion(linearized):
     # Thesis §4.2.2: 326-331, 387-391, 447-450, 608-711, 748-829, 875-946 rpm. Tolerance 1 rpm
     # (the thesis prints whole rpm). The last edge computes to ~948.4 rpm; the printed 946
     # contradicts the thesis' own 948 rpm unbalance resonance at that edge, so it is checked
-    # against 948 (see the issue text).
+    # against 948.
     got = _ranges(linearized, np.arange(250.0, 1100.0, 1.0), harmonics=1, criterion="max_real")
     thesis = [(326, 331), (387, 391), (447, 450), (608, 711), (748, 829), (875, 948)]
     print(
@@ -179,10 +180,10 @@ def test_exact_converged_model_ranges_cross_checked_by_floquet():
 
 def test_narrow_tongues_of_the_exact_model_found_from_a_coarse_grid():
     # The undamped exact model has growth identically 0 around its narrow tongues, so a grid
-    # scan cannot see them; the multiplier-gap search (rotorlab.solve.hill.narrow_unstable_ranges)
+    # scan cannot see them; the multiplier-gap search (rotorlab.solve.tongues.narrow_unstable_ranges)
     # finds them from a 10 rpm grid. Each must be narrower than 0.5 rpm and be confirmed by the
     # independent Floquet monodromy at its midpoint (growth > 0, agreement 1e-6 1/s).
-    from rotorlab.solve.hill import narrow_unstable_ranges
+    from rotorlab.solve.tongues import narrow_unstable_ranges
 
     sysm = laval_periodic_system(F1, frame="fixed", stiffness="exact")
     found = narrow_unstable_ranges(sysm, np.arange(300.0, 480.0, 10.0) * RPM, growth_tol=GROWTH_TOL)
