@@ -30,6 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="plot only branches below this frequency [rad/s] (default: 4 x the top speed; "
         "CSV/JSON keep every branch)",
     )
+    add_full_flag(p)
     p.set_defaults(func=run)
 
 
@@ -49,7 +50,14 @@ def run(args: argparse.Namespace) -> int:
         _analysis.feedback(args, len(w)) as fb,
         _analysis.executor(args, system, len(w)) as ex,
     ):
-        res = campbell(system, w, executor=ex, progress=fb.update, **_analysis.sweep_kwargs(args))
+        res = campbell(
+            system,
+            w,
+            executor=ex,
+            progress=fb.update,
+            full=args.full,
+            **_analysis.sweep_kwargs(args),
+        )
     if args.json:
         _analysis.print_json(res.to_dict())
         return 0
@@ -73,6 +81,28 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_full_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--full",
+        action="store_true",
+        help="periodic FE models: dense full-order Hill at every speed instead of the default "
+        "reduced model refined on the full model (slower; same values to the stated error)",
+    )
+
+
+def reduction_note(info: dict) -> str:
+    """One line on the reduced sweep (model size, measured error), or '' for the full path."""
+    red = info.get("reduction")
+    if not red:
+        return ""
+    return (
+        f"reduced model: {red['coordinates']} of {red['full_dof']} DOF, values refined on the "
+        f"full model (reduction error up to {red['max_reduction_error']:.1e} relative, removed; "
+        f"left after refinement {red['max_refine_residual']:.1e}); eigenvalues below "
+        f"{red['cutoff_rad_s']:.4g} rad/s; --full: dense full-order Hill"
+    )
+
+
 def _print_table(res, max_frequency: float | None) -> None:
     """Compact table: one column per drawn line below the plot's frequency limit."""
     import numpy as np
@@ -94,6 +124,9 @@ def _print_table(res, max_frequency: float | None) -> None:
         f"[rad/s] below {top:.4g} rad/s; F/B forward/backward whirl, P planar, S 2*Omega "
         "sideband; '-': not one line there (docs/plots.md); --csv/--json keep every value"
     )
+    note = reduction_note(res.info)
+    if note:
+        print(f"# {note}")
     print(f"{'speed_rpm':>9} " + " ".join(f"{n:>7}" for n in names))
     for s, rpm in enumerate(view.speeds_rpm):
         vals = [lam[s, b].imag for b in cols]

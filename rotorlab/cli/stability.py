@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from rotorlab.cli import _analysis
+from rotorlab.cli.campbell import add_full_flag, reduction_note
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -38,6 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--csv", metavar="FILE", help="also write the grid growth rates (CSV)")
+    add_full_flag(p)
     p.set_defaults(func=run)
 
 
@@ -65,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
             tongue_budget=args.tongue_budget,
             executor=ex,
             progress=fb.update,
+            full=args.full,
             **_analysis.sweep_kwargs(args),
         )
     if args.csv:
@@ -87,6 +90,9 @@ def run(args: argparse.Namespace) -> int:
             print(f"{lo:>19.{nd}f}{'<' if olo else ' '} {hi:>11.{nd}f}{'>' if ohi else ' '}")
         if any(a or b for a, b in res.open_ends):
             print("(< / >: range continues beyond the grid)")
+    note = reduction_note(res.info)
+    if note:
+        print(note.replace("values refined", "range edges refined"))
     print(f"narrower ranges than {res.min_width_rpm:.3g} rpm may be missed ({res.min_width_basis})")
     crit = ", ".join(f"{c:.2f}" for c in res.critical_speeds_rpm) or "none"
     print(f"critical speeds [rpm]: {crit}  ({res.critical_speed_basis})")

@@ -24,6 +24,7 @@ from rotorlab.solve.grid import (
     speed_grid,
     track_branches,
 )
+from rotorlab.solve.reduced_sweep import reduced_pays
 from rotorlab.solve.results import CampbellResult
 from rotorlab.solve.speed_results import SpeedEigen
 
@@ -132,6 +133,7 @@ def campbell(
     mac_weight: float = 1.0,
     sidebands: bool = True,
     progress: Callable[[int], None] | None = None,
+    full: bool = False,
     **opts: Any,
 ) -> CampbellResult:
     """Campbell diagram: fixed-frame eigenvalues versus speed, tracked by continuity.
@@ -165,6 +167,12 @@ def campbell(
         basic eigenvalues only.
     progress
         Called with the number of speeds done as they finish (e.g. ``tqdm.update``).
+    full
+        Periodic FE systems (fixed frame, at least
+        :data:`~rotorlab.solve.reduced_sweep.MIN_DOF` DOFs, Hill with automatic U) are
+        solved by default by the reduced sweep (:mod:`rotorlab.solve.reduced_sweep`:
+        reduced Hill, every value refined on the full model; ``info["reduction"]`` states
+        its error); True: dense full-order Hill at every speed (the slower former path).
     **opts
         Further options of the eigen method.
 
@@ -174,6 +182,10 @@ def campbell(
     """
     w = speed_grid(speeds_rad_s)
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
+    if not full and reduced_pays(system, w.size, method=method, harmonics=harmonics, opts=opts):
+        from rotorlab.solve.reduced_sweep import campbell_reduced
+
+        return campbell_reduced(system, w, sidebands=sidebands, progress=progress, **opts)
     name = choose_method(system, method)
     eigs = eigen_grid(name, system, method_options(harmonics, opts), w, executor, progress)
     if name == "hill" and all("harmonic_energy" in e.info for e in eigs):

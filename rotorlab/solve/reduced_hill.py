@@ -30,9 +30,9 @@ import numpy as np
 from scipy.linalg.lapack import zgbtrf, zgbtrs
 
 from rotorlab.model.system import PeriodicSystem
-from rotorlab.solve.hill_basic import hill_eig, hill_eigenproblem
+from rotorlab.solve.hill_eigenproblem import hill_eig, hill_eigenproblem
 from rotorlab.solve.reduction import Reduction, reduce_system
-from rotorlab.solve.types import SpeedEigen
+from rotorlab.solve.speed_results import SpeedEigen
 
 #: default number of retained averaged modes (plus attachment modes)
 DEFAULT_MODES = 8

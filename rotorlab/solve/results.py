@@ -26,6 +26,23 @@ def _rpm(omega):
     return np.round(np.asarray(omega, dtype=float) * RAD_S_TO_RPM, 9)
 
 
+def _reduction_entry(info: dict[str, Any]) -> dict[str, Any]:
+    """``{"reduction": ...}`` of a reduced sweep (JSON-able summary), else nothing."""
+    red = info.get("reduction")
+    if not red:
+        return {}
+    return {"reduction": {k: v for k, v in red.items() if k != "per_speed_reduction_error"}}
+
+
+def _reduction_column(info: dict[str, Any], n: int) -> np.ndarray | None:
+    """Per-speed relative error of the reduced model (NaN where not measured), or None."""
+    red = info.get("reduction") or {}
+    vals = red.get("per_speed_reduction_error")
+    if vals is None or len(vals) != n:
+        return None
+    return np.array([np.nan if v is None else float(v) for v in vals])
+
+
 def _num(x: float) -> float | None:
     x = float(x)
     return None if not np.isfinite(x) else x
@@ -139,6 +156,9 @@ class CampbellResult:
                 "whirl": self.whirl[:, cols].ravel(),
             }
         )
+        err = _reduction_column(self.info, S)
+        if err is not None:
+            df["reduction_error_rel"] = np.repeat(err, cols.size)
         return df[np.isfinite(lam.ravel())].reset_index(drop=True)
 
     def below(self, max_frequency_rad_s: float) -> CampbellResult:
@@ -192,6 +212,7 @@ class CampbellResult:
             "frame": self.frame,
             "speed_rpm": [float(v) for v in self.speeds_rpm],
             "modes": branches,
+            **_reduction_entry(self.info),
         }
 
 
@@ -269,10 +290,12 @@ class StabilityResult:
         return any(lo <= omega <= hi for lo, hi in self.unstable_ranges_rad_s)
 
     def to_dataframe(self) -> pd.DataFrame:
-        """Grid table: ``speed_rpm, speed_rad_s, max_growth_rate_1_per_s, unstable``."""
+        """Grid table: ``speed_rpm, speed_rad_s, max_growth_rate_1_per_s, unstable`` (and,
+        from the reduced sweep, ``reduction_error_rel``: the reduced model's relative
+        eigenvalue error where it was measured, NaN elsewhere)."""
         import pandas as pd
 
-        return pd.DataFrame(
+        df = pd.DataFrame(
             {
                 "speed_rpm": _rpm(self.speeds_rad_s),
                 "speed_rad_s": self.speeds_rad_s,
@@ -280,6 +303,10 @@ class StabilityResult:
                 "unstable": self.max_growth > self.growth_tol,
             }
         )
+        err = _reduction_column(self.info, self.speeds_rad_s.size)
+        if err is not None:
+            df["reduction_error_rel"] = err
+        return df
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -308,6 +335,7 @@ class StabilityResult:
                 float(_rpm(self.speeds_rad_s[-1])),
             ],
             "n_speeds": int(self.speeds_rad_s.size),
+            **_reduction_entry(self.info),
         }
 
 

@@ -29,6 +29,7 @@ from rotorlab.solve.grid import (
     speed_grid,
     warm_starts,
 )
+from rotorlab.solve.reduced_sweep import reduced_pays
 from rotorlab.solve.results import StabilityResult
 from rotorlab.solve.speed_results import SpeedEigen
 from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
@@ -328,6 +329,7 @@ def stability(
     tongues: bool = False,
     tongue_budget: float | None = None,
     progress: Callable[[int], None] | None = None,
+    full: bool = False,
     **opts: Any,
 ) -> StabilityResult:
     """Unstable speed ranges, with edges refined by root finding.
@@ -360,6 +362,13 @@ def stability(
         different modes may overlap; the union is ``unstable_ranges_rad_s``).
     progress
         Called with the number of grid speeds done as they finish (e.g. ``tqdm.update``).
+    full
+        Periodic FE systems (fixed frame, at least
+        :data:`~rotorlab.solve.reduced_sweep.MIN_DOF` DOFs, Hill with automatic U, no
+        ``tongues``) are solved by default by the reduced sweep
+        (:func:`rotorlab.solve.reduced_stability.stability_reduced`: grid on the reduced
+        model, every range edge a root of a full-order function; ``info["reduction"]``
+        states the reduction's error); True: dense full-order Hill at every speed.
 
     Returns
     -------
@@ -383,6 +392,22 @@ def stability(
     """
     w = speed_grid(speeds_rad_s)
     system = resolve_system(system_or_model, frame=frame, stiffness=stiffness)
+    if (
+        not full
+        and not tongues
+        and reduced_pays(system, w.size, method=method, harmonics=harmonics, opts=opts)
+    ):
+        from rotorlab.solve.reduced_stability import stability_reduced
+
+        return stability_reduced(
+            system,
+            w,
+            rpm_tol=rpm_tol,
+            growth_tol=growth_tol,
+            by_mode_ranges=by_mode_ranges,
+            progress=progress,
+            **opts,
+        )
     name = choose_method(system, method)
     mopts = method_options(harmonics, opts)
     eigs: list[SpeedEigen] = eigen_grid(name, system, mopts, w, executor, progress)

@@ -1,0 +1,332 @@
+"""Stability of periodic FE rotors by the reduced sweep, range edges on the full model.
+
+The grid's growth rates come from :class:`rotorlab.solve.reduced_sweep.ReducedSweep`
+(reduced Hill, refined on the full model at the truncation-check speeds); every change
+of stability between grid speeds is refined by :func:`scipy.optimize.brentq` on a
+full-order function: for undamped systems (a parametric tongue opens where two
+eigenvalue copies collide) the signed square ``q = g^2`` inside and ``-(gap / 2)^2``
+outside (``g`` the growth rate, ``gap`` the frequency distance of the colliding pair),
+which is linear in speed near the edge, so a few evaluations suffice; damped systems use
+the growth rate itself.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+
+from rotorlab.model.system import PeriodicSystem
+from rotorlab.solve.grid import speed_grid
+from rotorlab.solve.reduced_sweep import ReducedSweep
+from rotorlab.solve.results import StabilityResult
+from rotorlab.solve.speed_results import SpeedEigen
+from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
+
+
+def _folded(lam: np.ndarray) -> np.ndarray:
+    """Eigenvalues as ``Re + j|Im|``, duplicates removed."""
+    f = lam.real + 1j * np.abs(lam.imag)
+    f = f[np.lexsort((f.imag, f.real))]
+    keep = [0] if f.size else []
+    for i in range(1, f.size):
+        if abs(f[i] - f[keep[-1]]) > 1e-9 * max(1.0, abs(f[i])):
+            keep.append(i)
+    return f[keep]
+
+
+class _EdgeFunctions:
+    """Full-order functions whose roots are range edges (refined evaluations, memoised)."""
+
+    def __init__(self, sw: ReducedSweep, w: np.ndarray, eigs: list[SpeedEigen], thr: float):
+        self.sw, self.w, self.eigs, self.thr = sw, w, eigs, thr
+        self.cache: dict[float, SpeedEigen] = {}
+        self.evaluations = 0
+
+    def at(self, om: float) -> SpeedEigen:
+        """Refined result at ``om`` with the U of the nearest grid speed."""
+        om = float(om)
+        hit = self.cache.get(om)
+        if hit is None:
+            i = int(np.argmin(np.abs(self.w - om)))
+            e = self.eigs[i]
+            if e.omega == om and e.info.get("refined"):
+                hit = e
+            else:
+                self.evaluations += 1
+                hit = self.sw.solver.eigen(om, max(1, int(e.info["harmonics"])), refine=True)
+            self.cache[om] = hit
+        return hit
+
+    def growth(self, om: float) -> float:
+        return float(self.at(om).max_growth) - self.thr
+
+    def kth_growth(self, om: float, k: int) -> float:
+        re = np.sort(_folded(np.asarray(self.at(om).eigenvalues)).real)[::-1]
+        return (float(re[k]) if k < re.size else -1e300) - self.thr
+
+    def collision(self, om: float, lock: float) -> float:
+        """``g^2`` when unstable, else ``-(gap / 2)^2`` of the two eigenvalue copies nearest
+        the locking frequency ``lock`` [rad/s] (an undamped tongue's edge is where they
+        collide: the signed square is linear in speed there)."""
+        e = self.at(om)
+        g = float(e.max_growth)
+        if g > self.thr:
+            return g * g
+        lam = np.asarray(e.eigenvalues)
+        if lam.size == 0:
+            return -1.0
+        U = int(e.info.get("harmonics", 1)) + 2
+        k = np.arange(-U, U + 1) * 2.0 * om
+        f = np.concatenate([(lam.imag[:, None] + k).ravel(), (-lam.imag[:, None] + k).ravel()])
+        near = np.sort(np.abs(f - lock))
+        two = f[np.argsort(np.abs(f - lock))[:2]]
+        if near.size < 2:
+            return -1.0
+        return -0.25 * float(two[0] - two[1]) ** 2
+
+
+def _lock_frequency(e: SpeedEigen, thr: float) -> float:
+    lam = np.asarray(e.eigenvalues)
+    grow = lam[lam.real > thr]
+    return float(np.abs(grow[np.argmax(grow.real)].imag)) if grow.size else 0.0
+
+
+def stability_reduced(
+    system: PeriodicSystem,
+    speeds_rad_s: Sequence[float] | np.ndarray,
+    *,
+    rpm_tol: float = 0.05,
+    growth_tol: float | None = None,
+    by_mode_ranges: bool = True,
+    progress: Callable[[int], None] | None = None,
+    **opts: Any,
+) -> StabilityResult:
+    """Unstable speed ranges of a periodic FE system by the reduced sweep, edges on the full model.
+
+    The grid's growth rates come from the reduced sweep (refined on the full model at
+    every ``check_every``-th speed); every change of stability between grid speeds is
+    refined by :func:`scipy.optimize.brentq` on a full-order function (module docstring)
+    to a tenth of ``rpm_tol`` (so that the edges agree with the dense full-order path's
+    to its own tolerance). Damped systems are also searched for narrow ranges at the
+    grid's local maxima of the growth rate below the threshold.
+
+    Parameters
+    ----------
+    system
+        Periodic fixed-frame system.
+    speeds_rad_s
+        Strictly increasing speeds [rad/s].
+    rpm_tol, growth_tol, by_mode_ranges, progress
+        As for :func:`rotorlab.solve.stability`.
+    **opts
+        Options of :class:`ReducedSweep`.
+
+    Returns
+    -------
+    StabilityResult
+        ``info["reduction"]``: the reduction and its measured errors;
+        ``info["refine_evaluations"]``: full-order evaluations of the edge search.
+    """
+    from rotorlab.solve.response import is_undamped
+    from rotorlab.solve.stability_ranges import critical_speeds
+
+    w = speed_grid(speeds_rad_s)
+    sw = ReducedSweep(system, **opts)
+    eigs = sw.grid(w, progress)
+    g = np.array([e.max_growth for e in eigs])
+    if growth_tol is None:
+        m0 = np.real(system.M.terms[(0, 0)])
+        k0 = np.real(system.K.terms[(0, 0)])
+        top = float(
+            np.sqrt(max(scipy.linalg.eigvalsh(0.5 * (k0 + k0.T), 0.5 * (m0 + m0.T))[-1], 0.0))
+        )
+        scale = max([top] + [float(np.max(np.abs(e.eigenvalues), initial=0.0)) for e in eigs])
+        growth_tol = 1e-9 * max(scale, 1.0)
+    thr = float(growth_tol)
+    xtol = 0.1 * float(rpm_tol) * RPM_TO_RAD_S
+    fn = _EdgeFunctions(sw, w, eigs, thr)
+    undamped = is_undamped(system)
+    unstable = g > thr
+    edge_at: dict[int, float] = {}
+    for i in range(w.size - 1):
+        if unstable[i] == unstable[i + 1]:
+            continue
+        a, b = float(w[i]), float(w[i + 1])
+        if undamped:
+            inside = eigs[i + 1] if unstable[i + 1] else eigs[i]
+            lock = _lock_frequency(fn.at(inside.omega), thr)
+            f = lambda om, lock=lock: fn.collision(om, lock)  # noqa: E731
+        else:
+            f = fn.growth
+        fa, fb = f(a), f(b)
+        if fa * fb > 0:  # the refined values disagree with the grid's: keep the grid's bracket
+            edge_at[i] = 0.5 * (a + b)
+            continue
+        edge_at[i] = float(scipy.optimize.brentq(f, a, b, xtol=xtol))
+    ranges, open_ends = _ranges_from_mask(w, unstable, edge_at)
+    narrow = 0
+    if not undamped:
+        for i in range(1, w.size - 1):
+            if unstable[i] or not (g[i] > g[i - 1] and g[i] > g[i + 1]):
+                continue
+            lo_, hi_ = float(w[i - 1]), float(w[i + 1])
+            res = scipy.optimize.minimize_scalar(
+                lambda om: -fn.growth(om),
+                bounds=(lo_, hi_),
+                method="bounded",
+                options={"xatol": xtol},
+            )
+            if -res.fun > 0:
+                x = float(res.x)
+                lo = (
+                    scipy.optimize.brentq(fn.growth, lo_, x, xtol=xtol)
+                    if fn.growth(lo_) < 0
+                    else lo_
+                )
+                hi = (
+                    scipy.optimize.brentq(fn.growth, x, hi_, xtol=xtol)
+                    if fn.growth(hi_) < 0
+                    else hi_
+                )
+                ranges.append((float(lo), float(hi)))
+                open_ends.append((False, False))
+                narrow += 1
+    order = np.argsort([r[0] for r in ranges])
+    ranges = [ranges[k] for k in order]
+    open_ends = [open_ends[k] for k in order]
+    by_mode = _mode_ranges(w, eigs, fn, thr, xtol, edge_at) if by_mode_ranges else []
+    crit, basis = critical_speeds(system, w)
+    step_rpm = float(np.max(np.diff(w))) * RAD_S_TO_RPM if w.size > 1 else float("inf")
+    summary = sw.summary(eigs)
+    return StabilityResult(
+        speeds_rad_s=w,
+        max_growth=g,
+        unstable_ranges_rad_s=ranges,
+        rpm_tol=float(rpm_tol),
+        growth_tol=thr,
+        method="hill",
+        frame=system.frame,
+        model=system.name,
+        critical_speeds_rad_s=crit,
+        critical_speed_basis=basis,
+        open_ends=open_ends,
+        mode_ranges=by_mode,
+        min_width_rpm=step_rpm,
+        min_width_basis=(
+            f"grid step: every range at least {step_rpm:.4g} rpm wide contains a grid speed"
+            + ("" if undamped else "; narrower ones are found at the grid's local growth maxima")
+            + "; undamped tongues between grid speeds need the full path (--full --tongues)"
+        ),
+        info={
+            "refine_evaluations": fn.evaluations,
+            "narrow_ranges_found": narrow,
+            "tongues_found": 0,
+            "harmonics": "auto",
+            "reduction": summary,
+        },
+    )
+
+
+def _ranges_from_mask(
+    w: np.ndarray, mask: np.ndarray, edge_at: dict[int, float]
+) -> tuple[list[tuple[float, float]], list[tuple[bool, bool]]]:
+    ranges: list[tuple[float, float]] = []
+    ends: list[tuple[bool, bool]] = []
+    start = float(w[0]) if mask[0] else None
+    open_lo = bool(mask[0])
+    for i in range(w.size - 1):
+        if mask[i] == mask[i + 1]:
+            continue
+        if mask[i + 1]:
+            start, open_lo = edge_at[i], False
+        else:
+            ranges.append((start if start is not None else float(w[0]), edge_at[i]))
+            ends.append((open_lo, False))
+            start = None
+    if start is not None:
+        ranges.append((start, float(w[-1])))
+        ends.append((open_lo, True))
+    return ranges, ends
+
+
+def _mode_ranges(
+    w: np.ndarray,
+    eigs: list[SpeedEigen],
+    fn: _EdgeFunctions,
+    thr: float,
+    xtol: float,
+    edge_at: dict[int, float],
+) -> list[dict[str, Any]]:
+    """Unstable ranges of each growing mode: growing eigenvalues chained from grid speed to
+    grid speed (linear assignment on the extrapolated eigenvalue); where their number
+    changes, the edge is the root of the k-th largest growth rate (the union's refined
+    edge where a single growing mode appears or disappears)."""
+    sets = []
+    for e in eigs:
+        f = _folded(np.asarray(e.eigenvalues))
+        sets.append(f[f.real > thr])
+    chains: list[dict[str, Any]] = []
+    active: list[dict[str, Any]] = []
+    for s_, cur in enumerate(sets):
+        still: list[dict[str, Any]] = []
+        used: set[int] = set()
+        if active and cur.size:
+            pred = []
+            for ch in active:
+                h = ch["hist"]
+                slope = (h[-1] - h[-2]) / (w[s_ - 1] - w[s_ - 2]) if len(h) >= 2 else 0.0
+                pred.append(h[-1] + slope * (w[s_] - w[s_ - 1]))
+            cost = np.abs(np.asarray(pred)[:, None] - cur[None, :])
+            rows, cols = scipy.optimize.linear_sum_assignment(cost)
+            for r, c in zip(rows, cols, strict=True):
+                active[r]["hist"].append(cur[c])
+                active[r]["last"] = s_
+                still.append(active[r])
+                used.add(int(c))
+        chains.extend(ch for ch in active if ch not in still)
+        active = still
+        active.extend(
+            {"first": s_, "last": s_, "hist": [cur[c]]} for c in range(cur.size) if c not in used
+        )
+    chains.extend(active)
+    roots: dict[int, list[float]] = {}
+
+    def edges_in(i: int) -> list[float]:
+        if i not in roots:
+            n0, n1 = sets[i].size, sets[i + 1].size
+            if i in edge_at and {n0, n1} == {0, 1}:
+                roots[i] = [edge_at[i]]
+                return roots[i]
+            found = []
+            for k in range(min(n0, n1), max(n0, n1)):
+                try:
+                    found.append(
+                        float(
+                            scipy.optimize.brentq(
+                                fn.kth_growth, w[i], w[i + 1], args=(k,), xtol=xtol
+                            )
+                        )
+                    )
+                except ValueError:
+                    found.append(float(0.5 * (w[i] + w[i + 1])))
+            roots[i] = sorted(found)
+        return roots[i]
+
+    out = []
+    for ch in chains:
+        i0, i1 = ch["first"], ch["last"]
+        lo = float(w[0]) if i0 == 0 else (edges_in(i0 - 1) or [0.5 * (w[i0 - 1] + w[i0])])[0]
+        hi = float(w[-1]) if i1 == w.size - 1 else (edges_in(i1) or [0.5 * (w[i1] + w[i1 + 1])])[-1]
+        out.append(
+            {
+                "range_rad_s": (float(lo), float(hi)),
+                "open_ends": (i0 == 0, i1 == w.size - 1),
+                "max_growth_1_per_s": float(max(np.real(ch["hist"]))),
+            }
+        )
+    out.sort(key=lambda d: d["range_rad_s"])
+    return out
