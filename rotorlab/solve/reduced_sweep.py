@@ -231,6 +231,9 @@ class ReducedSweep:
             "max_truncation_change": float(max(ce)) if ce else None,
             "truncation_checks": len(ce),
             "refine_evaluations": self.evaluations,
+            "per_speed_reduction_error": [
+                float(e.info["reduction_error"]) if e.info.get("refined") else None for e in eigs
+            ],
             "basis": (
                 "values are full-order Hill eigenvalues at the U of each speed: the reduced "
                 "model's eigenpairs refined on the full model; max_reduction_error is the "
