@@ -120,19 +120,26 @@ class ReducedHill:
         return float(err)
 
     def eigen_converged(
-        self, omega: float, start: int, *, tol: float, u_max: int, check: bool = True
+        self,
+        omega: float,
+        start: int,
+        *,
+        tol: float,
+        u_max: int,
+        check: bool = True,
+        refine: bool = False,
     ) -> tuple[SpeedEigen, int]:
         """:meth:`eigen` at the smallest U >= ``start`` that passes the full-order
         truncation check (:meth:`truncation_error` <= ``tol``), capped at ``u_max``.
 
         Returns the result (``info["converged"]``, ``info["convergence_error"]``) and the
         U to start the next speed with (one lower when the check passed by a factor 100).
-        With ``check=False`` the reduced result at ``start`` is returned unrefined and
-        unchecked (``converged`` None).
+        With ``check=False`` the result at ``start`` is returned unchecked (``converged``
+        None), refined on the full model only with ``refine=True``.
         """
         U = int(min(max(start, 1), u_max))
         while True:
-            e = self.eigen(omega, U, refine=check)
+            e = self.eigen(omega, U, refine=check or refine)
             if not check:
                 e.info["converged"], e.info["convergence_error"] = None, None
                 return e, U

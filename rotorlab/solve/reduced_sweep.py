@@ -108,7 +108,21 @@ def _standstill(solver: ReducedHill, start: int) -> SpeedEigen:
 
 
 class ReducedSweep:
-    """Memoised per-speed evaluator of a reduced sweep (grid and refinement points)."""
+    """A reduced sweep over a speed grid (U continued from speed to speed).
+
+    Parameters
+    ----------
+    system
+        Periodic fixed-frame system.
+    n_modes, cutoff_rad_s
+        Retained averaged modes and watched range (:meth:`ReducedHill.build`).
+    tol, u_max
+        Truncation check tolerance (relative) and the largest U.
+    check_every
+        Full-order truncation check every this many speeds (and where U changed).
+    start_harmonics
+        U tried at the first speed (default 2).
+    """
 
     def __init__(
         self,
@@ -131,8 +145,6 @@ class ReducedSweep:
         self.tol, self.u_max = float(tol), int(u_max)
         self.check_every = max(1, int(check_every))
         self.start = 2 if start_harmonics is None else int(start_harmonics)
-        self.cache: dict[float, SpeedEigen] = {}
-        self.evaluations = 0
         self.unconverged: list[float] = []
 
     @property
@@ -162,15 +174,12 @@ class ReducedSweep:
                     out[-1].info["harmonics"] if out else None
                 )
                 e, U = self.solver.eigen_converged(
-                    float(om), U, tol=self.tol, u_max=self.u_max, check=check
+                    float(om), U, tol=self.tol, u_max=self.u_max, check=check, refine=refine_all
                 )
                 if check:
                     last_check = i
                     if not e.info["converged"]:
                         self.unconverged.append(float(om))
-                elif refine_all:
-                    e = self.refined(e)
-            self.cache[float(om)] = e
             out.append(e)
             if progress is not None:
                 progress(1)
@@ -191,30 +200,6 @@ class ReducedSweep:
                 stacklevel=3,
             )
 
-    def __call__(self, om: float) -> SpeedEigen:
-        """Result at any speed (between grid speeds: U of the nearest grid speed, checked)."""
-        om = float(om)
-        hit = self.cache.get(om)
-        if hit is not None:
-            return hit
-        self.evaluations += 1
-        near = min(self.cache, key=lambda x: abs(x - om)) if self.cache else None
-        start = int(self.cache[near].info["harmonics"]) if near is not None else self.start
-        e, _ = self.solver.eigen_converged(
-            om, max(1, start), tol=self.tol, u_max=self.u_max, check=True
-        )
-        self.cache[om] = e
-        return e
-
-    def refined(self, e: SpeedEigen) -> SpeedEigen:
-        """The full-order refinement of an unrefined grid result (same U)."""
-        if e.info.get("refined") or e.omega == 0.0:
-            return e
-        r = self.solver.eigen(e.omega, int(e.info["harmonics"]), refine=True)
-        r.info["converged"], r.info["convergence_error"] = None, None
-        self.cache[float(e.omega)] = r
-        return r
-
     def summary(self, eigs: list[SpeedEigen]) -> dict[str, Any]:
         """The reduction and its measured errors (``info["reduction"]`` of the results)."""
         red = self.solver.reduction
@@ -230,7 +215,6 @@ class ReducedSweep:
             "refined_speeds": int(sum(1 for e in eigs if e.info.get("refined"))),
             "max_truncation_change": float(max(ce)) if ce else None,
             "truncation_checks": len(ce),
-            "refine_evaluations": self.evaluations,
             "per_speed_reduction_error": [
                 float(e.info["reduction_error"]) if e.info.get("refined") else None for e in eigs
             ],
