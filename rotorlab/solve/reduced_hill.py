@@ -164,14 +164,30 @@ class ReducedHill:
         hmax = min(max(abs(k) for k in (*Mk, *Ck, *Kk)), 2 * U)
         nb = 2 * U + 1
         N = n * nb
-        bw = n * (hmax + 1) - 1
         zero = np.zeros((n, n))
-        # band storage (LAPACK, with bw rows of fill-in workspace) of A2, A1, A0 where
-        # Z(lambda) = lambda^2 A2 + lambda A1 + A0, block (u, v) = s_v^2 M_{u-v} + s_v
-        # C_{u-v} + K_{u-v} and s_v = lambda + d_v, d_v = j 2 v Omega
+        # FE half-bandwidth of the coefficient matrices: the Hill operator is banded with
+        # hmax n + b in harmonic-major order (u n + i) and b nb + hmax in DOF-major order
+        # (i nb + u); the banded LU uses the narrower one
+        b_fe = 0
+        for a in (*Mk.values(), *Ck.values(), *Kk.values()):
+            i, j = np.nonzero(a)
+            if i.size:
+                b_fe = max(b_fe, int(np.max(np.abs(i - j))))
+        bw_h, bw_d = hmax * n + b_fe, b_fe * nb + hmax
+        idx = np.arange(N)
+        if bw_d < bw_h:
+            bw = bw_d
+            pos = (idx % n) * nb + idx // n  # original (u n + i) -> band index (i nb + u)
+        else:
+            bw, pos = bw_h, idx
+        perm = np.empty(N, dtype=int)
+        perm[pos] = idx
+        ii, jj = np.nonzero(np.abs(np.subtract.outer(np.arange(n), np.arange(n))) <= b_fe)
+        # Z(lambda) = lambda^2 A2 + lambda A1 + A0 with block (u, v) = s_v^2 M_{u-v} +
+        # s_v C_{u-v} + K_{u-v}, s_v = lambda + d_v, d_v = j 2 v Omega; LAPACK band storage
+        # (bw extra rows of fill-in workspace) in the band order
         band = np.zeros((3, 3 * bw + 1, N), dtype=complex)
         dense = np.zeros((3, N, N), dtype=complex)
-        r = np.arange(n)
         for k in range(-hmax, hmax + 1):
             m_, c_, k_ = Mk.get(k, zero), Ck.get(k, zero), Kk.get(k, zero)
             for v in range(nb):
@@ -179,13 +195,12 @@ class ReducedHill:
                 if not 0 <= u < nb:
                     continue
                 d = 2j * omega * (v - U)
-                blocks = (m_, 2.0 * d * m_ + c_, d * d * m_ + d * c_ + k_)
-                rows = u * n + r
-                cols = v * n + r
-                for q, b in enumerate(blocks):
-                    dense[q][np.ix_(rows, cols)] = b
-                    band[q][2 * bw + rows[:, None] - cols[None, :], cols[None, :]] = b
-        op = {"A": dense, "band": band, "bw": bw, "N": N}
+                rows, cols = u * n + ii, v * n + jj
+                pr, pc = pos[rows], pos[cols]
+                for q, blk in enumerate((m_, 2.0 * d * m_ + c_, d * d * m_ + d * c_ + k_)):
+                    dense[q][rows, cols] = blk[ii, jj]
+                    band[q][2 * bw + pr - pc, pc] = blk[ii, jj]
+        op = {"A": dense, "band": band, "bw": bw, "N": N, "perm": perm, "pos": pos}
         if len(self._ops) >= 3:  # a speed at U and U + 1 (truncation check) at a time
             self._ops.pop(next(iter(self._ops)))
         self._ops[key] = op
@@ -225,7 +240,7 @@ class ReducedHill:
 
     @staticmethod
     def _iterate(op: dict, lam: complex, x0: np.ndarray, scale: float, tol: float):
-        bw = op["bw"]
+        bw, perm, pos = op["bw"], op["perm"], op["pos"]
         A2, A1, A0 = op["A"]
         band = op["band"]
         w = x0 / np.linalg.norm(x0)
@@ -236,7 +251,8 @@ class ReducedHill:
             lu, piv, info = zgbtrf((sigma * sigma) * band[0] + sigma * band[1] + band[2], bw, bw)
             if info != 0:  # exactly singular: sigma is an eigenvalue of the full operator
                 return sigma, x, 0.0
-            u, _ = zgbtrs(lu, bw, bw, w, piv, trans=2)
+            u, _ = zgbtrs(lu, bw, bw, w[perm], piv, trans=2)
+            u = u[pos]
             ua2, ua1, ua0 = u.conj() @ A2, u.conj() @ A1, u.conj() @ A0
             for _ in range(REFINE_STEPS):
                 a, b, c = ua2 @ x, ua1 @ x, ua0 @ x
@@ -246,8 +262,8 @@ class ReducedHill:
                 step = abs(new - lam) / scale
                 lam = complex(new)
                 res = (lam * lam) * (A2 @ x) + lam * (A1 @ x) + A0 @ x
-                dx, _ = zgbtrs(lu, bw, bw, res, piv)
-                x = x - dx
+                dx, _ = zgbtrs(lu, bw, bw, res[perm], piv)
+                x = x - dx[pos]
                 x = x / np.vdot(w, x)
                 if step <= tol:
                     return lam, x, float(step)
