@@ -27,6 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse
 from scipy.linalg.lapack import zgbtrf, zgbtrs
 
 from rotorlab.model.system import PeriodicSystem
@@ -200,7 +201,8 @@ class ReducedHill:
                 for q, blk in enumerate((m_, 2.0 * d * m_ + c_, d * d * m_ + d * c_ + k_)):
                     dense[q][rows, cols] = blk[ii, jj]
                     band[q][2 * bw + pr - pc, pc] = blk[ii, jj]
-        op = {"A": dense, "band": band, "bw": bw, "N": N, "perm": perm, "pos": pos}
+        stacked = scipy.sparse.csr_matrix(dense.reshape(3 * N, N))  # [A2; A1; A0]
+        op = {"A": stacked, "band": band, "bw": bw, "N": N, "perm": perm, "pos": pos}
         if len(self._ops) >= 3:  # a speed at U and U + 1 (truncation check) at a time
             self._ops.pop(next(iter(self._ops)))
         self._ops[key] = op
@@ -240,8 +242,8 @@ class ReducedHill:
 
     @staticmethod
     def _iterate(op: dict, lam: complex, x0: np.ndarray, scale: float, tol: float):
-        bw, perm, pos = op["bw"], op["perm"], op["pos"]
-        A2, A1, A0 = op["A"]
+        bw, perm, pos, N = op["bw"], op["perm"], op["pos"], op["N"]
+        A = op["A"]
         band = op["band"]
         w = x0 / np.linalg.norm(x0)
         x = x0 / np.vdot(w, x0)
@@ -253,15 +255,16 @@ class ReducedHill:
                 return sigma, x, 0.0
             u, _ = zgbtrs(lu, bw, bw, w[perm], piv, trans=2)
             u = u[pos]
-            ua2, ua1, ua0 = u.conj() @ A2, u.conj() @ A1, u.conj() @ A0
+            uc = u.conj()
             for _ in range(REFINE_STEPS):
-                a, b, c = ua2 @ x, ua1 @ x, ua0 @ x
+                ax = (A @ x).reshape(3, N)  # A2 x, A1 x, A0 x
+                a, b, c = ax @ uc
                 disc = np.sqrt(b * b - 4.0 * a * c)
                 r1, r2 = (-b + disc) / (2.0 * a), (-b - disc) / (2.0 * a)
                 new = r1 if abs(r1 - lam) <= abs(r2 - lam) else r2
                 step = abs(new - lam) / scale
                 lam = complex(new)
-                res = (lam * lam) * (A2 @ x) + lam * (A1 @ x) + A0 @ x
+                res = (lam * lam) * ax[0] + lam * ax[1] + ax[2]
                 dx, _ = zgbtrs(lu, bw, bw, res[perm], piv)
                 x = x - dx[pos]
                 x = x / np.vdot(w, x)
