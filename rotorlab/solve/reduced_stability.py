@@ -47,17 +47,16 @@ class _EdgeFunctions:
         self.evaluations = 0
 
     def at(self, om: float) -> SpeedEigen:
-        """Refined result at ``om`` with the U of the nearest grid speed."""
+        """Refined result at ``om``, one U above the larger of the two neighbouring grid
+        speeds' (an edge is more sensitive to the truncation than the eigenvalues)."""
         om = float(om)
         hit = self.cache.get(om)
         if hit is None:
-            i = int(np.argmin(np.abs(self.w - om)))
-            e = self.eigs[i]
-            if e.omega == om and e.info.get("refined"):
-                hit = e
-            else:
-                self.evaluations += 1
-                hit = self.sw.solver.eigen(om, max(1, int(e.info["harmonics"])), refine=True)
+            i = int(np.clip(np.searchsorted(self.w, om), 1, max(1, self.w.size - 1)))
+            near = self.eigs[max(0, i - 1) : i + 1]
+            U = max(int(e.info["harmonics"]) for e in near) + 1
+            self.evaluations += 1
+            hit = self.sw.solver.eigen(om, min(max(1, U), self.sw.u_max), refine=True)
             self.cache[om] = hit
         return hit
 
