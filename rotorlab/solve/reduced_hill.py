@@ -69,6 +69,7 @@ class ReducedHill:
     system: PeriodicSystem
     reduction: Reduction
     cutoff_rad_s: float
+    hamiltonian: bool = False
     _ops: dict = field(default_factory=dict, repr=False)
 
     @classmethod
@@ -84,7 +85,9 @@ class ReducedHill:
         red = reduce_system(system, n_modes)
         wk = np.sort(red.frequencies_rad_s)
         cut = 0.5 * float(wk[min(n_modes, wk.size) - 1]) if cutoff_rad_s is None else cutoff_rad_s
-        return cls(system=system, reduction=red, cutoff_rad_s=float(cut))
+        return cls(
+            system=system, reduction=red, cutoff_rad_s=float(cut), hamiltonian=_conservative(system)
+        )
 
     # ---------------------------------------------------------------- reduced model
 
@@ -319,10 +322,13 @@ class ReducedHill:
         reduced = reduced[order]
         modes = full_blocks[U]
         dom = np.argmax(en, axis=0) if out.size else np.zeros(0, dtype=int)
+        # a conservative system's exponents come in pairs lambda, -conj(lambda): near a
+        # tongue edge the refinement may have found only the decaying member of a pair
+        re = np.abs(out.real) if self.hamiltonian else out.real
         return SpeedEigen(
             omega=omega,
             eigenvalues=out,
-            max_growth=float(np.max(out.real)) if out.size else -np.inf,
+            max_growth=float(np.max(re)) if out.size else -np.inf,
             modes=modes,
             method="hill-reduced",
             info={
@@ -338,3 +344,18 @@ class ReducedHill:
                 "cutoff_rad_s": self.cutoff_rad_s,
             },
         )
+
+
+def _conservative(system: PeriodicSystem, rtol: float = 1e-12) -> bool:
+    """True when every mass and stiffness term is symmetric and every velocity term
+    skew-symmetric (gyroscopic only): the Floquet exponents are symmetric about the
+    imaginary axis (a Hamiltonian system)."""
+
+    def sym(pm, sign: float) -> bool:
+        for a in pm.terms.values():
+            scale = max(float(np.max(np.abs(a))), 1e-300)
+            if float(np.max(np.abs(a - sign * a.T))) > rtol * scale:
+                return False
+        return True
+
+    return sym(system.M, 1.0) and sym(system.K, 1.0) and sym(system.C, -1.0)

@@ -52,11 +52,14 @@ def test_refined_eigenvalues_are_those_of_the_dense_full_order_hill_matrix(f1, s
     )
 
 
-@pytest.mark.parametrize("rpm", [635.47, 636.0, 900.0])
+@pytest.mark.parametrize("rpm", [635.47, 636.0, 852.85, 900.0])
 def test_refined_growth_rate_equals_full_hill_inside_and_at_a_tongue_edge(f1, solver, rpm):
     # 635.47 rpm lies between the reduced model's tongue edge (635.51) and the full one's
     # (635.45): the reduced pair is still stable there, the full one grows at 0.080 1/s; the
-    # refinement must find the growing eigenvalue (moved starts), to 1e-6 relative.
+    # refinement must find the growing eigenvalue (moved starts), to 1e-6 relative. At
+    # 852.85 rpm (full edge 852.839, reduced 852.95; a principal resonance Im = Omega) the
+    # refinement lands on the decaying member -0.095 of the pair; the system is
+    # conservative, so the growth rate is its mirror +0.095.
     from rotorlab.solve.hill import eigen_hill
 
     om = rpm * RPM
