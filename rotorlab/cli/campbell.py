@@ -90,15 +90,15 @@ def add_full_flag(p: argparse.ArgumentParser) -> None:
     )
 
 
-def reduction_note(info: dict) -> str:
+def reduction_note(info: dict, what: str = "values refined on the full model") -> str:
     """One line on the reduced sweep (model size, measured error), or '' for the full path."""
     red = info.get("reduction")
     if not red:
         return ""
     return (
-        f"reduced model: {red['coordinates']} of {red['full_dof']} DOF, values refined on the "
-        f"full model (reduction error up to {red['max_reduction_error']:.1e} relative, removed; "
-        f"left after refinement {red['max_refine_residual']:.1e}); eigenvalues below "
+        f"reduced model: {red['coordinates']} of {red['full_dof']} DOF, {what} (its eigenvalue "
+        f"error, measured by the full-order refinement: up to {red['max_reduction_error']:.1e} "
+        f"relative; left after refinement {red['max_refine_residual']:.1e}); eigenvalues below "
         f"{red['cutoff_rad_s']:.4g} rad/s; --full: dense full-order Hill"
     )
 

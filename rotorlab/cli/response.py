@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from rotorlab.cli import _analysis
+from rotorlab.cli.campbell import add_full_flag, reduction_note
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,6 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="LIST",
         help="orders to plot, e.g. 1,2,3 (default: 1,2 and 0 when --load includes gravity)",
     )
+    add_full_flag(p)
     p.set_defaults(func=run)
 
 
@@ -68,7 +70,9 @@ def run(args: argparse.Namespace) -> int:
         _analysis.feedback(args, 2 * len(w)) as fb,
         _analysis.executor(args, system, len(w)) as ex,
     ):
-        res = response_sweep(system, w, load=args.load, executor=ex, progress=fb.update, **kw)
+        res = response_sweep(
+            system, w, load=args.load, executor=ex, progress=fb.update, full=args.full, **kw
+        )
     track = res.to_ordertrack()
     if args.csv:
         track.to_csv(args.csv)
@@ -102,6 +106,9 @@ def run(args: argparse.Namespace) -> int:
                 runs.append(f"{res.speeds_rpm[start]:g}-{res.speeds_rpm[stop]:g}")
                 start = None
         print(f"  unstable grid speeds [rpm]: {', '.join(runs)}")
+    note = reduction_note(res.info)
+    if note:
+        print(reduction_note(res.info, "stability flags from its growth rates"))
     print("resonance peaks:")
     print(f"{'probe':>12} {'order':>5} {'speed [rpm]':>12} {'amplitude [m 0-pk]':>19}")
     for pk in res.peaks:

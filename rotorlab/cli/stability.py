@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
             print("(< / >: range continues beyond the grid)")
     note = reduction_note(res.info)
     if note:
-        print(note.replace("values refined", "range edges refined"))
+        print(reduction_note(res.info, "range edges refined on the full model"))
     print(f"narrower ranges than {res.min_width_rpm:.3g} rpm may be missed ({res.min_width_basis})")
     crit = ", ".join(f"{c:.2f}" for c in res.critical_speeds_rpm) or "none"
     print(f"critical speeds [rpm]: {crit}  ({res.critical_speed_basis})")

@@ -94,6 +94,36 @@ def _lock_frequency(e: SpeedEigen, thr: float) -> float:
     return float(np.abs(grow[np.argmax(grow.real)].imag)) if grow.size else 0.0
 
 
+def default_growth_tol(system: PeriodicSystem, eigs: list[SpeedEigen]) -> float:
+    """``1e-9 * max |Lambda|`` as the full path's default, with the full model's highest
+    averaged natural frequency in the maximum (the reduced sweep computes only the
+    eigenvalues below its cutoff)."""
+    m0 = np.real(system.M.terms[(0, 0)])
+    k0 = np.real(system.K.terms[(0, 0)])
+    top = float(np.sqrt(max(scipy.linalg.eigvalsh(0.5 * (k0 + k0.T), 0.5 * (m0 + m0.T))[-1], 0.0)))
+    scale = max([top] + [float(np.max(np.abs(e.eigenvalues), initial=0.0)) for e in eigs])
+    return 1e-9 * max(scale, 1.0)
+
+
+def unstable_flags_reduced(
+    system: PeriodicSystem,
+    speeds_rad_s: Sequence[float] | np.ndarray,
+    *,
+    progress: Callable[[int], None] | None = None,
+    **opts: Any,
+) -> tuple[np.ndarray, float, dict[str, Any]]:
+    """Grid speeds whose free vibrations grow, by the reduced sweep (for response sweeps).
+
+    Returns the flags, the growth threshold (:func:`default_growth_tol`) and the
+    reduction summary (``info["reduction"]`` of the other results).
+    """
+    w = speed_grid(speeds_rad_s)
+    sw = ReducedSweep(system, **opts)
+    eigs = sw.grid(w, progress)
+    thr = default_growth_tol(system, eigs)
+    return np.array([e.max_growth > thr for e in eigs]), thr, sw.summary(eigs)
+
+
 def stability_reduced(
     system: PeriodicSystem,
     speeds_rad_s: Sequence[float] | np.ndarray,
@@ -137,15 +167,7 @@ def stability_reduced(
     sw = ReducedSweep(system, **opts)
     eigs = sw.grid(w, progress)
     g = np.array([e.max_growth for e in eigs])
-    if growth_tol is None:
-        m0 = np.real(system.M.terms[(0, 0)])
-        k0 = np.real(system.K.terms[(0, 0)])
-        top = float(
-            np.sqrt(max(scipy.linalg.eigvalsh(0.5 * (k0 + k0.T), 0.5 * (m0 + m0.T))[-1], 0.0))
-        )
-        scale = max([top] + [float(np.max(np.abs(e.eigenvalues), initial=0.0)) for e in eigs])
-        growth_tol = 1e-9 * max(scale, 1.0)
-    thr = float(growth_tol)
+    thr = default_growth_tol(system, eigs) if growth_tol is None else float(growth_tol)
     xtol = 0.1 * float(rpm_tol) * RPM_TO_RAD_S
     fn = _EdgeFunctions(sw, w, eigs, thr)
     undamped = is_undamped(system)

@@ -24,6 +24,7 @@ from rotorlab.solve.grid import (
     response_at,
     speed_grid,
 )
+from rotorlab.solve.reduced_sweep import reduced_pays
 from rotorlab.solve.results import ResponseResult, StabilityResult
 from rotorlab.solve.speed_results import SpeedResponse
 from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
@@ -62,6 +63,7 @@ def response_sweep(
     rpm_tol: float = 0.01,
     peak_rel_min: float = 1e-3,
     progress: Callable[[int], None] | None = None,
+    full: bool = False,
     **opts: Any,
 ) -> ResponseResult:
     """Steady-state response versus speed at every probe and order.
@@ -93,6 +95,11 @@ def response_sweep(
     progress
         Called with the number of speed evaluations done as they finish: ``len(speeds)``
         responses, then (``flag_unstable``) ``len(speeds)`` stability checks.
+    full
+        The flags of periodic FE systems (fixed frame, Hill with automatic U; see
+        :func:`rotorlab.solve.reduced_sweep.reduced_pays`) come by default from the
+        reduced sweep's growth rates (``info["reduction"]``); True: the eigen method
+        at every speed. The responses themselves are full order either way.
 
     Returns
     -------
@@ -115,10 +122,21 @@ def response_sweep(
     unstable = np.zeros(w.size, dtype=bool)
     growth_tol = None
     eigen_speeds = 0
+    reduction = None
     if flag_unstable and stability_result is not None:
         unstable, growth_tol = _flags_from(stability_result, w)
         if progress is not None:
             progress(int(w.size))
+    elif flag_unstable and (
+        not full
+        and name == "hill"
+        and reduced_pays(system, w.size, method=method, harmonics=harmonics, opts=opts)
+    ):
+        from rotorlab.solve.reduced_stability import unstable_flags_reduced
+
+        unstable, growth_tol, reduction = unstable_flags_reduced(
+            system, w, progress=progress, **opts
+        )
     elif flag_unstable:
         unstable, growth_tol, eigen_speeds = _unstable_flags(
             system, name, harmonics, opts, w, executor, progress
@@ -135,7 +153,12 @@ def response_sweep(
         method=name,
         frame=system.frame,
         model=system.name,
-        info={"growth_tol": growth_tol, "harmonics": harmonics, "eigen_speeds": eigen_speeds},
+        info={
+            "growth_tol": growth_tol,
+            "harmonics": harmonics,
+            "eigen_speeds": eigen_speeds,
+            **({"reduction": reduction} if reduction else {}),
+        },
     )
 
 
