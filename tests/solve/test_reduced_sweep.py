@@ -137,3 +137,21 @@ def test_cli_full_flag_and_reduction_line(capsys):
     assert "reduced model: 8 of 28 DOF" in out
     assert main(["stability", model, "--rpm", "640:700:30", "--quiet", "--full"]) == 0
     assert "reduced model" not in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_response_flags_from_the_reduced_sweep_equal_the_full_ones(f1):
+    # 10 speeds across the first tongue (635.45-665.24 rpm): the default flags (reduced
+    # grid growth rates) are the eigen method's at every speed, the responses identical
+    from rotorlab.solve import response_sweep
+
+    w = np.linspace(625.0, 675.0, 10) * RPM
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        red = response_sweep(f1, w, refine_peaks=False)
+        full = response_sweep(f1, w, refine_peaks=False, full=True)
+    assert "reduction" in red.info and "reduction" not in full.info
+    assert red.unstable.tolist() == full.unstable.tolist()
+    assert 0 < red.unstable.sum() < w.size
+    x, y = red.probe_orders["disk_y"][1], full.probe_orders["disk_y"][1]
+    np.testing.assert_allclose(x, y, rtol=1e-12)
