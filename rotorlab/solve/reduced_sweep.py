@@ -1,4 +1,4 @@
-"""Fast Campbell and stability sweeps of periodic FE rotors (reduced model, full-order values).
+"""Fast Campbell sweeps of periodic FE rotors (reduced model, full-order values).
 
 Per speed (:class:`rotorlab.solve.reduced_hill.ReducedHill`): the reduced Hill problem
 finds the basic eigenvalues below the watched cutoff, each is refined on the full
@@ -9,15 +9,14 @@ a full-order check (the refined eigenpairs refined again at U + 1) every
 the reduction's own error (the refinement's correction) and what is left after the
 refinement are reported in ``info["reduction"]``.
 
-Stability edges are roots of a full-order function too: for undamped systems (parametric
-tongues open by an eigenvalue collision) the signed square ``q = g^2`` inside and
-``-(gap / 2)^2`` outside (``g`` the growth rate, ``gap`` the frequency distance of the
-colliding pair), which is linear in the speed near an edge, so
-:func:`scipy.optimize.brentq` needs a few evaluations; damped systems use the growth
-rate itself.
+Stability (edges as roots of full-order functions) is in
+:mod:`rotorlab.solve.reduced_stability`; docs/reduced-sweep.md describes both. The
+sweep runs serially (U is continued from speed to speed); an executor given to the
+public sweeps is not used by it.
 
 :func:`reduced_pays` says when this path is the default of
-:func:`rotorlab.solve.campbell` / :func:`rotorlab.solve.stability`.
+:func:`rotorlab.solve.campbell`, :func:`rotorlab.solve.stability` and (for its
+stability flags) :func:`rotorlab.solve.response_sweep`.
 """
 
 from __future__ import annotations
@@ -76,7 +75,7 @@ def reduced_pays(
     )
 
 
-def _standstill(solver: ReducedHill, start: int) -> SpeedEigen:
+def _standstill(solver: ReducedHill) -> SpeedEigen:
     """Omega = 0: the frozen rotor (constant coefficients), full order, watched range only."""
     from rotorlab.solve.hill import eigen_hill
 
@@ -168,7 +167,7 @@ class ReducedSweep:
         U, last_check = self.start, -self.check_every
         for i, om in enumerate(w):
             if om == 0.0:
-                e = _standstill(self.solver, U)
+                e = _standstill(self.solver)
             else:
                 check = i - last_check >= self.check_every or U != (
                     out[-1].info["harmonics"] if out else None
