@@ -36,11 +36,13 @@ RPM = np.pi / 30.0
 
 
 def _timed(fn):
-    t0 = time.perf_counter()
+    """Result, wall seconds and CPU seconds of ``fn()`` (CPU: less sensitive to the load of a
+    shared machine; both are printed, the ratio is given for each)."""
+    t0, c0 = time.perf_counter(), time.process_time()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         out = fn()
-    return out, time.perf_counter() - t0
+    return out, time.perf_counter() - t0, time.process_time() - c0
 
 
 def _cli(args: list[str]) -> tuple[float, float, str]:
@@ -88,12 +90,13 @@ def accurate_edges(system, edges_rpm, *, half_width=0.3, tol=1e-4):
     return np.array(out)
 
 
-def line_difference(full, red, cutoff, rpm_min=0.0):
+def line_difference(full, red, cutoff, rpm_min=0.0, speeds=None):
     """Largest relative distance of a full-path line point (defined, |lambda| < cutoff,
-    speed >= rpm_min) to the nearest reduced line point at the same speed."""
+    speed >= rpm_min, and among ``speeds`` (mask) if given) to the nearest reduced line
+    point at the same speed."""
     worst, where = 0.0, None
     for s in range(full.speeds_rad_s.size):
-        if full.speeds_rpm[s] < rpm_min:
+        if full.speeds_rpm[s] < rpm_min or (speeds is not None and not speeds[s]):
             continue
         f = full.eigenvalues[s]
         ok = np.isfinite(f) & (np.abs(f) < cutoff)
@@ -111,6 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="40 speeds 600-950 rpm, no CLI runs")
     ap.add_argument("--f2-full", action="store_true", help="F.2 full-path baseline on all speeds")
+    ap.add_argument("--no-cli", action="store_true", help="skip the CLI runs")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))  # this checkout's rotorlab, also when run as a script
 
@@ -125,24 +129,24 @@ def main(argv: list[str] | None = None) -> int:
         f"{rpm[0]:g}-{rpm[-1]:g} rpm"
     )
 
-    st_full, t_st_full = _timed(lambda: stability(system, w, full=True))
-    st_red, t_st_red = _timed(lambda: stability(system, w))
-    cb_full, t_cb_full = _timed(lambda: campbell(system, w, full=True))
-    cb_red, t_cb_red = _timed(lambda: campbell(system, w))
+    st_full, t_st_full, c_st_full = _timed(lambda: stability(system, w, full=True))
+    st_red, t_st_red, c_st_red = _timed(lambda: stability(system, w))
+    cb_full, t_cb_full, c_cb_full = _timed(lambda: campbell(system, w, full=True))
+    cb_red, t_cb_red, c_cb_red = _timed(lambda: campbell(system, w))
     red = st_red.info["reduction"]
     print(
         f"reduced model: {red['coordinates']} of {red['full_dof']} DOF, watched |lambda| <= "
         f"{red['cutoff_rad_s']:.0f} rad/s; reduction error up to {red['max_reduction_error']:.1e}"
         f" (removed), left after refinement {red['max_refine_residual']:.1e}"
     )
-    print(
-        f"stability: full {t_st_full:.1f} s, reduced {t_st_red:.2f} s -> "
-        f"{t_st_full / t_st_red:.1f}x (target >= 30x)"
-    )
-    print(
-        f"campbell:  full {t_cb_full:.1f} s, reduced {t_cb_red:.2f} s -> "
-        f"{t_cb_full / t_cb_red:.1f}x (target >= 30x)"
-    )
+    for name, tf, tr, cf, cr in (
+        ("stability", t_st_full, t_st_red, c_st_full, c_st_red),
+        ("campbell", t_cb_full, t_cb_red, c_cb_full, c_cb_red),
+    ):
+        print(
+            f"{name}: full {tf:.1f} s wall / {cf:.1f} s CPU, reduced {tr:.2f} s wall / "
+            f"{cr:.2f} s CPU -> {tf / tr:.1f}x wall, {cf / cr:.1f}x CPU (target >= 30x)"
+        )
 
     e_full = np.ravel(st_full.unstable_ranges_rpm)
     e_red = np.ravel(st_red.unstable_ranges_rpm)
@@ -160,13 +164,21 @@ def main(argv: list[str] | None = None) -> int:
     else:
         print("FAIL: different numbers of unstable ranges")
     cut = cb_red.info["reduction"]["cutoff_rad_s"]
+    u_full = np.array([p["harmonics"] for p in cb_full.info["per_speed"]])
+    u_red = np.array([p["harmonics"] for p in cb_red.info["per_speed"]])
+    same = u_full == u_red
+    d, where = line_difference(cb_full, cb_red, cut, speeds=same)
+    print(
+        f"campbell lines at the {int(same.sum())} speeds where both use the same U: max relative "
+        f"frequency difference {d:.2e} at {where} (speed rpm, |lambda| rad/s) (target 1e-4)"
+    )
     for lo in (0.0, 300.0):
         d, where = line_difference(cb_full, cb_red, cut, rpm_min=lo)
         print(
             f"campbell lines >= {lo:g} rpm: max relative frequency difference {d:.2e} "
             f"at {where} (speed rpm, |lambda| rad/s) (target 1e-4)"
         )
-    if args.quick:
+    if args.quick or args.no_cli:
         return 0
 
     print("CLI end to end (fresh processes):")
