@@ -90,10 +90,12 @@ def accurate_edges(system, edges_rpm, *, half_width=0.3, tol=1e-4):
     return np.array(out)
 
 
-def line_difference(full, red, cutoff, rpm_min=0.0, speeds=None):
+def line_difference(full, red, cutoff, rpm_min=0.0, speeds=None, copies=False):
     """Largest relative distance of a full-path line point (defined, |lambda| < cutoff,
     speed >= rpm_min, and among ``speeds`` (mask) if given) to the nearest reduced line
-    point at the same speed."""
+    point at the same speed (``copies``: to the nearest harmonic copy ``lambda + j 2 k
+    Omega`` of any reduced point, folded to Im >= 0: the same Floquet exponent drawn as
+    another line)."""
     worst, where = 0.0, None
     for s in range(full.speeds_rad_s.size):
         if full.speeds_rpm[s] < rpm_min or (speeds is not None and not speeds[s]):
@@ -103,6 +105,10 @@ def line_difference(full, red, cutoff, rpm_min=0.0, speeds=None):
         if full.defined is not None:
             ok &= full.defined[s]
         r = red.eigenvalues[s][np.isfinite(red.eigenvalues[s])]
+        if copies and r.size:
+            k = 2j * full.speeds_rad_s[s] * np.arange(-12, 13)
+            c = np.concatenate([(r[:, None] + k).ravel(), (np.conj(r)[:, None] + k).ravel()])
+            r = np.where(c.imag < 0, np.conj(c), c)
         for x in f[ok]:
             d = float(np.min(np.abs(r - x))) / abs(x) if r.size else np.inf
             if d > worst:
@@ -171,6 +177,11 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"campbell lines at the {int(same.sum())} speeds where both use the same U: max relative "
         f"frequency difference {d:.2e} at {where} (speed rpm, |lambda| rad/s) (target 1e-4)"
+    )
+    d, where = line_difference(cb_full, cb_red, cut, copies=True)
+    print(
+        f"campbell lines, all speeds, modulo harmonic copies: max relative frequency "
+        f"difference {d:.2e} at {where} (target 1e-4)"
     )
     for lo in (0.0, 300.0):
         d, where = line_difference(cb_full, cb_red, cut, rpm_min=lo)
