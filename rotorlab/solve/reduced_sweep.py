@@ -1,0 +1,300 @@
+"""Fast Campbell sweeps of periodic FE rotors (reduced model, full-order values).
+
+Per speed (:class:`rotorlab.solve.reduced_hill.ReducedHill`): the reduced Hill problem
+finds the basic eigenvalues below the watched cutoff, each is refined on the full
+model's Hill operator at the same truncation U (residual inverse iteration: a banded
+LU per eigenvalue instead of the dense full-order eigenproblem), and U is controlled by
+a full-order check (the refined eigenpairs refined again at U + 1) every
+``check_every`` speeds. The values are those of the full-order Hill method at that U;
+the reduction's own error (the refinement's correction) and what is left after the
+refinement are reported in ``info["reduction"]``.
+
+Stability (edges as roots of full-order functions) is in
+:mod:`rotorlab.solve.reduced_stability`; docs/reduced-sweep.md describes both. The
+sweep runs serially (U is continued from speed to speed); an executor given to the
+public sweeps is not used by it.
+
+:func:`reduced_pays` says when this path is the default of
+:func:`rotorlab.solve.campbell`, :func:`rotorlab.solve.stability` and (for its
+stability flags) :func:`rotorlab.solve.response_sweep`.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from rotorlab.errors import ConvergenceWarning, SolverError
+from rotorlab.model.system import PeriodicSystem
+from rotorlab.solve.grid import speed_grid
+from rotorlab.solve.reduced_hill import DEFAULT_MODES, ReducedHill
+from rotorlab.solve.results import CampbellResult
+from rotorlab.solve.speed_results import SpeedEigen
+from rotorlab.units import RAD_S_TO_RPM
+
+#: smallest model (DOFs) for which the reduced path is the default
+MIN_DOF = 20
+#: smallest grid (speeds) for which the reduced path is the default
+MIN_SPEEDS = 10
+#: default relative tolerance of the truncation check (as the full path's Hill)
+DEFAULT_TOL = 1e-6
+#: default largest U
+DEFAULT_U_MAX = 10
+#: full-order truncation check every this many speeds (and wherever U changed)
+CHECK_EVERY = 8
+#: options of the full path the reduced path understands (others: full path)
+_KNOWN = {"tol", "u_max", "n_modes", "cutoff_rad_s", "check_every", "start_harmonics"}
+
+
+def reduced_pays(
+    system: PeriodicSystem,
+    n_speeds: int,
+    *,
+    method: str = "auto",
+    harmonics: Any = "auto",
+    opts: dict[str, Any] | None = None,
+) -> bool:
+    """Whether the reduced path is the default for this sweep.
+
+    True for periodic fixed-frame systems of at least ``MIN_DOF`` DOFs (FE rotors; small
+    Laval systems are solved faster in full) on at least ``MIN_SPEEDS`` speeds, with the
+    Hill method and automatic truncation, and no option the reduced path does not know.
+    """
+    extra = set(opts or {}) - _KNOWN
+    return (
+        system.is_periodic
+        and system.frame == "fixed"
+        and system.ndof >= MIN_DOF
+        and n_speeds >= MIN_SPEEDS
+        and method in ("auto", "hill")
+        and harmonics in ("auto", None)
+        and not extra
+    )
+
+
+def _standstill(solver: ReducedHill) -> SpeedEigen:
+    """Omega = 0: the frozen rotor (constant coefficients), full order, watched range only."""
+    from rotorlab.solve.hill import eigen_hill
+
+    e = eigen_hill(solver.system, 0.0)
+    lam = np.asarray(e.eigenvalues)
+    keep = (np.abs(lam) <= solver.cutoff_rad_s) & (lam.imag >= -1e-9 * np.abs(lam))
+    en = np.asarray(e.info["harmonic_energy"])[:, keep]
+    U = (en.shape[0] - 1) // 2
+    info = {
+        "harmonics": U,
+        "harmonic_energy": en,
+        "dominant_modes": np.asarray(e.info["dominant_modes"])[:, keep],
+        "reduction_error": 0.0,
+        "refine_residual": 0.0,
+        "refined": True,
+        "converged": True,
+        "convergence_error": 0.0,
+        "n_coordinates": solver.system.ndof,
+        "cutoff_rad_s": solver.cutoff_rad_s,
+    }
+    return SpeedEigen(
+        omega=0.0,
+        eigenvalues=lam[keep],
+        max_growth=float(np.max(lam[keep].real)) if np.any(keep) else -np.inf,
+        modes=e.modes[:, keep],
+        method="hill-reduced",
+        info=info,
+    )
+
+
+class ReducedSweep:
+    """A reduced sweep over a speed grid (U continued from speed to speed).
+
+    Parameters
+    ----------
+    system
+        Periodic fixed-frame system.
+    n_modes, cutoff_rad_s
+        Retained averaged modes and watched range (:meth:`ReducedHill.build`).
+    tol, u_max
+        Truncation check tolerance (relative) and the largest U.
+    check_every
+        Full-order truncation check every this many speeds (and where U changed).
+    start_harmonics
+        U tried at the first speed (default 2).
+    """
+
+    def __init__(
+        self,
+        system: PeriodicSystem,
+        *,
+        n_modes: int = DEFAULT_MODES,
+        cutoff_rad_s: float | None = None,
+        tol: float = DEFAULT_TOL,
+        u_max: int = DEFAULT_U_MAX,
+        check_every: int = CHECK_EVERY,
+        start_harmonics: int | None = None,
+    ) -> None:
+        if system.frame != "fixed" or not system.is_periodic:
+            raise SolverError(
+                "the reduced sweep needs a periodic fixed-frame system "
+                f"(got {'periodic' if system.is_periodic else 'constant'} {system.frame} frame)",
+                key=system.name or None,
+            )
+        self.solver = ReducedHill.build(system, n_modes=n_modes, cutoff_rad_s=cutoff_rad_s)
+        self.tol, self.u_max = float(tol), int(u_max)
+        self.check_every = max(1, int(check_every))
+        self.start = 2 if start_harmonics is None else int(start_harmonics)
+        self.unconverged: list[float] = []
+
+    @property
+    def system(self) -> PeriodicSystem:
+        return self.solver.system
+
+    def grid(
+        self,
+        w: np.ndarray,
+        progress: Callable[[int], None] | None = None,
+        *,
+        refine_all: bool = False,
+    ) -> list[SpeedEigen]:
+        """Results on the grid in order; U continued from speed to speed.
+
+        The truncation check (with full-order refinement) runs every ``check_every``
+        speeds and where U changed; ``refine_all``: the other speeds are refined on the
+        full model too (else they keep the reduced model's values).
+        """
+        out: list[SpeedEigen] = []
+        U, last_check = self.start, -self.check_every
+        for i, om in enumerate(w):
+            if om == 0.0:
+                e = _standstill(self.solver)
+            else:
+                check = i - last_check >= self.check_every or U != (
+                    out[-1].info["harmonics"] if out else None
+                )
+                e, U = self.solver.eigen_converged(
+                    float(om), U, tol=self.tol, u_max=self.u_max, check=check, refine=refine_all
+                )
+                if check:
+                    last_check = i
+                    if not e.info["converged"]:
+                        self.unconverged.append(float(om))
+            out.append(e)
+            if progress is not None:
+                progress(1)
+        self._warn()
+        return out
+
+    def _warn(self) -> None:
+        if self.unconverged:
+            n = len(self.unconverged)
+            shown = ", ".join(f"{x * RAD_S_TO_RPM:.1f}" for x in self.unconverged[:5])
+            warnings.warn(
+                ConvergenceWarning(
+                    f"Hill truncation not converged at U={self.u_max} (relative change > "
+                    f"{self.tol:.1e}) at {n} checked speeds: {shown}{' ...' if n > 5 else ''} rpm",
+                    what=f"Hill truncation not converged (relative change > {self.tol:.1e} at U={self.u_max})",
+                    speed_rad_s=self.unconverged[0],
+                ),
+                stacklevel=3,
+            )
+
+    def summary(self, eigs: list[SpeedEigen]) -> dict[str, Any]:
+        """The reduction and its measured errors (``info["reduction"]`` of the results)."""
+        red = self.solver.reduction
+        ce = [e.info.get("convergence_error") for e in eigs]
+        ce = [c for c in ce if c is not None]
+        return {
+            "n_modes": int(min(red.system.ndof, len(red.frequencies_rad_s))),
+            "coordinates": int(red.system.ndof),
+            "full_dof": int(self.system.ndof),
+            "cutoff_rad_s": float(self.solver.cutoff_rad_s),
+            "max_reduction_error": float(max(e.info["reduction_error"] for e in eigs)),
+            "max_refine_residual": float(max(e.info["refine_residual"] for e in eigs)),
+            "refined_speeds": int(sum(1 for e in eigs if e.info.get("refined"))),
+            "max_truncation_change": float(max(ce)) if ce else None,
+            "truncation_checks": len(ce),
+            "per_speed_reduction_error": [
+                float(e.info["reduction_error"]) if e.info.get("refined") else None for e in eigs
+            ],
+            "basis": (
+                "values are full-order Hill eigenvalues at the U of each speed: the reduced "
+                "model's eigenpairs refined on the full model; max_reduction_error is the "
+                "reduced model's own relative error (removed by the refinement), "
+                "max_refine_residual the last relative refinement step (what is left); "
+                f"only eigenvalues with |lambda| <= {self.solver.cutoff_rad_s:.4g} rad/s are computed"
+            ),
+        }
+
+
+def _clean(info: dict[str, Any]) -> dict[str, Any]:
+    drop = ("harmonic_energy", "dominant_modes", "blocks", "reduced_eigenvalues")
+    return {k: v for k, v in info.items() if k not in drop}
+
+
+def campbell_reduced(
+    system: PeriodicSystem,
+    speeds_rad_s: Sequence[float] | np.ndarray,
+    *,
+    sidebands: bool = True,
+    progress: Callable[[int], None] | None = None,
+    **opts: Any,
+) -> CampbellResult:
+    """Campbell diagram of a periodic FE system by the reduced sweep (see module docstring).
+
+    Every speed's watched eigenvalues are refined on the full model (the values are the
+    full-order Hill eigenvalues at that speed's U); ``info["reduction"]`` holds the
+    reduction and its measured errors.
+
+    Parameters
+    ----------
+    system
+        Periodic fixed-frame system.
+    speeds_rad_s
+        Strictly increasing speeds [rad/s].
+    sidebands
+        As for :func:`rotorlab.solve.campbell`.
+    progress
+        Called with the number of speeds done.
+    **opts
+        ``n_modes``, ``cutoff_rad_s``, ``tol``, ``u_max``, ``check_every``, ``start_harmonics``
+        (see :class:`ReducedSweep`).
+
+    Returns
+    -------
+    CampbellResult
+        Lines of the eigenvalues below the cutoff.
+    """
+    from rotorlab.solve.constant import whirl_labels
+    from rotorlab.solve.lines import campbell_lines
+
+    w = speed_grid(speeds_rad_s)
+    sw = ReducedSweep(system, **opts)
+    eigs = sw.grid(w, progress, refine_all=True)
+    whirls = [whirl_labels(system, e.omega, e.eigenvalues, e.modes) for e in eigs]
+    lines = campbell_lines(w, eigs, whirls, sidebands=sidebands)
+    lam = lines["eigenvalues"]
+    summary = sw.summary(eigs)
+    return CampbellResult(
+        speeds_rad_s=w,
+        mode_numbers=_numbers(lam),
+        method="hill",
+        frame=system.frame,
+        model=system.name,
+        info={
+            "per_speed": [_clean(e.info) for e in eigs],
+            "harmonics": "auto",
+            "line_rule": lines.pop("rule"),
+            "reduction": summary,
+        },
+        **lines,
+    )
+
+
+def _numbers(lam: np.ndarray) -> np.ndarray:
+    """1, 2, ... by ascending mean frequency (every line has Im >= 0)."""
+    mean = np.nanmean(np.where(np.isfinite(lam), lam.imag, np.nan), axis=0)
+    order = np.argsort(np.where(np.isfinite(mean), mean, np.inf), kind="stable")
+    out = np.zeros(lam.shape[1], dtype=int)
+    out[order] = np.arange(1, lam.shape[1] + 1)
+    return out
