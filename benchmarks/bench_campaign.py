@@ -9,10 +9,12 @@ recordings (``thesis_rig_aniso.mcap``, the ``thesis_rig_aniso_mat/`` dwell folde
 :func:`rotorlab.correlate.correlate_many`, each report written (what a user gets).
 
 Each parallel executor is timed twice: **cold** (the pool or cluster is started inside the
-timing: a one-off campaign pays the ~3 s of worker start-up and imports) and **warm** (started
-and its workers' imports done before the timing: a user with a running cluster). Printed:
-wall time, the speed-up serial / parallel (serial: the mean of a run before and a run after
-the parallel ones, both printed, as the load of a shared machine drifts), and whether the result equals the serial one
+timing: a one-off campaign pays the ~3 s of worker start-up and imports) and **warm** (started, and
+two recordings of the campaign's kind processed on it, before the timing: the workers of a
+user's running cluster have done such work before, imports and caches included). Each round runs serial, the four parallel configurations and serial again; with
+``--repeats N`` the best (minimum) wall time of each configuration over the rounds is
+compared, as the load of a shared machine drifts (every time is printed). Printed:
+wall time, the speed-up serial / parallel, and whether the result equals the serial one
 exactly (stacked order tracks; summary table but for the report paths). On a 2-core
 machine the ideal speed-up is 2; on a shared machine the numbers vary with the load.
 
@@ -61,35 +63,22 @@ def _write(
     write_recording(rec, path)
 
 
-def _warm(_: int) -> bool:
-    """Worker warm-up: the imports a campaign's first task would pay."""
-    import rotorlab.correlate.campaign  # noqa: F401
-    import rotorlab.report  # noqa: F401
-    import rotorlab.signal.campaign  # noqa: F401
-    import rotorlab.solve  # noqa: F401
-
-    return True
-
-
-def _run_all(label: str, run, same) -> list[tuple[str, float, bool]]:
-    """Serial, then pool and Dask cluster each cold and warm; returns (name, s, same)."""
+def _one_round(run, warm, same, ref) -> list[tuple[str, float, bool]]:
+    """Serial, then pool and Dask cluster each cold and warm, then serial again."""
     import distributed
 
     from rotorlab.parallel import get_executor
 
     rows = []
     t = time.perf_counter()
-    ref = run(None, "serial")
-    rows.append(("serial", time.perf_counter() - t, True))
+    out = run(None, "serial")
+    rows.append(("serial", time.perf_counter() - t, same(out, ref)))
     t = time.perf_counter()
     with get_executor(workers=2) as ex:
         out = run(ex, "pool_cold")
     rows.append(("process pool (2) cold", time.perf_counter() - t, same(out, ref)))
     with get_executor(workers=2) as ex:
-        ex.map(
-            _warm,
-            range(2),
-        )
+        warm(ex)
         t = time.perf_counter()
         out = run(ex, "pool_warm")
         rows.append(("process pool (2) warm", time.perf_counter() - t, same(out, ref)))
@@ -104,24 +93,33 @@ def _run_all(label: str, run, same) -> list[tuple[str, float, bool]]:
         out = run(get_executor(dask_client=client), "dask_cold")
     rows.append(("Dask LocalCluster (2x1) cold", time.perf_counter() - t, same(out, ref)))
     with cluster() as c, distributed.Client(c) as client:
-        client.run(_warm, 0)
+        warm(get_executor(dask_client=client))
         t = time.perf_counter()
         out = run(get_executor(dask_client=client), "dask_warm")
         rows.append(("Dask LocalCluster (2x1) warm", time.perf_counter() - t, same(out, ref)))
     t = time.perf_counter()
-    again = run(None, "serial_again")
-    rows.append(("serial again (load drift)", time.perf_counter() - t, same(again, ref)))
-    print(label)
-    # the machine's load drifts: the baseline is the mean of the serial runs before and after
-    t_serial = 0.5 * (rows[0][1] + rows[-1][1])
-    for name, sec, ok in rows:
-        ratio = (
-            ""
-            if name.startswith("serial")
-            else f"   speed-up {t_serial / sec:.2f}  identical: {ok}"
-        )
-        print(f"  {name:30s} {sec:7.2f} s{ratio}")
+    out = run(None, "serial_again")
+    rows.append(("serial", time.perf_counter() - t, same(out, ref)))
     return rows
+
+
+def _run_all(label: str, run, warm, same, repeats: int) -> bool:
+    """``repeats`` rounds; prints every time and the speed-ups of the best times."""
+    ref = run(None, "reference")
+    times: dict[str, list[float]] = {}
+    ok: dict[str, bool] = {}
+    for _ in range(repeats):
+        for name, sec, same_ in _one_round(run, warm, same, ref):
+            times.setdefault(name, []).append(sec)
+            ok[name] = ok.get(name, True) and same_
+    print(label)
+    # the load of a shared machine drifts: best (minimum) time of each configuration
+    t_serial = min(times["serial"])
+    for name, secs in times.items():
+        ratio = "" if name == "serial" else f"   speed-up {t_serial / min(secs):.2f}"
+        all_ = ", ".join(f"{v:.1f}" for v in secs)
+        print(f"  {name:30s} {min(secs):7.2f} s{ratio}  identical: {ok[name]}  (all: {all_} s)")
+    return all(ok.values())
 
 
 def main(argv=None) -> int:
@@ -130,6 +128,9 @@ def main(argv=None) -> int:
     ap.add_argument("--rate", type=float, default=20000.0, help="sample rate [Hz] (default 20 kHz)")
     ap.add_argument("--dwell-s", type=float, default=10.0, help="dwell length [s] (default 10)")
     ap.add_argument("--only", choices=("track", "correlate"), help="run one of the two campaigns")
+    ap.add_argument(
+        "--repeats", type=int, default=1, help="rounds (best time of each configuration)"
+    )
     args = ap.parse_args(argv)
     n_rec, n_dwells = (4, 6) if args.quick else (8, 12)
 
@@ -148,13 +149,14 @@ def main(argv=None) -> int:
                     tr / f"run{k:02d}.mcap", 900.0 + 40.0 * k, n_dwells, k, args.rate, args.dwell_s
                 )
             opt = TrackOptions(ramps=False)
-            rows = _run_all(
+            ok &= _run_all(
                 f"tracking: {n_rec} recordings x {n_dwells} dwells x {args.dwell_s:g} s, "
                 f"2 probes at {args.rate:g} Hz",
                 lambda ex, _tag: track_many([tr], options=opt, executor=ex),
+                lambda ex: track_many(sorted(tr.iterdir())[:2], options=opt, executor=ex),
                 lambda a, b: a.to_dataframe().equals(b.to_dataframe()),
+                args.repeats,
             )
-            ok &= all(r[2] for r in rows)
         if args.only != "track":
             co = d / "correlate"
             co.mkdir()
@@ -177,14 +179,20 @@ def main(argv=None) -> int:
             def table(c):
                 return c.to_dataframe().drop(columns="report")
 
-            rows = _run_all(
+            ok &= _run_all(
                 f"correlation: {len(list(co.iterdir()))} recordings vs {model.name}, reports written",
                 lambda ex, tag: correlate_many(
                     [co], model=model, report_dir=d / f"rep_{tag}", executor=ex
                 ),
+                lambda ex: correlate_many(
+                    [rec / "sample_runup.mcap"] * 2,
+                    model=model,
+                    report_dir=d / "rep_warm_up",
+                    executor=ex,
+                ),
                 lambda a, b: table(a).equals(table(b)),
+                args.repeats,
             )
-            ok &= all(r[2] for r in rows)
     return 0 if ok else 1
 
 
