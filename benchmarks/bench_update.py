@@ -17,7 +17,10 @@ evaluations per second, the fitted parameters and edge RMS; then the ratios new 
 the parameter differences in units of their standard errors. Also the time of one plain
 prediction (what ``correlate`` does once) for scale.
 
-Usage: python benchmarks/bench_update.py [--quick] [--repeats N]
+``--case rigid``: the rigid-bearing log and the linearized Laval model (constant
+coefficients), I_eta and I_zeta free.
+
+Usage: python benchmarks/bench_update.py [--quick] [--repeats N] [--case aniso|rigid]
 (--quick: max_nfev 8 instead of 40)
 """
 
@@ -31,15 +34,19 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-KEYS = "bearings.k_y_N_per_m,shaft.I_zeta_m4"
+#: case -> (model, test log, Laval stiffness, free parameters)
+CASES = {
+    "aniso": ("laval2dof_aniso", "thesis_aniso", "exact", "bearings.k_y_N_per_m,shaft.I_zeta_m4"),
+    "rigid": ("laval2dof_rigid", "thesis_rigid", "linearized", "shaft.I_eta_m4,shaft.I_zeta_m4"),
+}
 
 
-def _run(model, log, jacobian: str, max_nfev: int):
+def _run(model, log, jacobian: str, max_nfev: int, stiffness: str, keys: str):
     from rotorlab.correlate.update import update_model
 
     t0, c0 = time.perf_counter(), time.process_time()
     u = update_model(
-        model, KEYS, test_log=log, stiffness="exact", max_nfev=max_nfev, jacobian=jacobian
+        model, keys, test_log=log, stiffness=stiffness, max_nfev=max_nfev, jacobian=jacobian
     )
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     info = u.jacobian_info
@@ -51,19 +58,28 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="max_nfev 8 instead of 40")
     ap.add_argument("--repeats", type=int, default=1, help="alternating runs of each path")
+    ap.add_argument(
+        "--case",
+        choices=sorted(CASES),
+        default="aniso",
+        help="aniso (default; Hill, exact stiffness) or rigid (constant coefficients, "
+        "I_eta and I_zeta free)",
+    )
     args = ap.parse_args(argv)
     from rotorlab.correlate import load_test_log, predict
 
-    model = ROOT / "analysis" / "models" / "laval2dof_aniso.toml"
-    log = load_test_log(ROOT / "analysis" / "testlogs" / "thesis_aniso.toml")
+    name, logname, stiffness, keys = CASES[args.case]
+    model = ROOT / "analysis" / "models" / f"{name}.toml"
+    log = load_test_log(ROOT / "analysis" / "testlogs" / f"{logname}.toml")
+    print(f"{model.name} vs {logname}.toml, stiffness {stiffness}, free: {keys}")
     t0 = time.perf_counter()
-    p = predict(model, like=log, stiffness="exact", campbell=False)
+    p = predict(model, like=log, stiffness=stiffness, campbell=False)
     t_plain = time.perf_counter() - t0
     n = 8 if args.quick else 40
     runs: dict[str, list] = {"full": [], "local": []}
     for _ in range(args.repeats):
         for jac in ("full", "local"):
-            runs[jac].append(_run(model, log, jac, n))
+            runs[jac].append(_run(model, log, jac, n, stiffness, keys))
     print(f"plain prediction: {t_plain:.2f} s ({p.info['n_solves']} response solves)")
     best = {}
     for jac, label in (("full", "old (full FD Jacobian)"), ("local", "new (local Jacobian) ")):
