@@ -277,7 +277,7 @@ def correlate_many(
         From :func:`~rotorlab.signal.campaign.expand_recordings`, or a report folder whose
         parent does not exist.
     """
-    from rotorlab.correlate.predict import CorrelationInputError
+    from rotorlab.correlate import CorrelationInputError
     from rotorlab.model import load_model
     from rotorlab.parallel import map_items
     from rotorlab.signal.campaign import expand_recordings
