@@ -195,7 +195,7 @@ def predict(
     """
     from rotorlab.correlate.testlog import TestLog
     from rotorlab.solve import stability as stability_fn
-    from rotorlab.solve.response import is_undamped
+    from rotorlab.solve.constant import is_undamped
 
     def tick(stage: str, f: float) -> None:
         if progress is not None:

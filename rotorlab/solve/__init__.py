@@ -16,7 +16,7 @@ _LAZY: dict[str, str] = {
     "campbell": "rotorlab.solve.campbell_diagram:campbell",
     "stability": "rotorlab.solve.stability_ranges:stability",
     "response_sweep": "rotorlab.solve.response:response_sweep",
-    "critical_speeds": "rotorlab.solve.stability_ranges:critical_speeds",
+    "critical_speeds": "rotorlab.solve.critical:critical_speeds",
     "CampbellResult": "rotorlab.solve.results:CampbellResult",
     "StabilityResult": "rotorlab.solve.results:StabilityResult",
     "ResponseResult": "rotorlab.solve.results:ResponseResult",

@@ -296,3 +296,12 @@ def eigen_constant(system: PeriodicSystem, omega: float, **options: Any) -> Spee
         method="constant",
         info=info,
     )
+
+
+def is_undamped(system: PeriodicSystem, *, rtol: float = 1e-12) -> bool:
+    """True when the system dissipates no energy: every term of its velocity matrix is
+    skew-symmetric (gyroscopic/Coriolis only), so resonance peaks are unbounded."""
+    terms = system.C.terms
+    scale = max((float(np.max(np.abs(a))) for a in terms.values()), default=0.0)
+    scale = max(scale, max(float(np.max(np.abs(a))) for a in system.K.terms.values()) * 1e-12)
+    return all(float(np.max(np.abs(a + a.T))) <= rtol * max(scale, 1e-300) for a in terms.values())

@@ -160,8 +160,8 @@ def stability_reduced(
         ``info["reduction"]``: the reduction and its measured errors;
         ``info["refine_evaluations"]``: full-order evaluations of the edge search.
     """
-    from rotorlab.solve.response import is_undamped
-    from rotorlab.solve.stability_ranges import critical_speeds
+    from rotorlab.solve.constant import is_undamped
+    from rotorlab.solve.critical import critical_speeds
 
     w = speed_grid(speeds_rad_s)
     sw = ReducedSweep(system, **opts)

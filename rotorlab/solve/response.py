@@ -15,6 +15,7 @@ import scipy.optimize
 from rotorlab.errors import SolverError
 from rotorlab.features import Resonance, curve_peaks, half_power_band
 from rotorlab.model.system import PeriodicSystem
+from rotorlab.solve.constant import is_undamped
 from rotorlab.solve.grid import (
     choose_method,
     eigen_grid,
@@ -210,15 +211,6 @@ def _unstable_flags(
     growth_tol = 1e-9 * max(scale, 1.0)
     unstable[need] = [e.max_growth > growth_tol for e in eigs]
     return unstable, growth_tol, len(eigs)
-
-
-def is_undamped(system: PeriodicSystem, *, rtol: float = 1e-12) -> bool:
-    """True when the system dissipates no energy: every term of its velocity matrix is
-    skew-symmetric (gyroscopic/Coriolis only), so resonance peaks are unbounded."""
-    terms = system.C.terms
-    scale = max((float(np.max(np.abs(a))) for a in terms.values()), default=0.0)
-    scale = max(scale, max(float(np.max(np.abs(a))) for a in system.K.terms.values()) * 1e-12)
-    return all(float(np.max(np.abs(a + a.T))) <= rtol * max(scale, 1e-300) for a in terms.values())
 
 
 def _response_peaks(
