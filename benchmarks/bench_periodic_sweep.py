@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     checked = sum(1 for r in results if r.info["converged"] is not None)
     cutoff = results[0].info["cutoff_rad_s"]
 
-    # unstable ranges on the grid (edges to the grid step; sweep.py refines them)
+    # unstable ranges on the grid (edges to the grid step; solve.stability_ranges refines them)
     uns = growth > 0
     ranges = []
     i = 0
