@@ -123,7 +123,7 @@ def test_range_edges_agree_with_full_order_bisection(f1):
             a, b = (m, b) if unstable(m) == ua else (a, m)
         assert abs(x - 0.5 * (a + b)) <= 0.01, (x, a, b)
     # per-mode ranges: one growing mode per range here, so they equal the union's
-    assert st.mode_ranges_rpm == pytest.approx(st.unstable_ranges_rpm)
+    assert np.ravel(st.mode_ranges_rpm) == pytest.approx(np.ravel(st.unstable_ranges_rpm))
 
 
 def test_cli_full_flag_and_reduction_line(capsys):
