@@ -131,6 +131,7 @@ def test_pool_and_dask_give_the_serial_table(folder, serial, tmp_path):
             assert (tmp_path / sub / name / "report.html").is_file()
 
 
+@pytest.mark.slow  # shares a module fixture: one real correlation of a rig recording (~4-6 s)
 def test_summary_as_csv_and_parquet(serial, tmp_path):
     res = serial[0]
     table = res.to_dataframe()

@@ -78,6 +78,7 @@ def test_measured_ranges_against_the_rig_truth(aniso, rigid):
         assert np.sum(err > 5.0) <= (1 if name == "aniso" else 0), (got, tr)
 
 
+@pytest.mark.slow  # shares a module fixture: one real correlation of a rig recording (~4-6 s)
 def test_rigid_verdict(rigid):
     (p,) = _pairs(rigid)
     assert not _pairs(rigid, "measured_only")
@@ -109,6 +110,7 @@ def test_track_and_correlation_see_the_same_features(aniso, rigid):
         assert m1 == t1
 
 
+@pytest.mark.slow  # shares a module fixture: one real correlation of a rig recording (~4-6 s)
 @pytest.mark.parametrize("name", ["aniso", "rigid"])
 def test_unbalance_and_runout_against_the_truth(name, aniso, rigid):
     # nominal models (undamped; aniso k_y 4 % soft, rigid bearings 2 MN/m): the fit uses
