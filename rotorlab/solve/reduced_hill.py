@@ -157,23 +157,29 @@ class ReducedHill:
 
     # ---------------------------------------------------------------- full model
 
-    def _operator(self, omega: float, U: int) -> dict:
-        key = (float(omega), int(U))
-        op = self._ops.get(key)
-        if op is not None:
-            return op
+    def _pattern(self, U: int) -> dict:
+        """Speed-independent structure of the full Hill operator at truncation U.
+
+        The FE half-bandwidth ``b_fe`` of the coefficient matrices (over every term) makes
+        the operator banded with ``hmax n + b_fe`` in harmonic-major order (``u n + i``) and
+        ``b_fe nb + hmax`` in DOF-major order (``i nb + u``); the banded LU uses the
+        narrower one. Held: that order, the LAPACK band-storage positions and the CSR
+        structure of the stacked ``[A2; A1; A0]`` of every entry of the blocks
+        ``(u, v = u - k)`` inside the FE band.
+        """
+        key = ("pattern", int(U))
+        pat = self._ops.get(key)
+        if pat is not None:
+            return pat
         sysm = self.system
         n = sysm.ndof
-        Mk, Ck, Kk = sysm.matrices(omega)
-        hmax = min(max(abs(k) for k in (*Mk, *Ck, *Kk)), 2 * U)
+        terms = [a for pm in (sysm.M, sysm.C, sysm.K) for a in pm.terms.values()]
+        hsys = max((pm.max_harmonic for pm in (sysm.M, sysm.C, sysm.K)), default=0)
+        hmax = min(hsys, 2 * U)
         nb = 2 * U + 1
         N = n * nb
-        zero = np.zeros((n, n))
-        # FE half-bandwidth of the coefficient matrices: the Hill operator is banded with
-        # hmax n + b in harmonic-major order (u n + i) and b nb + hmax in DOF-major order
-        # (i nb + u); the banded LU uses the narrower one
         b_fe = 0
-        for a in (*Mk.values(), *Ck.values(), *Kk.values()):
+        for a in terms:
             i, j = np.nonzero(a)
             if i.size:
                 b_fe = max(b_fe, int(np.max(np.abs(i - j))))
@@ -187,27 +193,73 @@ class ReducedHill:
         perm = np.empty(N, dtype=int)
         perm[pos] = idx
         ii, jj = np.nonzero(np.abs(np.subtract.outer(np.arange(n), np.arange(n))) <= b_fe)
+        ks = np.arange(-hmax, hmax + 1)
+        kv = [(k, v) for k in ks for v in range(nb) if 0 <= v + k < nb]
+        k_of = np.array([k for k, _ in kv], dtype=int)
+        v_of = np.array([v for _, v in kv], dtype=int)
+        rows = ((v_of + k_of)[:, None] * n + ii[None, :]).ravel()
+        cols = (v_of[:, None] * n + jj[None, :]).ravel()
+        pr, pc = pos[rows], pos[cols]
+        band_flat = (2 * bw + pr - pc) * N + pc  # into band[q].ravel(), shape (3 bw + 1, N)
+        # CSR of the stacked [A2; A1; A0] (3N x N): entries q, then (pair, pattern) order
+        r3 = np.concatenate([q * N + rows for q in range(3)])
+        c3 = np.tile(cols, 3)
+        order = np.lexsort((c3, r3))
+        indptr = np.zeros(3 * N + 1, dtype=np.int32)
+        np.cumsum(np.bincount(r3, minlength=3 * N), out=indptr[1:])
+        pat = {
+            "n": n,
+            "nb": nb,
+            "N": N,
+            "bw": bw,
+            "pos": pos,
+            "perm": perm,
+            "ii": ii,
+            "jj": jj,
+            "ks": ks,
+            "k_index": k_of + hmax,
+            "v_shift": (v_of - U).astype(float),
+            "band_flat": band_flat,
+            "order": order,
+            "indices": c3[order].astype(np.int32),
+            "indptr": indptr,
+        }
+        self._ops[key] = pat
+        return pat
+
+    def _operator(self, omega: float, U: int) -> dict:
+        key = (float(omega), int(U))
+        op = self._ops.get(key)
+        if op is not None:
+            return op
+        pat = self._pattern(U)
+        N, bw, ii, jj = pat["N"], pat["bw"], pat["ii"], pat["jj"]
+        Mk, Ck, Kk = self.system.matrices(omega)
+
+        def gather(parts: dict) -> np.ndarray:
+            out = np.zeros((pat["ks"].size, ii.size), dtype=complex)
+            for a, k in enumerate(pat["ks"]):
+                if int(k) in parts:
+                    out[a] = parts[int(k)][ii, jj]
+            return out
+
         # Z(lambda) = lambda^2 A2 + lambda A1 + A0 with block (u, v) = s_v^2 M_{u-v} +
         # s_v C_{u-v} + K_{u-v}, s_v = lambda + d_v, d_v = j 2 v Omega; LAPACK band storage
         # (bw extra rows of fill-in workspace) in the band order
+        kx = pat["k_index"]
+        m_, c_, k_ = gather(Mk)[kx], gather(Ck)[kx], gather(Kk)[kx]
+        d = (2j * omega * pat["v_shift"])[:, None]
+        vals = np.stack([m_, 2.0 * d * m_ + c_, d * d * m_ + d * c_ + k_]).reshape(3, -1)
         band = np.zeros((3, 3 * bw + 1, N), dtype=complex)
-        dense = np.zeros((3, N, N), dtype=complex)
-        for k in range(-hmax, hmax + 1):
-            m_, c_, k_ = Mk.get(k, zero), Ck.get(k, zero), Kk.get(k, zero)
-            for v in range(nb):
-                u = v + k
-                if not 0 <= u < nb:
-                    continue
-                d = 2j * omega * (v - U)
-                rows, cols = u * n + ii, v * n + jj
-                pr, pc = pos[rows], pos[cols]
-                for q, blk in enumerate((m_, 2.0 * d * m_ + c_, d * d * m_ + d * c_ + k_)):
-                    dense[q][rows, cols] = blk[ii, jj]
-                    band[q][2 * bw + pr - pc, pc] = blk[ii, jj]
-        stacked = scipy.sparse.csr_matrix(dense.reshape(3 * N, N))  # [A2; A1; A0]
-        op = {"A": stacked, "band": band, "bw": bw, "N": N, "perm": perm, "pos": pos}
-        if len(self._ops) >= 3:  # a speed at U and U + 1 (truncation check) at a time
-            self._ops.pop(next(iter(self._ops)))
+        for q in range(3):
+            band[q].ravel()[pat["band_flat"]] = vals[q]
+        stacked = scipy.sparse.csr_matrix(
+            (vals.ravel()[pat["order"]], pat["indices"], pat["indptr"]), shape=(3 * N, N)
+        )  # [A2; A1; A0]
+        op = {"A": stacked, "band": band, "bw": bw, "N": N, "perm": pat["perm"], "pos": pat["pos"]}
+        ops = [k for k in self._ops if k[0] != "pattern"]
+        if len(ops) >= 3:  # a speed at U and U + 1 (truncation check) at a time
+            self._ops.pop(ops[0])
         self._ops[key] = op
         return op
 
