@@ -39,14 +39,22 @@ from rotorlab.solve.speed_results import SpeedEigen
 DEFAULT_MODES = 8
 #: relative step below which a refined eigenvalue counts as converged
 REFINE_TOL = 1e-10
-#: refinement steps per LU ...
-REFINE_STEPS = 3
+#: refinement steps per LU (at most) ...
+REFINE_STEPS = 8
+#: ... while each step is at most this fraction of the previous one (else the LU is renewed)
+REFINE_CONTRACTION = 0.1
 #: ... and LU renewals at the current eigenvalue estimate when they did not converge
 REFINE_RESTARTS = 4
 #: the truncation check watches |lambda| <= WINDOW_FACTOR * 2 Omega (U + 1)
 WINDOW_FACTOR = 2.0
 #: relative size of the moved starts tried when a refinement stalls
 EPS_REL = 1e-3
+#: continuation stops within this relative distance of the cutoff (an eigenvalue may
+#: leave or enter the watched range)
+CONTINUE_CUTOFF_MARGIN = 0.03
+#: ... and where a harmonic copy's share of an eigenvector's energy reaches this (the
+#: selection keeps copies within 0.9)
+CONTINUE_TIE = 0.75
 
 
 @dataclass
@@ -71,6 +79,7 @@ class ReducedHill:
     cutoff_rad_s: float
     hamiltonian: bool = False
     _ops: dict = field(default_factory=dict, repr=False)
+    _proj: np.ndarray | None = field(default=None, repr=False)
 
     @classmethod
     def build(
@@ -201,9 +210,10 @@ class ReducedHill:
         cols = (v_of[:, None] * n + jj[None, :]).ravel()
         pr, pc = pos[rows], pos[cols]
         band_flat = (2 * bw + pr - pc) * N + pc  # into band[q].ravel(), shape (3 bw + 1, N)
-        # CSR of the stacked [A2; A1; A0] (3N x N): entries q, then (pair, pattern) order
-        r3 = np.concatenate([q * N + rows for q in range(3)])
-        c3 = np.tile(cols, 3)
+        # CSR of the stacked [A2; A1; A0] (3N x N) in the band order (the refinement
+        # works on vectors in that order): entries q, then (pair, pattern) order
+        r3 = np.concatenate([q * N + pr for q in range(3)])
+        c3 = np.tile(pc, 3)
         order = np.lexsort((c3, r3))
         indptr = np.zeros(3 * N + 1, dtype=np.int32)
         np.cumsum(np.bincount(r3, minlength=3 * N), out=indptr[1:])
@@ -272,8 +282,9 @@ class ReducedHill:
         + A0``: a banded LU of ``Z(sigma)``, ``sigma = lam0``; each step solves the scalar
         quadratic ``u^H Z(lambda) x = 0`` (``u = Z(sigma)^-H w``) for ``lambda`` and corrects
         ``x <- x - Z(sigma)^-1 Z(lambda) x``. It converges linearly at a rate proportional
-        to ``|sigma - lambda*|``; after ``REFINE_STEPS`` steps without convergence the LU is
-        renewed at the current ``lambda`` (up to ``REFINE_RESTARTS`` times).
+        to ``|sigma - lambda*|``; when a step is not below ``REFINE_CONTRACTION`` times the
+        previous one, or after ``REFINE_STEPS`` steps, the LU is renewed at the current
+        ``lambda`` (up to ``REFINE_RESTARTS`` times).
 
         ``x0``: full-DOF displacement blocks (``(2U + 1) n``). Returns the eigenvalue, its
         vector, the total relative correction and the last relative step.
@@ -296,21 +307,25 @@ class ReducedHill:
         return lam, x, float(total), float(step)
 
     @staticmethod
+    @staticmethod
     def _iterate(op: dict, lam: complex, x0: np.ndarray, scale: float, tol: float):
+        # every vector in the band order (x_band = x[perm]); back at the end (x = x_band[pos])
         bw, perm, pos, N = op["bw"], op["perm"], op["pos"], op["N"]
         A = op["A"]
         band = op["band"]
+        x0 = x0[perm]
         w = x0 / np.linalg.norm(x0)
         x = x0 / np.vdot(w, x0)
         step = np.inf
         for _ in range(REFINE_RESTARTS + 1):
             sigma = lam
-            lu, piv, info = zgbtrf((sigma * sigma) * band[0] + sigma * band[1] + band[2], bw, bw)
+            zs = np.tensordot(np.array([sigma * sigma, sigma, 1.0]), band, axes=1)
+            lu, piv, info = zgbtrf(zs, bw, bw, overwrite_ab=1)
             if info != 0:  # exactly singular: sigma is an eigenvalue of the full operator
-                return sigma, x, 0.0
-            u, _ = zgbtrs(lu, bw, bw, w[perm], piv, trans=2)
-            u = u[pos]
+                return sigma, x[pos], 0.0
+            u, _ = zgbtrs(lu, bw, bw, w, piv, trans=2)
             uc = u.conj()
+            last = np.inf
             for _ in range(REFINE_STEPS):
                 ax = (A @ x).reshape(3, N)  # A2 x, A1 x, A0 x
                 a, b, c = ax @ uc
@@ -320,12 +335,15 @@ class ReducedHill:
                 step = abs(new - lam) / scale
                 lam = complex(new)
                 res = (lam * lam) * ax[0] + lam * ax[1] + ax[2]
-                dx, _ = zgbtrs(lu, bw, bw, res[perm], piv)
-                x = x - dx[pos]
+                dx, _ = zgbtrs(lu, bw, bw, res, piv, overwrite_b=1)
+                x = x - dx
                 x = x / np.vdot(w, x)
                 if step <= tol:
-                    return lam, x, float(step)
-        return lam, x, float(step)
+                    return lam, x[pos], float(step)
+                if step > REFINE_CONTRACTION * last:  # slow: renew the LU at lambda
+                    break
+                last = step
+        return lam, x[pos], float(step)
 
     # ---------------------------------------------------------------- one speed
 
@@ -335,7 +353,9 @@ class ReducedHill:
         Returns a :class:`SpeedEigen` in the format of :func:`rotorlab.solve.hill.eigen_hill`
         (fixed frame: ``info["harmonic_energy"]``, full-DOF ``modes`` of block u = 0), with
         ``info`` also holding ``reduction_error`` (largest relative Newton correction:
-        the reduced model's error) and ``refine_residual`` (largest last Newton step).
+        the reduced model's error), ``refine_residual`` (largest last Newton step) and
+        ``cutoff_margin`` (smallest relative distance of a basic reduced eigenvalue's
+        modulus to the cutoff).
         """
         omega = float(omega)
         rs = self.reduction.system
@@ -349,6 +369,8 @@ class ReducedHill:
         # energy (a tie within 10 %): both kept. Conjugates dropped (Im >= 0 suffices for
         # a real system), as are the eigenvalues above the watched range.
         sel = (e[U] >= 0.9 * np.max(e, axis=0)) & (lam.imag >= -1e-9 * np.abs(lam))
+        basic = np.abs(lam[sel])
+        margin = float(np.min(np.abs(basic / self.cutoff_rad_s - 1.0), initial=1.0))
         sel &= np.abs(lam) <= self.cutoff_rad_s
         idx = np.flatnonzero(sel)
         V = self.reduction.basis
@@ -366,35 +388,142 @@ class ReducedHill:
                 li, xi = lam[i], x0
             out[a] = li
             full_blocks[:, :, a] = xi.reshape(nb, n)
+        res = self._result(omega, U, out, full_blocks, reduced=reduced)
+        res.info.update(
+            reduction_error=red_err,
+            refine_residual=resid,
+            refined=bool(refine),
+            cutoff_margin=margin,
+            continued=False,
+        )
+        return res
+
+    def continued(
+        self, omega: float, U: int, prev: SpeedEigen, before: SpeedEigen | None = None
+    ) -> SpeedEigen | None:
+        """The refined eigenpairs of a neighbouring speed continued to ``omega`` (same U).
+
+        Each eigenpair of ``prev`` (its value extrapolated linearly through ``before``
+        when that has as many eigenvalues at the same U) is the start of the full-order
+        refinement (:meth:`refine`) at ``omega``: no reduced eigenproblem. Returns None,
+        so that the caller solves the reduced problem instead, when the continued set
+        could differ from the one :meth:`eigen` selects: a refinement did not converge
+        or moved by more than 30 % of the distance to the nearest other start or to the
+        next harmonic copy (``2 Omega``), two of them met, an eigenvalue lies within 3 %
+        of the cutoff (or did at ``prev``'s reduced solve: one may enter from above), or
+        an eigenvector's second-largest harmonic block holds ``CONTINUE_TIE`` of the
+        largest one's modal energy or more (another harmonic copy could be selected: near
+        a parametric tongue, or for modes far above the harmonic window).
+        """
+        omega = float(omega)
+        if int(prev.info["harmonics"]) != U or "blocks" not in prev.info:
+            return None
+        if not prev.info.get("cutoff_margin", 0.0) > CONTINUE_CUTOFF_MARGIN:
+            return None
+        lam0 = np.asarray(prev.eigenvalues, dtype=complex)
+        xb = prev.info["blocks"]
+        if not self._untied(xb, U):
+            return None
+        pred = lam0.copy()
+        if (
+            before is not None
+            and int(before.info["harmonics"]) == U
+            and np.size(before.eigenvalues) == lam0.size
+            and before.omega != prev.omega
+        ):
+            lb = np.asarray(before.eigenvalues)
+            near = np.argmin(np.abs(lam0[:, None] - lb[None, :]), axis=1)
+            if np.unique(near).size == lam0.size:  # one-to-one: extrapolate
+                pred = lam0 + (lam0 - lb[near]) * (omega - prev.omega) / (prev.omega - before.omega)
+        n = self.system.ndof
+        nb = 2 * U + 1
+        out = np.empty(lam0.size, dtype=complex)
+        full_blocks = np.empty((nb, n, lam0.size), dtype=complex)
+        resid = 0.0
+        for a in range(lam0.size):
+            others = np.delete(pred, a)
+            room = 0.3 * min(float(np.min(np.abs(others - pred[a]), initial=np.inf)), 2.0 * omega)
+            li, xi, _, stp = self.refine(omega, U, pred[a], xb[:, :, a].reshape(-1))
+            if not stp <= REFINE_TOL or abs(li - pred[a]) > room:
+                return None
+            out[a], resid = li, max(resid, stp)
+            full_blocks[:, :, a] = xi.reshape(nb, n)
+        scale = np.maximum(np.abs(out), omega)
+        if np.any(out.imag < -1e-9 * np.abs(out)) or np.any(
+            np.abs(out) > (1.0 - CONTINUE_CUTOFF_MARGIN) * self.cutoff_rad_s
+        ):
+            return None
+        if out.size > 1:
+            gap = np.abs(out[:, None] - out[None, :]) + np.diag(np.full(out.size, np.inf))
+            if np.any(np.min(gap, axis=1) <= 1e-6 * scale):
+                return None
+        if not self._untied(full_blocks, U):
+            return None
+        res = self._result(omega, U, out, full_blocks, reduced=None)
+        res.info.update(
+            reduction_error=prev.info["reduction_error"],
+            refine_residual=resid,
+            refined=True,
+            cutoff_margin=prev.info["cutoff_margin"],
+            continued=True,
+        )
+        return res
+
+    def _untied(self, blocks: np.ndarray, U: int) -> bool:
+        """Whether no other harmonic copy of these eigenvectors is near being selected.
+
+        The selection's measure is the modal-coordinate energy per harmonic block (the
+        eigenvectors projected on the reduction basis); a copy shifted by k blocks has the
+        energies shifted by k and is selected once its block-0 energy reaches 0.9 of its
+        largest: True while every eigenvector's energy is largest in block u = 0 and its
+        second-largest block holds less than ``CONTINUE_TIE`` of that.
+        """
+        if blocks.shape[2] == 0:
+            return True
+        if self._proj is None:
+            self._proj = np.linalg.pinv(self.reduction.basis)
+        q = np.einsum("mn,unk->umk", self._proj, blocks)
+        em = np.sum(np.abs(q) ** 2, axis=1)
+        srt = np.sort(em, axis=0)
+        return bool(np.all(np.argmax(em, axis=0) == U) and np.all(srt[-2] < CONTINUE_TIE * srt[-1]))
+
+    def _result(
+        self,
+        omega: float,
+        U: int,
+        out: np.ndarray,
+        full_blocks: np.ndarray,
+        *,
+        reduced: np.ndarray | None,
+    ) -> SpeedEigen:
+        """A :class:`SpeedEigen` of the (refined) eigenpairs, sorted as :meth:`eigen`'s."""
         en = np.sum(np.abs(full_blocks) ** 2, axis=1)
         tot_en = en.sum(axis=0)
         en = en / np.where(tot_en > 0, tot_en, 1.0)
         order = np.lexsort((out.real, np.abs(out.imag)))
         out, en, full_blocks = out[order], en[:, order], full_blocks[:, :, order]
-        reduced = reduced[order]
         modes = full_blocks[U]
         dom = np.argmax(en, axis=0) if out.size else np.zeros(0, dtype=int)
         # a conservative system's exponents come in pairs lambda, -conj(lambda): near a
         # tongue edge the refinement may have found only the decaying member of a pair
         re = np.abs(out.real) if self.hamiltonian else out.real
+        info = {
+            "harmonics": int(U),
+            "harmonic_energy": en,
+            "dominant_modes": full_blocks[dom, :, np.arange(dom.size)].T,
+            "blocks": full_blocks,
+            "n_coordinates": int(self.reduction.system.ndof),
+            "cutoff_rad_s": self.cutoff_rad_s,
+        }
+        if reduced is not None:
+            info["reduced_eigenvalues"] = reduced[order]
         return SpeedEigen(
             omega=omega,
             eigenvalues=out,
             max_growth=float(np.max(re)) if out.size else -np.inf,
             modes=modes,
             method="hill-reduced",
-            info={
-                "harmonics": int(U),
-                "harmonic_energy": en,
-                "dominant_modes": full_blocks[dom, :, np.arange(dom.size)].T,
-                "blocks": full_blocks,
-                "reduced_eigenvalues": reduced,
-                "reduction_error": red_err,
-                "refine_residual": resid,
-                "refined": bool(refine),
-                "n_coordinates": int(m),
-                "cutoff_rad_s": self.cutoff_rad_s,
-            },
+            info=info,
         )
 
 

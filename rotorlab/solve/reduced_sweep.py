@@ -46,7 +46,15 @@ DEFAULT_U_MAX = 10
 #: full-order truncation check every this many speeds (and wherever U changed)
 CHECK_EVERY = 8
 #: options of the full path the reduced path understands (others: full path)
-_KNOWN = {"tol", "u_max", "n_modes", "cutoff_rad_s", "check_every", "start_harmonics"}
+_KNOWN = {
+    "tol",
+    "u_max",
+    "n_modes",
+    "cutoff_rad_s",
+    "check_every",
+    "start_harmonics",
+    "continuation",
+}
 
 
 def reduced_pays(
@@ -121,6 +129,14 @@ class ReducedSweep:
         Full-order truncation check every this many speeds (and where U changed).
     start_harmonics
         U tried at the first speed (default 2).
+    continuation
+        When every speed is refined (Campbell): between the truncation-check speeds,
+        start the full-order refinement from the
+        previous speed's refined eigenpairs (extrapolated) instead of solving the reduced
+        problem (:meth:`ReducedHill.continued`; it falls back to the reduced solve where
+        the set of eigenvalues could change). At the next reduced solve the continuation
+        is compared with it; if the sets differ, the continued speeds since the last
+        reduced solve are solved again by the reduced model.
     """
 
     def __init__(
@@ -133,6 +149,7 @@ class ReducedSweep:
         u_max: int = DEFAULT_U_MAX,
         check_every: int = CHECK_EVERY,
         start_harmonics: int | None = None,
+        continuation: bool = True,
     ) -> None:
         if system.frame != "fixed" or not system.is_periodic:
             raise SolverError(
@@ -144,7 +161,42 @@ class ReducedSweep:
         self.tol, self.u_max = float(tol), int(u_max)
         self.check_every = max(1, int(check_every))
         self.start = 2 if start_harmonics is None else int(start_harmonics)
+        self.continuation = bool(continuation)
         self.unconverged: list[float] = []
+        self.recomputed = 0
+
+    def _continue(self, om: float, U: int, out: list[SpeedEigen]) -> SpeedEigen | None:
+        """The previous speed's refined eigenpairs continued to ``om`` (None: not safe)."""
+        prev = out[-1]
+        if not prev.info.get("refined") or prev.omega == 0.0:
+            return None
+        before = out[-2] if len(out) > 1 and out[-2].info.get("refined") else None
+        return self.solver.continued(om, U, prev, before)
+
+    def _agrees(self, om: float, e: SpeedEigen, out: list[SpeedEigen]) -> bool:
+        """Whether the reduced solve ``e`` at ``om`` selected the set the continuation
+        carried: as many eigenvalues, each within 30 % of the distance to the nearest
+        other one (and of ``2 Omega``) of one of the previous speeds' values extrapolated
+        to ``om`` (one to one; the truncation U may have changed at ``e``)."""
+        prev = out[-1]
+        a = np.asarray(prev.eigenvalues, dtype=complex)
+        b = np.asarray(e.eigenvalues, dtype=complex)
+        if a.size != b.size:
+            return False
+        if a.size == 0:
+            return True
+        if len(out) > 1 and np.size(out[-2].eigenvalues) == a.size and out[-2].omega != prev.omega:
+            lb = np.asarray(out[-2].eigenvalues)
+            near = np.argmin(np.abs(a[:, None] - lb[None, :]), axis=1)
+            if np.unique(near).size == a.size:
+                a = a + (a - lb[near]) * (om - prev.omega) / (prev.omega - out[-2].omega)
+        d = np.abs(a[:, None] - b[None, :])
+        match = np.argmin(d, axis=1)
+        if np.unique(match).size != a.size:
+            return False
+        spacing = np.abs(a[:, None] - a[None, :]) + np.diag(np.full(a.size, np.inf))
+        room = 0.3 * np.minimum(np.min(spacing, axis=1), 2.0 * om)
+        return bool(np.all(d[np.arange(a.size), match] <= room))
 
     @property
     def system(self) -> PeriodicSystem:
@@ -161,24 +213,59 @@ class ReducedSweep:
 
         The truncation check (with full-order refinement) runs every ``check_every``
         speeds and where U changed; ``refine_all``: the other speeds are refined on the
-        full model too (else they keep the reduced model's values).
+        full model too (else they keep the reduced model's values), and with
+        ``continuation`` those whose set of eigenvalues cannot change are continued from
+        the previous speed (:meth:`ReducedHill.continued`) instead of solved by the
+        reduced model.
         """
         out: list[SpeedEigen] = []
         U, last_check = self.start, -self.check_every
+        since: list[int] = []  # continued speeds since the last reduced solve
+        # continuation only where every speed is refined anyway (a refinement costs
+        # about as much as the reduced solve it saves when the values are not needed)
+        cont = self.continuation and refine_all
+        refine = refine_all
         for i, om in enumerate(w):
             if om == 0.0:
-                e = _standstill(self.solver)
+                out.append(_standstill(self.solver))
+                since = []
+                if progress is not None:
+                    progress(1)
+                continue
+            prev = out[-1] if out else None
+            check = i - last_check >= self.check_every or U != (
+                prev.info["harmonics"] if prev else None
+            )
+            e = None
+            if cont and not check and prev is not None:
+                e = self._continue(float(om), U, out)
+            if e is not None:
+                e.info["converged"], e.info["convergence_error"] = None, None
+                since.append(i)
             else:
-                check = i - last_check >= self.check_every or U != (
-                    out[-1].info["harmonics"] if out else None
-                )
                 e, U = self.solver.eigen_converged(
-                    float(om), U, tol=self.tol, u_max=self.u_max, check=check, refine=refine_all
+                    float(om), U, tol=self.tol, u_max=self.u_max, check=check, refine=refine
                 )
                 if check:
                     last_check = i
                     if not e.info["converged"]:
                         self.unconverged.append(float(om))
+                if since and not self._agrees(float(om), e, out):
+                    # the reduced solve selected another set than the continuation carried:
+                    # the continued speeds since the last reduced solve are solved again
+                    for j in since:
+                        Uj = int(out[j].info["harmonics"])
+                        r, _ = self.solver.eigen_converged(
+                            float(w[j]),
+                            Uj,
+                            tol=self.tol,
+                            u_max=self.u_max,
+                            check=False,
+                            refine=refine,
+                        )
+                        out[j] = r
+                    self.recomputed += len(since)
+                since = []
             out.append(e)
             if progress is not None:
                 progress(1)
@@ -212,6 +299,8 @@ class ReducedSweep:
             "max_reduction_error": float(max(e.info["reduction_error"] for e in eigs)),
             "max_refine_residual": float(max(e.info["refine_residual"] for e in eigs)),
             "refined_speeds": int(sum(1 for e in eigs if e.info.get("refined"))),
+            "continued_speeds": int(sum(1 for e in eigs if e.info.get("continued"))),
+            "recomputed_speeds": int(self.recomputed),
             "max_truncation_change": float(max(ce)) if ce else None,
             "truncation_checks": len(ce),
             "per_speed_reduction_error": [
@@ -228,7 +317,7 @@ class ReducedSweep:
 
 
 def _clean(info: dict[str, Any]) -> dict[str, Any]:
-    drop = ("harmonic_energy", "dominant_modes", "blocks", "reduced_eigenvalues")
+    drop = ("harmonic_energy", "dominant_modes", "blocks", "reduced_eigenvalues", "cutoff_margin")
     return {k: v for k, v in info.items() if k not in drop}
 
 

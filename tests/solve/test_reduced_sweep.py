@@ -155,3 +155,26 @@ def test_response_flags_from_the_reduced_sweep_equal_the_full_ones(f1):
     assert 0 < red.unstable.sum() < w.size
     x, y = red.probe_orders["disk_y"][1], full.probe_orders["disk_y"][1]
     np.testing.assert_allclose(x, y, rtol=1e-12)
+
+
+def test_continued_sweep_selects_the_same_full_order_eigenvalues(f1):
+    # 24 speeds 600-700 rpm across the first tongue (635.45-665.24 rpm: two copies share
+    # the energy there, so the selected set grows by one): continuing the refined
+    # eigenpairs from speed to speed (no reduced solve) must give, at every speed, the
+    # same set of full-order eigenvalues as solving the reduced model there -- to 1e-9
+    # relative (both are converged to 1e-10; a wrong or missing eigenvalue is off by
+    # >= 1e-3) -- and must actually be used at some speeds
+    from rotorlab.solve.reduced_sweep import ReducedSweep
+
+    w = np.linspace(600.0, 700.0, 24) * RPM
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cont = ReducedSweep(f1).grid(w, refine_all=True)
+        ref = ReducedSweep(f1, continuation=False).grid(w, refine_all=True)
+    n_cont = sum(bool(e.info.get("continued")) for e in cont)
+    assert 0 < n_cont < w.size
+    for a, b in zip(cont, ref, strict=True):
+        x, y = np.asarray(a.eigenvalues), np.asarray(b.eigenvalues)
+        assert x.size == y.size, a.omega / RPM
+        assert np.all(np.min(np.abs(x[:, None] - y[None, :]), axis=0) <= 1e-9 * np.abs(y))
+        assert a.max_growth == pytest.approx(b.max_growth, rel=1e-6, abs=1e-9)
