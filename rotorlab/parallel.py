@@ -141,10 +141,9 @@ def _ignore_sigint() -> None:
 
 def _call_keeping_warnings(fn: Callable[[Any], Any], item: Any) -> tuple[Any, list[tuple]]:
     """``fn(item)`` and the warnings it raised, as picklable tuples."""
-    import warnings
+    from rotorlab._warnings import recorded_warnings
 
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with recorded_warnings() as caught:
         result = fn(item)
     return result, [(w.message, w.category, w.filename, w.lineno) for w in caught]
 

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from rotorlab._warnings import recorded_warnings
 from rotorlab.correlate.predict_inputs import (
     CorrelationInputError,
     UnbalancePlane,
@@ -268,8 +269,7 @@ def predict(
     )
     undamped = is_undamped(base)
     tick("prediction: stability", 0.0)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with recorded_warnings() as caught:
         sgrid = dense if stability_grid_rpm is None else np.asarray(stability_grid_rpm, float)
         st = (
             reuse.stability

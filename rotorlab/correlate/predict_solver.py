@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import warnings
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
+from rotorlab._warnings import recorded_warnings
 from rotorlab.correlate.predict_inputs import UnbalancePlane, assemble_system, with_unbalance
 from rotorlab.features import Resonance, UnstableRange, half_power_band
 from rotorlab.ordertrack import OrderTrack
@@ -23,8 +23,7 @@ def _sweep(
 ) -> tuple[dict[tuple[str, int], np.ndarray], str, list[str]]:
     from rotorlab.solve import response_sweep
 
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with recorded_warnings() as caught:
         r = response_sweep(
             system,
             np.asarray(rpm, dtype=float) * RPM_TO_RAD_S,
