@@ -284,3 +284,28 @@ def track_branches(
             if modes[s] is not None:
                 last_mode[b] = modes[s][:, k]
     return idx
+
+
+def ranges_from_mask(
+    w: np.ndarray, mask: np.ndarray, edge: Callable[[int], float]
+) -> tuple[list[tuple[float, float]], list[tuple[bool, bool]]]:
+    """Ranges where ``mask`` is True on the speed grid ``w``, and whether each end is open
+    (the range reaches the grid's end); ``edge(i)`` is the refined edge between w[i] and w[i+1]."""
+    ranges: list[tuple[float, float]] = []
+    ends: list[tuple[bool, bool]] = []
+    start = float(w[0]) if mask[0] else None
+    open_lo = bool(mask[0])
+    for i in range(w.size - 1):
+        if mask[i] == mask[i + 1]:
+            continue
+        x = edge(i)
+        if mask[i + 1]:
+            start, open_lo = x, False
+        else:
+            ranges.append((start if start is not None else float(w[0]), x))
+            ends.append((open_lo, False))
+            start = None
+    if start is not None:
+        ranges.append((start, float(w[-1])))
+        ends.append((open_lo, True))
+    return ranges, ends

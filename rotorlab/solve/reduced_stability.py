@@ -20,7 +20,7 @@ import scipy.linalg
 import scipy.optimize
 
 from rotorlab.model.system import PeriodicSystem
-from rotorlab.solve.grid import speed_grid
+from rotorlab.solve.grid import ranges_from_mask, speed_grid
 from rotorlab.solve.reduced_sweep import ReducedSweep
 from rotorlab.solve.results import StabilityResult
 from rotorlab.solve.speed_results import SpeedEigen
@@ -188,7 +188,7 @@ def stability_reduced(
             edge_at[i] = 0.5 * (a + b)
             continue
         edge_at[i] = float(scipy.optimize.brentq(f, a, b, xtol=xtol))
-    ranges, open_ends = _ranges_from_mask(w, unstable, edge_at)
+    ranges, open_ends = ranges_from_mask(w, unstable, edge_at.__getitem__)
     narrow = 0
     if not undamped:
         for i in range(1, w.size - 1):
@@ -250,28 +250,6 @@ def stability_reduced(
             "reduction": summary,
         },
     )
-
-
-def _ranges_from_mask(
-    w: np.ndarray, mask: np.ndarray, edge_at: dict[int, float]
-) -> tuple[list[tuple[float, float]], list[tuple[bool, bool]]]:
-    ranges: list[tuple[float, float]] = []
-    ends: list[tuple[bool, bool]] = []
-    start = float(w[0]) if mask[0] else None
-    open_lo = bool(mask[0])
-    for i in range(w.size - 1):
-        if mask[i] == mask[i + 1]:
-            continue
-        if mask[i + 1]:
-            start, open_lo = edge_at[i], False
-        else:
-            ranges.append((start if start is not None else float(w[0]), edge_at[i]))
-            ends.append((open_lo, False))
-            start = None
-    if start is not None:
-        ranges.append((start, float(w[-1])))
-        ends.append((open_lo, True))
-    return ranges, ends
 
 
 def _mode_ranges(

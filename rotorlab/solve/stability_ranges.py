@@ -26,6 +26,7 @@ from rotorlab.solve.grid import (
     eigen_grid,
     executor_map,
     method_options,
+    ranges_from_mask,
     resolve_system,
     speed_grid,
     warm_starts,
@@ -92,30 +93,6 @@ def _edge_root(
         return float(eigen_at(method, system, o, om).max_growth) - thr
 
     return float(scipy.optimize.brentq(f, a, b, xtol=xtol))
-
-
-def _ranges_from_mask(
-    w: np.ndarray, mask: np.ndarray, edge: Callable[[int], float]
-) -> tuple[list[tuple[float, float]], list[tuple[bool, bool]]]:
-    """Ranges where ``mask`` is True; ``edge(i)`` refines a change between w[i] and w[i+1]."""
-    ranges: list[tuple[float, float]] = []
-    ends: list[tuple[bool, bool]] = []
-    start = float(w[0]) if mask[0] else None
-    open_lo = bool(mask[0])
-    for i in range(w.size - 1):
-        if mask[i] == mask[i + 1]:
-            continue
-        x = edge(i)
-        if mask[i + 1]:
-            start, open_lo = x, False
-        else:
-            ranges.append((start if start is not None else float(w[0]), x))
-            ends.append((open_lo, False))
-            start = None
-    if start is not None:
-        ranges.append((start, float(w[-1])))
-        ends.append((open_lo, True))
-    return ranges, ends
 
 
 def _mode_ranges(
@@ -398,7 +375,7 @@ def stability(
             executor, functools.partial(_edge_root, name, system, mopts, thr, xtol), items
         )
     edge_at = dict(zip(changes, roots, strict=True))
-    ranges, open_ends = _ranges_from_mask(w, unstable, lambda i: edge_at[i])
+    ranges, open_ends = ranges_from_mask(w, unstable, edge_at.__getitem__)
     # narrow ranges between grid points: where the growth curve has (or, by its curvature,
     # may have) a local maximum between two stable grid points, maximise it there
     narrow = 0
