@@ -21,21 +21,11 @@ import scipy.optimize
 
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.grid import ranges_from_mask, speed_grid
+from rotorlab.solve.mode_ranges import folded_eigenvalues, mode_ranges
 from rotorlab.solve.reduced_sweep import ReducedSweep
 from rotorlab.solve.results import StabilityResult
 from rotorlab.solve.speed_results import SpeedEigen
 from rotorlab.units import RAD_S_TO_RPM, RPM_TO_RAD_S
-
-
-def _folded(lam: np.ndarray) -> np.ndarray:
-    """Eigenvalues as ``Re + j|Im|``, duplicates removed."""
-    f = lam.real + 1j * np.abs(lam.imag)
-    f = f[np.lexsort((f.imag, f.real))]
-    keep = [0] if f.size else []
-    for i in range(1, f.size):
-        if abs(f[i] - f[keep[-1]]) > 1e-9 * max(1.0, abs(f[i])):
-            keep.append(i)
-    return f[keep]
 
 
 class _EdgeFunctions:
@@ -64,7 +54,7 @@ class _EdgeFunctions:
         return float(self.at(om).max_growth) - self.thr
 
     def kth_growth(self, om: float, k: int) -> float:
-        re = np.sort(_folded(np.asarray(self.at(om).eigenvalues)).real)[::-1]
+        re = np.sort(folded_eigenvalues(np.asarray(self.at(om).eigenvalues)).real)[::-1]
         return (float(re[k]) if k < re.size else -1e300) - self.thr
 
     def collision(self, om: float, lock: float) -> float:
@@ -219,7 +209,7 @@ def stability_reduced(
     order = np.argsort([r[0] for r in ranges])
     ranges = [ranges[k] for k in order]
     open_ends = [open_ends[k] for k in order]
-    by_mode = _mode_ranges(w, eigs, fn, thr, xtol, edge_at) if by_mode_ranges else []
+    by_mode = mode_ranges(w, eigs, fn.kth_growth, thr, xtol, edge_at) if by_mode_ranges else []
     crit, basis = critical_speeds(system, w)
     step_rpm = float(np.max(np.diff(w))) * RAD_S_TO_RPM if w.size > 1 else float("inf")
     summary = sw.summary(eigs)
@@ -250,82 +240,3 @@ def stability_reduced(
             "reduction": summary,
         },
     )
-
-
-def _mode_ranges(
-    w: np.ndarray,
-    eigs: list[SpeedEigen],
-    fn: _EdgeFunctions,
-    thr: float,
-    xtol: float,
-    edge_at: dict[int, float],
-) -> list[dict[str, Any]]:
-    """Unstable ranges of each growing mode: growing eigenvalues chained from grid speed to
-    grid speed (linear assignment on the extrapolated eigenvalue); where their number
-    changes, the edge is the root of the k-th largest growth rate (the union's refined
-    edge where a single growing mode appears or disappears)."""
-    sets = []
-    for e in eigs:
-        f = _folded(np.asarray(e.eigenvalues))
-        sets.append(f[f.real > thr])
-    chains: list[dict[str, Any]] = []
-    active: list[dict[str, Any]] = []
-    for s_, cur in enumerate(sets):
-        still: list[dict[str, Any]] = []
-        used: set[int] = set()
-        if active and cur.size:
-            pred = []
-            for ch in active:
-                h = ch["hist"]
-                slope = (h[-1] - h[-2]) / (w[s_ - 1] - w[s_ - 2]) if len(h) >= 2 else 0.0
-                pred.append(h[-1] + slope * (w[s_] - w[s_ - 1]))
-            cost = np.abs(np.asarray(pred)[:, None] - cur[None, :])
-            rows, cols = scipy.optimize.linear_sum_assignment(cost)
-            for r, c in zip(rows, cols, strict=True):
-                active[r]["hist"].append(cur[c])
-                active[r]["last"] = s_
-                still.append(active[r])
-                used.add(int(c))
-        chains.extend(ch for ch in active if ch not in still)
-        active = still
-        active.extend(
-            {"first": s_, "last": s_, "hist": [cur[c]]} for c in range(cur.size) if c not in used
-        )
-    chains.extend(active)
-    roots: dict[int, list[float]] = {}
-
-    def edges_in(i: int) -> list[float]:
-        if i not in roots:
-            n0, n1 = sets[i].size, sets[i + 1].size
-            if i in edge_at and {n0, n1} == {0, 1}:
-                roots[i] = [edge_at[i]]
-                return roots[i]
-            found = []
-            for k in range(min(n0, n1), max(n0, n1)):
-                try:
-                    found.append(
-                        float(
-                            scipy.optimize.brentq(
-                                fn.kth_growth, w[i], w[i + 1], args=(k,), xtol=xtol
-                            )
-                        )
-                    )
-                except ValueError:
-                    found.append(float(0.5 * (w[i] + w[i + 1])))
-            roots[i] = sorted(found)
-        return roots[i]
-
-    out = []
-    for ch in chains:
-        i0, i1 = ch["first"], ch["last"]
-        lo = float(w[0]) if i0 == 0 else (edges_in(i0 - 1) or [0.5 * (w[i0 - 1] + w[i0])])[0]
-        hi = float(w[-1]) if i1 == w.size - 1 else (edges_in(i1) or [0.5 * (w[i1] + w[i1 + 1])])[-1]
-        out.append(
-            {
-                "range_rad_s": (float(lo), float(hi)),
-                "open_ends": (i0 == 0, i1 == w.size - 1),
-                "max_growth_1_per_s": float(max(np.real(ch["hist"]))),
-            }
-        )
-    out.sort(key=lambda d: d["range_rad_s"])
-    return out
