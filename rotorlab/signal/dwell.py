@@ -96,23 +96,17 @@ def skipped_dwell(
     cannot be fitted; ``pw`` (the window's pulses, if known) gives its time span."""
     t_a, t_b = (seg.t_start_s, seg.t_stop_s) if pw is None else (float(pw[0]), float(pw[-1]))
     notes.append(f"no_data: {reason}")
-    for p in probes:
-        for n in orders:
-            rows.add(
-                speed_rpm=float(seg.mean_rpm),
-                probe=p,
-                order=n,
-                amplitude_m=np.nan,
-                phase_deg=np.nan,
-                flags="no_data",
-                _complex=np.nan,
-                segment="dwell",
-                t_start_s=t_a,
-                t_stop_s=t_b,
-                speed_std_rpm=seg.std_rpm,
-                n_revolutions=0 if pw is None else pw.size - 1,
-                reason=reason,
-            )
+    rows.add_no_data(
+        probes,
+        orders,
+        seg.mean_rpm,
+        segment="dwell",
+        t_start_s=t_a,
+        t_stop_s=t_b,
+        speed_std_rpm=seg.std_rpm,
+        n_revolutions=0 if pw is None else pw.size - 1,
+        reason=reason,
+    )
 
 
 def track_dwell(

@@ -7,6 +7,7 @@ resonance speeds, slow-roll information, orbits and (optionally) spectra.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -205,6 +206,24 @@ class TrackRows:
     def add(self, **kw: Any) -> None:
         """Append one row (column name -> value; missing columns are NaN or "")."""
         self.add_many(1, **kw)
+
+    def add_no_data(
+        self, probes: Sequence[str], orders: Sequence[int], speed_rpm: float, **kw: Any
+    ) -> None:
+        """Append a ``no_data`` row (NaN amplitude and phase) for every probe and order at
+        ``speed_rpm``; ``kw`` fills further columns (``segment``, time span, ``reason``...)."""
+        for p in probes:
+            for n in orders:
+                self.add(
+                    speed_rpm=float(speed_rpm),
+                    probe=p,
+                    order=n,
+                    amplitude_m=np.nan,
+                    phase_deg=np.nan,
+                    flags="no_data",
+                    _complex=np.nan,
+                    **kw,
+                )
 
     def checkpoint(self) -> int:
         """Number of appended blocks (for :meth:`rollback`)."""

@@ -243,16 +243,4 @@ def _no_data_rows(rec, names, segments, opt, rows) -> None:
         tol = max(opt.setpoint_tol_rpm, 0.01 * sp)
         if dw.size and np.min(np.abs(dw - sp)) <= tol:
             continue
-        for p in names:
-            for n in opt.orders:
-                rows.add(
-                    speed_rpm=float(sp),
-                    probe=p,
-                    order=n,
-                    amplitude_m=np.nan,
-                    phase_deg=np.nan,
-                    flags="no_data",
-                    _complex=np.nan,
-                    segment="setpoint",
-                    n_revolutions=0,
-                )
+        rows.add_no_data(names, opt.orders, sp, segment="setpoint", n_revolutions=0)
