@@ -21,6 +21,7 @@ import numpy as np
 
 from rotorlab.errors import RecordingError
 from rotorlab.io.backend import (
+    NS_PER_S,
     ProbeInfo,
     RecordingBackend,
     RecordingMetadata,
@@ -29,8 +30,6 @@ from rotorlab.io.backend import (
 )
 from rotorlab.io.matlab.layout import MatLayout, MatMapping, resolve_layout, tacho_to_ns
 from rotorlab.io.matlab.stores import MAT_V4, MAT_V5, MAT_V73, MatHeader, MatStore, read_mat_header
-
-NS_PER_S = 1_000_000_000
 
 
 def check_monotonic(times_ns: np.ndarray, *, path: Path, key: str, unit: str) -> None:

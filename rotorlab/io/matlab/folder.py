@@ -35,6 +35,7 @@ import numpy as np
 
 from rotorlab.errors import MappingError, RecordingError
 from rotorlab.io.backend import (
+    NS_PER_S,
     ProbeInfo,
     RecordingBackend,
     RecordingMetadata,
@@ -45,7 +46,6 @@ from rotorlab.io.mapping import read_mapping
 from rotorlab.io.matlab.backend import MatFileBackend, check_monotonic, open_store
 from rotorlab.io.matlab.layout import MatMapping, resolve_layout
 
-NS_PER_S = 1_000_000_000
 _ORDERS = ("speed", "time", "name")
 
 

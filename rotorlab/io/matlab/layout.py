@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from rotorlab.errors import MappingError, RecordingError
+from rotorlab.io.backend import NS_PER_S
 from rotorlab.io.mapping import check_channel, probe_tables, read_mapping, require
 from rotorlab.io.matlab.stores import MatStore, describe_variables
 from rotorlab.units import LENGTH_UNITS, SPEED_UNITS
@@ -44,8 +45,6 @@ RESERVED = frozenset(
 _MATLAB_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
 _TIME_UNITS = {"s": 1e9, "ms": 1e6, "us": 1e3, "ns": 1.0}
 _META_TEXT = ("rig", "rotor_model", "rotation_sense", "notes")
-
-NS_PER_S = 1_000_000_000
 
 
 @dataclass(frozen=True)

@@ -26,12 +26,12 @@ import numpy as np
 
 from rotorlab.errors import RecordingError
 from rotorlab.fileutil import atomic_path, atomic_write
+from rotorlab.io.backend import NS_PER_S
 from rotorlab.io.matlab.layout import LAYOUT_MARKER, RESERVED, is_valid_matlab_name
 
 if TYPE_CHECKING:
     from rotorlab.io.recording import Recording
 
-NS_PER_S = 1_000_000_000
 #: Samples per block when streaming a probe into a v7.3 file.
 WRITE_BLOCK = 1 << 20
 #: HDF5 chunk length (samples) of probe arrays in v7.3 files.
