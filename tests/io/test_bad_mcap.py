@@ -227,3 +227,20 @@ def test_committed_corpus_is_what_the_script_makes(tmp_path):
     assert {m.name for m in made} == set(mbi.CASES) | {"mcap_cases.json"}
     for m in made:
         assert m.read_bytes() == (BAD / m.name).read_bytes(), m.name
+
+
+def test_chunk_crc_function_is_zlibs_crc32():
+    """The chunk check's CRC (ISA-L when installed) is MCAP's CRC-32: zlib's polynomial.
+
+    Checked on buffers whose lengths hit every tail case of a SIMD kernel (0-300 bytes) and
+    on a chunk-sized buffer, against :func:`zlib.crc32` (the MCAP writer's CRC)."""
+    import zlib
+
+    from rotorlab.io.mcap.file import crc32
+
+    rng = np.random.default_rng(7)
+    data = rng.integers(0, 256, 5_000_003, dtype=np.uint8).tobytes()
+    assert crc32(data) == zlib.crc32(data)
+    for n in range(301):
+        assert crc32(data[:n]) == zlib.crc32(data[:n]), n
+    assert crc32(memoryview(data)[3:1003]) == zlib.crc32(data[3:1003])

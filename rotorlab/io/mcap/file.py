@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import io
 import struct
-import zlib
 from collections import OrderedDict
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -28,6 +27,23 @@ _REC = struct.Struct("<BQ")
 _MSG = struct.Struct("<HIQQ")  # channel_id, sequence, log_time, publish_time
 _CHUNK_HEAD = struct.Struct("<QQQI")  # start, end, uncompressed size, crc
 FOOTER_LEN = 1 + 8 + 20
+
+
+def _crc32_function():
+    """The CRC-32 (IEEE, zlib's polynomial) used for chunk checks.
+
+    ISA-L's (``isal``, carry-less multiplication: ~14 GB/s here) when installed, else
+    :func:`zlib.crc32` (~2 GB/s; on a JSON chunk that is a quarter of the decompression time).
+    Both give the same value (tests/io/test_mcap_crc.py).
+    """
+    try:
+        from isal.isal_zlib import crc32
+    except ImportError:  # pragma: no cover - isal is a dependency; kept for source installs
+        from zlib import crc32
+    return crc32
+
+
+crc32 = _crc32_function()
 
 
 @dataclass
@@ -301,7 +317,7 @@ class McapFile:
                 offset=ref.offset,
             )
         if self.validate_crcs and crc:
-            got = zlib.crc32(data)
+            got = crc32(data)
             if got != crc:
                 raise self._err(
                     f"chunk CRC mismatch: computed {got:#010x}, expected {crc:#010x} "

@@ -424,7 +424,8 @@ def _decode_sample_block_simdjson(data) -> tuple[int, float, np.ndarray] | None:
         if not isinstance(samples, simdjson.Array):
             return None
         try:
-            arr = np.frombuffer(samples.as_buffer(of_type="d"), dtype=np.float64).copy()
+            # as_buffer fills a new buffer of its own (not the parser's), so no copy is needed
+            arr = np.frombuffer(samples.as_buffer(of_type="d"), dtype=np.float64)
         except (TypeError, ValueError):  # an element that is not a number
             return None
         return _json_int(t0), float(rate), arr
