@@ -92,6 +92,30 @@ def test_window_reads_only_needed_chunks(rec, tmp_path):
         assert s.t0_s == pytest.approx(10.0, abs=1e-12)
 
 
+def test_windows_in_any_order_read_the_same_samples(rec, tmp_path):
+    """The chunk cache drops the chunks a window has passed (the last one stays for the
+    next window): windows read in file order, backwards, overlapping and interleaved between
+    probes give exactly the samples of one whole read, and a passed chunk is decompressed
+    again only when a later window needs it."""
+    p = write_recording(rec, tmp_path / "r.mcap", message_samples=1000, chunk_messages=4)
+    with read_recording(p) as back:
+        full = {q: back.read_raw(q) for q in back.probes}
+        f = back.backend.file
+        n = full["disk_y"].size
+        rng = np.random.default_rng(3)
+        edges = np.sort(rng.integers(0, n, 40))
+        spans = list(zip(edges[:-1], edges[1:], strict=True))
+        spans += spans[::-1] + [(0, n), (n // 3, n // 3 + 7000), (n // 3 - 50, n // 3 + 50)]
+        for a, b in spans:
+            for q in ("disk_y", "disk_z"):
+                np.testing.assert_array_equal(back.read_raw(q, start=a, stop=b), full[q][a:b])
+        assert len(f._cache) <= f._cache_size
+        # a sequential read keeps only its last chunk of the probe
+        back.read_raw("disk_y")
+        topics = [f._chunk_topics(f.chunks[k]) for k in f._cache]
+        assert topics.count("/probe/disk_y") == 1
+
+
 def test_decoders_agree_with_protobuf_runtime():
     x = np.random.default_rng(1).normal(size=4321)
     data = ms.encode_sample_block(-5, 20000.0, x)

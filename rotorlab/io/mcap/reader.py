@@ -519,8 +519,17 @@ class McapBackend(RecordingBackend):
             return out
         i0 = int(np.searchsorted(t.start, start, "right")) - 1
         i1 = int(np.searchsorted(t.start, stop, "left"))
+        prev = None
         for i in range(i0, i1):
-            cid, lt, data = self.file.message_at(int(t.chunk[i]), int(t.off[i]))
+            k = int(t.chunk[i])
+            if k != prev:
+                # done with the previous chunk (the window's last one stays cached for the
+                # next window): drop it and every view of it before the next one is loaded
+                data = s = None
+                if prev is not None and prev >= 0:
+                    self.file.release(prev)
+                prev = k
+            cid, lt, data = self.file.message_at(k, int(t.off[i]))
             try:
                 t0, _fs, s = t.decode(data, lt)
             except ms.DecodeError as exc:
