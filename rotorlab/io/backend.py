@@ -173,6 +173,10 @@ class RecordingBackend(abc.ABC):
     #: Registry name of the format, e.g. ``"mcap"``.
     format_name: str = "?"
 
+    #: ``read_samples`` returns a new array the caller may modify (the unit conversion
+    #: then scales it in place instead of allocating a second array).
+    returns_new_arrays: bool = False
+
     @abc.abstractmethod
     def probe_infos(self) -> dict[str, ProbeInfo]:
         """Probe name -> :class:`ProbeInfo` (without reading samples where possible)."""

@@ -547,7 +547,11 @@ class Recording:
     def _to_si(self, probe: str, raw: np.ndarray) -> np.ndarray:
         f = self._factor[probe]
         out = np.asarray(raw, dtype=np.float64)
-        return out if f == 1.0 else out * f
+        if f == 1.0:
+            return out
+        if self.backend.returns_new_arrays and out is raw and out.flags.writeable:
+            return np.multiply(out, f, out=out)  # no second window-sized allocation
+        return out * f
 
     def _signal(self, probe: str, a: int, b: int, samples: np.ndarray) -> Signal:
         info = self._probes[probe]

@@ -90,6 +90,7 @@ class McapBackend(RecordingBackend):
     """:class:`~rotorlab.io.recording.RecordingBackend` for MCAP files."""
 
     format_name = "mcap"
+    returns_new_arrays = True  # read_samples copies the decoded blocks into a new array
 
     def __init__(self, path, *, mapping=None, recover=False, validate_crcs=True) -> None:
         self.path = Path(path)

@@ -238,6 +238,10 @@ def decode_sample_block(
     (t0_ns, sample_rate_hz, samples or count)
         ``samples`` is a read-only float64 view on ``data`` when packed (copy it if kept).
     """
+    if layout == _WRITER_LAYOUT:
+        fast = _decode_writer_layout(data, header_only)
+        if fast is not None:
+            return fast
     t0 = 0
     rate = 0.0
     parts: list[np.ndarray] = []
@@ -284,6 +288,50 @@ def decode_sample_block(
         return t0, rate, parts[0]
     samples = np.concatenate(parts) if parts else np.empty(0)
     return t0, rate, samples
+
+
+_WRITER_LAYOUT = SampleBlockLayout(1, 2, 3)
+
+
+def _decode_writer_layout(data, header_only: bool):
+    """:func:`decode_sample_block` for the field order rotorlab writes (t0_ns varint, rate
+    fixed64, one packed samples field, nothing else); ``None`` for any other message, which
+    the general loop then decodes (or rejects with its error)."""
+    n = len(data)
+    if n < 12 or data[0] != 0x08:
+        return None
+    t0 = shift = 0
+    pos = 1
+    while pos < n and shift < 64:  # varint t0_ns
+        b = data[pos]
+        pos += 1
+        t0 |= (b & 0x7F) << shift
+        if b < 0x80:
+            break
+        shift += 7
+    else:
+        return None
+    if pos + 10 > n or data[pos] != 0x11 or data[pos + 9] != 0x1A:
+        return None
+    rate = _F8.unpack_from(data, pos + 1)[0]
+    pos += 10
+    ln = shift = 0
+    while pos < n and shift < 64:  # varint byte length of the packed samples
+        b = data[pos]
+        pos += 1
+        ln |= (b & 0x7F) << shift
+        if b < 0x80:
+            break
+        shift += 7
+    else:
+        return None
+    if pos + ln != n or ln % 8:
+        return None
+    if t0 >= 1 << 63:
+        t0 -= 1 << 64
+    if header_only:
+        return t0, rate, ln // 8
+    return t0, rate, np.frombuffer(data, "<f8", ln // 8, pos)
 
 
 def decode_sample_block_upb(data) -> tuple[int, float, np.ndarray]:
