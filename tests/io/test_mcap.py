@@ -125,6 +125,27 @@ def test_decoders_agree_with_protobuf_runtime():
     np.testing.assert_array_equal(fast[2], ref[2])
 
 
+@pytest.mark.parametrize("t0", [0, 1, 1_768_471_200_000_000_000, -5, 2**63 - 1, -(2**63)])
+@pytest.mark.parametrize("rate", [0.0, 20000.0])
+@pytest.mark.parametrize("n", [0, 1, 10_000])
+def test_writer_layout_fast_path_agrees_with_protobuf_runtime(t0, rate, n):
+    """Every t0/rate/length corner (zero fields are omitted by proto3, negative t0 is a
+    10-byte varint, an empty block has no samples field): the writer-order fast path or,
+    where it does not apply, the general field loop gives the upb values; a message with
+    an extra or reordered field goes the general way and still decodes."""
+    x = np.random.default_rng(n).normal(size=n)
+    data = ms.encode_sample_block(t0, rate, x)
+    ref = ms.decode_sample_block_upb(data)
+    for d in (data, memoryview(data), data + b"\x28\x07"):  # trailing unknown varint field 5
+        got = ms.decode_sample_block(d)
+        assert got[0] == ref[0] == t0 and got[1] == ref[1] == rate
+        np.testing.assert_array_equal(got[2], ref[2])
+        assert ms.decode_sample_block(d, header_only=True) == (t0, rate, n)
+    if n:  # truncated inside the samples: an error, not a short block
+        with pytest.raises(ms.DecodeError, match="runs past the message end"):
+            ms.decode_sample_block(data[:-3])
+
+
 def test_third_party_json_without_index_or_summary(rec, tmp_path):
     """A simple logger: JSON messages, no rotorlab.index, no summary section."""
     from mcap.writer import IndexType, Writer
