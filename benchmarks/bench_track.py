@@ -25,8 +25,12 @@ Wall time is taken in an untraced interpreter; peak memory = ``tracemalloc``
 peak during the same operation in a second interpreter (numpy buffers are traced); "flat in recording length" means the peak at 2x the length is within
 1.25x of the peak at 1x.
 
-Usage: python benchmarks/bench_track.py [--quick]
+Usage: python benchmarks/bench_track.py [--quick] [--stages]
   --quick: 60 s and 120 s recordings (full: 150 s and 300 s).
+  --stages: also print the CPU of each stage of ``track()`` on the longer recording
+            (reads, speed reference, segmentation, dwell fit, non-synchronous content,
+            clip statistics, ramp resampling and blocks, summary; read-ahead off so that
+            every stage runs on the calling thread, best of 5) next to the read.
 """
 
 from __future__ import annotations
@@ -165,6 +169,90 @@ def _child(mode: str, path: str, trace: bool) -> None:
     )
 
 
+def _stages(path: str) -> None:
+    """Per-stage CPU split of ``track()`` (thread CPU time, exclusive of nested stages)."""
+    import collections
+    import functools
+
+    import rotorlab.signal.dwell as dwell
+    import rotorlab.signal.ramp as ramp
+    import rotorlab.signal.track as tr
+    from rotorlab.io import read_recording
+    from rotorlab.signal.options import TrackOptions
+
+    acc: dict[str, float] = collections.defaultdict(float)
+    stack: list[float] = []
+
+    def wrap(owner, name, label):
+        f = getattr(owner, name)
+
+        @functools.wraps(f)
+        def timed(*a, **k):
+            c = time.thread_time()
+            stack.append(0.0)
+            try:
+                return f(*a, **k)
+            finally:
+                dt = time.thread_time() - c
+                acc[label] += dt - stack.pop()
+                if stack:
+                    stack[-1] += dt
+
+        setattr(owner, name, timed)
+
+    wrap(dwell.DwellFit, "envelope", "dwell: envelope (growth)")
+    wrap(dwell.DwellFit, "residual_tail", "dwell: residual of the tail")
+    wrap(dwell.DwellFit, "__init__", "dwell: least-squares fit")
+    for owner, name, label in (
+        (tr, "speed_reference", "speed reference"),
+        (tr, "segment_speed", "segmentation"),
+        (tr, "_analysis_windows", "analysis windows"),
+        (tr, "track_dwell", "dwell: rows, orbits, rest"),
+        (dwell, "nonsync_content", "dwell: non-synchronous (Welch)"),
+        (dwell, "clip_stats", "dwell: clip statistics"),
+        (dwell, "growth_rate", "dwell: envelope (growth)"),
+        (tr, "track_ramp", "ramp: rows, rest"),
+        (ramp, "angle_resample", "ramp: anti-alias + angle resampling"),
+        (ramp, "block_orders", "ramp: block FFTs"),
+        (ramp, "clip_stats", "ramp: clip statistics"),
+        (tr, "_no_data_rows", "summary"),
+        (tr, "unstable_ranges_of_rows", "summary"),
+        (tr, "resonances_of_rows", "summary"),
+        (tr.TrackRows, "arrays", "summary"),
+    ):
+        wrap(owner, name, label)
+    opt = TrackOptions(orders=(0, 1, 2), prefetch=False)
+    with read_recording(path) as rec:
+        wrap(rec, "read_many", "reads (read_many)")
+        tr.track(rec, options=opt)
+        best = None
+        for _ in range(REPEATS):
+            acc.clear()
+            c = time.thread_time()
+            tr.track(rec, options=opt)
+            total = time.thread_time() - c
+            if best is None or total < best[0]:
+                best = (total, dict(acc))
+        base = float("inf")
+        for _ in range(REPEATS):
+            c = time.thread_time()
+            for blk in rec.iter_blocks(block_s=10.0):
+                for v in blk.samples.values():
+                    float(v[0])
+            base = min(base, time.thread_time() - c)
+    total, stages = best
+    stages["rest of track()"] = total - sum(stages.values())
+    print(f"per-stage CPU of track() on {Path(path).name} (read-ahead off, best of {REPEATS}):")
+    for name, v in sorted(stages.items(), key=lambda kv: -kv[1]):
+        print(f"  {name:38s} {v * 1e3:7.1f} ms  {v / total * 100:5.1f} %")
+    work = total - stages["reads (read_many)"]
+    print(
+        f"  total {total * 1e3:.1f} ms = reads {stages['reads (read_many)'] * 1e3:.1f} ms + "
+        f"tracking work {work * 1e3:.1f} ms; the read alone (iter_blocks) {base * 1e3:.1f} ms: "
+        f"CPU ratio read/track {base / total * 100:.1f} %"
+    )
+
+
 def _run(mode: str, path: Path) -> dict:
     """Time in one fresh interpreter (untraced), peak memory in another (tracemalloc)."""
     timed = _spawn(mode, path, trace=False)
@@ -188,9 +276,13 @@ def main() -> int:
     ap.add_argument(
         "--quick", action="store_true", help="60 s and 120 s instead of 150 s and 300 s"
     )
+    ap.add_argument("--stages", action="store_true", help="per-stage CPU split of track()")
     ap.add_argument("--child", nargs=3, metavar=("MODE", "PATH", "TRACE"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
+        if args.child[0] == "stages":
+            _stages(args.child[1])
+            return 0
         _child(args.child[0], args.child[1], args.child[2] == "1")
         return 0
     lengths = (60.0, 120.0) if args.quick else (150.0, 300.0)
@@ -237,6 +329,15 @@ def main() -> int:
     print(
         f"peak memory {lengths[1]:.0f} s / {lengths[0]:.0f} s = {mem:.2f} (flat if <= 1.25): {'met' if mem <= 1.25 else 'NOT met'}"
     )
+    if args.stages:  # in a fresh interpreter, like the timed runs
+        path = Path(f"/tmp/rotorlab_bench_track_{int(lengths[1])}s.mcap")
+        out = subprocess.run(
+            [sys.executable, __file__, "--child", "stages", str(path), "0"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
+        print(out.rstrip())
     return 0
 
 
