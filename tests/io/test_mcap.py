@@ -184,6 +184,42 @@ def test_third_party_json_without_index_or_summary(rec, tmp_path):
         assert any("no keyphasor" in w for w in warns)
 
 
+def test_chunks_shared_by_channels_stay_cached_across_probe_reads(rec, tmp_path):
+    """A logger that puts both probes' messages in the same chunks (the mcap library's
+    default layout): after a window of disk_y, the window of disk_z over the same span
+    decompresses no chunk again (the cache drops passed chunks only when they hold the
+    read channel alone)."""
+    from mcap.writer import Writer
+
+    p = tmp_path / "mixed.mcap"
+    y, z = rec.read_raw("disk_y")[:40000], rec.read_raw("disk_z")[:40000]
+    with open(p, "wb") as f:
+        w = Writer(f, chunk_size=200_000)
+        w.start()
+        sid = w.register_schema(ms.SAMPLE_BLOCK, "protobuf", ms.file_descriptor_set())
+        meta = {"unit": "m", "direction_deg": "0", "axial_position_m": "0.2"}
+        cids = [w.register_channel(f"/probe/{q}", "protobuf", sid, meta) for q in ("y", "z")]
+        for k in range(0, 40000, 2500):
+            t0 = 1_000_000_000 + k * 200_000
+            for cid, x in zip(cids, (y, z), strict=True):
+                w.add_message(cid, t0, ms.encode_sample_block(t0, FS, x[k : k + 2500]), t0)
+        w.finish()
+    with read_recording(p) as back:
+        f = back.backend.file
+        assert all(len(c.message_index_offsets) == 2 for c in f.chunks) and len(f.chunks) >= 3
+        f._cache.clear()  # opening scanned every chunk (no rotorlab.index)
+        missed = []  # chunks decompressed
+        orig = f.chunk_data
+        f.chunk_data = lambda k: (missed.append(k) if k not in f._cache else None, orig(k))[1]
+        a = back.read_raw("y", start=5000, stop=30000)
+        n_y = len(missed)
+        b = back.read_raw("z", start=5000, stop=30000)
+        np.testing.assert_array_equal(a, y[5000:30000])
+        np.testing.assert_array_equal(b, z[5000:30000])
+        assert 2 <= n_y <= f._cache_size  # the window spans several chunks
+        assert len(missed) == n_y  # disk_z's read of the same span found them all cached
+
+
 def test_foreign_layout_needs_mapping_and_mapping_reads_it(tmp_path):
     """One value per message, protobuf-free JSON with other topic/field names."""
     from mcap.writer import Writer

@@ -332,13 +332,16 @@ class McapFile:
         self._cache[k] = data
         return data
 
-    def release(self, k: int) -> None:
-        """Drop chunk ``k`` from the cache (a sequential reader is done with it).
+    def release(self, k: int, channel_id: int) -> None:
+        """Drop chunk ``k`` from the cache: a sequential reader of ``channel_id`` is done with it.
 
         Keeping passed chunks makes every new chunk land in cold memory; reading a long
         window chunk by chunk then decompresses ~20-30 % slower than with one chunk alive.
+        A chunk that (per the chunk index) also holds other channels, or whose channels are
+        unknown (no summary), stays cached: the next probe's read of the window needs it.
         """
-        self._cache.pop(k, None)
+        if set(self.chunks[k].message_index_offsets) == {channel_id}:
+            self._cache.pop(k, None)
 
     def _chunk_topics(self, ref: ChunkRef) -> str:
         ids = sorted(ref.message_index_offsets)

@@ -528,7 +528,7 @@ class McapBackend(RecordingBackend):
                 # next window): drop it and every view of it before the next one is loaded
                 data = s = None
                 if prev is not None and prev >= 0:
-                    self.file.release(prev)
+                    self.file.release(prev, t.cid)
                 prev = k
             cid, lt, data = self.file.message_at(k, int(t.off[i]))
             try:
