@@ -21,7 +21,9 @@ import scipy.optimize
 
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.grid import ranges_from_mask, speed_grid
+from rotorlab.solve.hill_pair import pair_edge
 from rotorlab.solve.mode_ranges import folded_eigenvalues, mode_ranges
+from rotorlab.solve.reduced_growth import GrowthOnlyHill
 from rotorlab.solve.reduced_sweep import ReducedSweep
 from rotorlab.solve.results import StabilityResult
 from rotorlab.solve.speed_results import SpeedEigen
@@ -84,15 +86,43 @@ def _lock_frequency(e: SpeedEigen, thr: float) -> float:
     return float(np.abs(grow[np.argmax(grow.real)].imag)) if grow.size else 0.0
 
 
+def _top_frequency(system: PeriodicSystem) -> float:
+    """The full model's highest averaged natural frequency [rad/s]."""
+    m0 = np.real(system.M.terms[(0, 0)])
+    k0 = np.real(system.K.terms[(0, 0)])
+    return float(np.sqrt(max(scipy.linalg.eigvalsh(0.5 * (k0 + k0.T), 0.5 * (m0 + m0.T))[-1], 0.0)))
+
+
 def default_growth_tol(system: PeriodicSystem, eigs: list[SpeedEigen]) -> float:
     """``1e-9 * max |Lambda|`` as the full path's default, with the full model's highest
     averaged natural frequency in the maximum (the reduced sweep computes only the
     eigenvalues below its cutoff)."""
-    m0 = np.real(system.M.terms[(0, 0)])
-    k0 = np.real(system.K.terms[(0, 0)])
-    top = float(np.sqrt(max(scipy.linalg.eigvalsh(0.5 * (k0 + k0.T), 0.5 * (m0 + m0.T))[-1], 0.0)))
-    scale = max([top] + [float(np.max(np.abs(e.eigenvalues), initial=0.0)) for e in eigs])
+    scale = max(
+        [_top_frequency(system)] + [float(np.max(np.abs(e.eigenvalues), initial=0.0)) for e in eigs]
+    )
     return 1e-9 * max(scale, 1.0)
+
+
+def _sweep(
+    system: PeriodicSystem,
+    w: np.ndarray,
+    growth_tol: float | None,
+    progress: Callable[[int], None] | None,
+    opts: dict[str, Any],
+) -> tuple[ReducedSweep, list[SpeedEigen], GrowthOnlyHill | None]:
+    """The reduced grid; a conservative system's unchecked speeds are solved for
+    eigenvalues only where none grows (:class:`GrowthOnlyHill`, with a threshold not above
+    the one the results are judged with: the default's lower bound, or ``growth_tol``)."""
+    sw = ReducedSweep(system, **opts)
+    fast = None
+    if sw.solver.hamiltonian:
+        low = 1e-9 * max(_top_frequency(system), 1.0) if growth_tol is None else float(growth_tol)
+        fast = GrowthOnlyHill(sw.solver, low)
+        sw.solver = fast
+    eigs = sw.grid(w, progress)
+    if fast is not None:
+        sw.solver = fast.solver
+    return sw, eigs, fast
 
 
 def unstable_flags_reduced(
@@ -108,8 +138,7 @@ def unstable_flags_reduced(
     reduction summary (``info["reduction"]`` of the other results).
     """
     w = speed_grid(speeds_rad_s)
-    sw = ReducedSweep(system, **opts)
-    eigs = sw.grid(w, progress)
+    sw, eigs, _ = _sweep(system, w, None, progress, opts)
     thr = default_growth_tol(system, eigs)
     return np.array([e.max_growth > thr for e in eigs]), thr, sw.summary(eigs)
 
@@ -154,8 +183,7 @@ def stability_reduced(
     from rotorlab.solve.critical import critical_speeds
 
     w = speed_grid(speeds_rad_s)
-    sw = ReducedSweep(system, **opts)
-    eigs = sw.grid(w, progress)
+    sw, eigs, fast = _sweep(system, w, growth_tol, progress, opts)
     g = np.array([e.max_growth for e in eigs])
     thr = default_growth_tol(system, eigs) if growth_tol is None else float(growth_tol)
     xtol = 0.1 * float(rpm_tol) * RPM_TO_RAD_S
@@ -163,12 +191,23 @@ def stability_reduced(
     undamped = is_undamped(system)
     unstable = g > thr
     edge_at: dict[int, float] = {}
+    pair_evals = pair_fallbacks = 0
     for i in range(w.size - 1):
         if unstable[i] == unstable[i + 1]:
             continue
         a, b = float(w[i]), float(w[i + 1])
+        inside = eigs[i + 1] if unstable[i + 1] else eigs[i]
+        if sw.solver.hamiltonian:
+            U = min(
+                max(int(eigs[i].info["harmonics"]), int(inside.info["harmonics"])) + 1, sw.u_max
+            )
+            edge = pair_edge(system, a, b, inside, U, thr, xtol)
+            if edge is not None:
+                edge_at[i] = edge.rad_s
+                pair_evals += edge.evaluations
+                continue
+            pair_fallbacks += 1
         if undamped:
-            inside = eigs[i + 1] if unstable[i + 1] else eigs[i]
             lock = _lock_frequency(fn.at(inside.omega), thr)
             f = lambda om, lock=lock: fn.collision(om, lock)  # noqa: E731
         else:
@@ -233,7 +272,10 @@ def stability_reduced(
             + "; undamped tongues between grid speeds need the full path (--full --tongues)"
         ),
         info={
-            "refine_evaluations": fn.evaluations,
+            "refine_evaluations": fn.evaluations + pair_evals,
+            "pair_edge_evaluations": pair_evals,
+            "pair_edge_fallbacks": pair_fallbacks,
+            "growth_only_speeds": 0 if fast is None else fast.growth_only,
             "narrow_ranges_found": narrow,
             "tongues_found": 0,
             "harmonics": "auto",
