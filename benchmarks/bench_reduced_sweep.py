@@ -116,44 +116,8 @@ def line_difference(full, red, cutoff, rpm_min=0.0, speeds=None, copies=False):
     return worst, where
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="40 speeds 600-950 rpm, no CLI runs")
-    ap.add_argument("--f2-full", action="store_true", help="F.2 full-path baseline on all speeds")
-    ap.add_argument("--no-cli", action="store_true", help="skip the CLI runs")
-    args = ap.parse_args(argv)
-    sys.path.insert(0, str(ROOT))  # this checkout's rotorlab, also when run as a script
-
-    from rotorlab.model import load_model
-    from rotorlab.solve import campbell, stability
-
-    system = load_model(MODELS / "laval_aniso.toml").assemble()
-    rpm = np.linspace(600, 950, 40) if args.quick else np.linspace(0, 1500, 200)
-    w = rpm * RPM
-    print(
-        f"F.1 laval_aniso: {system.ndof} DOF, {system.frame} frame, {w.size} speeds "
-        f"{rpm[0]:g}-{rpm[-1]:g} rpm"
-    )
-
-    st_full, t_st_full, c_st_full = _timed(lambda: stability(system, w, full=True))
-    st_red, t_st_red, c_st_red = _timed(lambda: stability(system, w))
-    cb_full, t_cb_full, c_cb_full = _timed(lambda: campbell(system, w, full=True))
-    cb_red, t_cb_red, c_cb_red = _timed(lambda: campbell(system, w))
-    red = st_red.info["reduction"]
-    print(
-        f"reduced model: {red['coordinates']} of {red['full_dof']} DOF, watched |lambda| <= "
-        f"{red['cutoff_rad_s']:.0f} rad/s; reduction error up to {red['max_reduction_error']:.1e}"
-        f" (removed), left after refinement {red['max_refine_residual']:.1e}"
-    )
-    for name, tf, tr, cf, cr in (
-        ("stability", t_st_full, t_st_red, c_st_full, c_st_red),
-        ("campbell", t_cb_full, t_cb_red, c_cb_full, c_cb_red),
-    ):
-        print(
-            f"{name}: full {tf:.1f} s wall / {cf:.1f} s CPU, reduced {tr:.2f} s wall / "
-            f"{cr:.2f} s CPU -> {tf / tr:.1f}x wall, {cf / cr:.1f}x CPU (target >= 30x)"
-        )
-
+def _edges(system, st_full, st_red) -> None:
+    """Range edges of both paths against an accurate full-order bisection."""
     e_full = np.ravel(st_full.unstable_ranges_rpm)
     e_red = np.ravel(st_red.unstable_ranges_rpm)
     print("edges full path [rpm]:   ", np.round(e_full, 3).tolist())
@@ -169,6 +133,10 @@ def main(argv: list[str] | None = None) -> int:
         )
     else:
         print("FAIL: different numbers of unstable ranges")
+
+
+def _lines(cb_full, cb_red) -> None:
+    """Campbell lines of the reduced path against the full path's."""
     cut = cb_red.info["reduction"]["cutoff_rad_s"]
     u_full = np.array([p["harmonics"] for p in cb_full.info["per_speed"]])
     u_red = np.array([p["harmonics"] for p in cb_red.info["per_speed"]])
@@ -189,7 +157,66 @@ def main(argv: list[str] | None = None) -> int:
             f"campbell lines >= {lo:g} rpm: max relative frequency difference {d:.2e} "
             f"at {where} (speed rpm, |lambda| rad/s) (target 1e-4)"
         )
-    if args.quick or args.no_cli:
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="40 speeds 600-950 rpm, no CLI runs")
+    ap.add_argument("--f2-full", action="store_true", help="F.2 full-path baseline on all speeds")
+    ap.add_argument("--no-cli", action="store_true", help="skip the CLI runs")
+    ap.add_argument(
+        "--repeat", type=int, default=1, help="time each full/reduced pair N times (min/median)"
+    )
+    ap.add_argument(
+        "--only", choices=("stability", "campbell"), help="time only this sweep (no CLI runs)"
+    )
+    args = ap.parse_args(argv)
+    sys.path.insert(0, str(ROOT))  # this checkout's rotorlab, also when run as a script
+
+    from rotorlab.model import load_model
+    from rotorlab.solve import campbell, stability
+
+    system = load_model(MODELS / "laval_aniso.toml").assemble()
+    rpm = np.linspace(600, 950, 40) if args.quick else np.linspace(0, 1500, 200)
+    w = rpm * RPM
+    print(
+        f"F.1 laval_aniso: {system.ndof} DOF, {system.frame} frame, {w.size} speeds "
+        f"{rpm[0]:g}-{rpm[-1]:g} rpm"
+    )
+
+    runs = {"stability": stability, "campbell": campbell}
+    done: dict[str, tuple] = {}
+    for name, fn in runs.items():
+        if args.only and name != args.only:
+            continue
+        walls, cpus = [], []
+        for rep in range(max(1, args.repeat)):
+            full, tf, cf = _timed(lambda fn=fn: fn(system, w, full=True))
+            red, tr, cr = _timed(lambda fn=fn: fn(system, w))
+            walls.append(tf / tr)
+            cpus.append(cf / cr)
+            print(
+                f"{name} run {rep + 1}: full {tf:.1f} s wall / {cf:.1f} s CPU, reduced "
+                f"{tr:.2f} s wall / {cr:.2f} s CPU -> {tf / tr:.1f}x wall, {cf / cr:.1f}x CPU "
+                "(target >= 30x)"
+            )
+        if len(walls) > 1:
+            print(
+                f"{name} over {len(walls)} runs: wall min {min(walls):.1f}x median "
+                f"{np.median(walls):.1f}x, CPU min {min(cpus):.1f}x median {np.median(cpus):.1f}x"
+            )
+        done[name] = (full, red)
+    red = next(iter(done.values()))[1].info["reduction"]
+    print(
+        f"reduced model: {red['coordinates']} of {red['full_dof']} DOF, watched |lambda| <= "
+        f"{red['cutoff_rad_s']:.0f} rad/s; reduction error up to {red['max_reduction_error']:.1e}"
+        f" (removed), left after refinement {red['max_refine_residual']:.1e}"
+    )
+    if "stability" in done:
+        _edges(system, *done["stability"])
+    if "campbell" in done:
+        _lines(*done["campbell"])
+    if args.quick or args.no_cli or args.only:
         return 0
 
     print("CLI end to end (fresh processes):")

@@ -8,6 +8,15 @@ eigenvalue copies collide) the signed square ``q = g^2`` inside and ``-(gap / 2)
 outside (``g`` the growth rate, ``gap`` the frequency distance of the colliding pair),
 which is linear in speed near the edge, so a few evaluations suffice; damped systems use
 the growth rate itself.
+
+Conservative systems take two shortcuts with the same results: grid speeds where no
+eigenvalue of the reduced Hill matrix grows are solved for eigenvalues only
+(:class:`rotorlab.solve.reduced_growth.GrowthOnlyHill`), and ``q`` is evaluated on the
+colliding pair alone (:func:`rotorlab.solve.hill_pair.pair_edge`: the discriminant of the
+two full-order eigenvalues nearest the locking frequency, a banded LU and a few solves per
+evaluation instead of a reduced solve and a refinement of every watched eigenvalue).
+Where a shortcut does not apply (several growing modes at an edge, no convergence, signs
+that disagree with the grid) the general function is used.
 """
 
 from __future__ import annotations
@@ -109,13 +118,14 @@ def _sweep(
     growth_tol: float | None,
     progress: Callable[[int], None] | None,
     opts: dict[str, Any],
+    shortcuts: bool = True,
 ) -> tuple[ReducedSweep, list[SpeedEigen], GrowthOnlyHill | None]:
     """The reduced grid; a conservative system's unchecked speeds are solved for
     eigenvalues only where none grows (:class:`GrowthOnlyHill`, with a threshold not above
     the one the results are judged with: the default's lower bound, or ``growth_tol``)."""
     sw = ReducedSweep(system, **opts)
     fast = None
-    if sw.solver.hamiltonian:
+    if shortcuts and sw.solver.hamiltonian:
         low = 1e-9 * max(_top_frequency(system), 1.0) if growth_tol is None else float(growth_tol)
         fast = GrowthOnlyHill(sw.solver, low)
         sw.solver = fast
@@ -151,6 +161,7 @@ def stability_reduced(
     growth_tol: float | None = None,
     by_mode_ranges: bool = True,
     progress: Callable[[int], None] | None = None,
+    conservative_shortcuts: bool = True,
     **opts: Any,
 ) -> StabilityResult:
     """Unstable speed ranges of a periodic FE system by the reduced sweep, edges on the full model.
@@ -170,6 +181,12 @@ def stability_reduced(
         Strictly increasing speeds [rad/s].
     rpm_tol, growth_tol, by_mode_ranges, progress
         As for :func:`rotorlab.solve.stability`.
+    conservative_shortcuts
+        For a conservative system: grid speeds where no eigenvalue grows are solved for
+        eigenvalues only (:class:`~rotorlab.solve.reduced_growth.GrowthOnlyHill`) and tongue
+        edges are roots of the pair discriminant (:func:`~rotorlab.solve.hill_pair.pair_edge`).
+        False: every speed with eigenvectors and every edge on the general functions
+        (a cross-check).
     **opts
         Options of :class:`ReducedSweep`.
 
@@ -183,7 +200,7 @@ def stability_reduced(
     from rotorlab.solve.critical import critical_speeds
 
     w = speed_grid(speeds_rad_s)
-    sw, eigs, fast = _sweep(system, w, growth_tol, progress, opts)
+    sw, eigs, fast = _sweep(system, w, growth_tol, progress, opts, conservative_shortcuts)
     g = np.array([e.max_growth for e in eigs])
     thr = default_growth_tol(system, eigs) if growth_tol is None else float(growth_tol)
     xtol = 0.1 * float(rpm_tol) * RPM_TO_RAD_S
@@ -197,7 +214,7 @@ def stability_reduced(
             continue
         a, b = float(w[i]), float(w[i + 1])
         inside = eigs[i + 1] if unstable[i + 1] else eigs[i]
-        if sw.solver.hamiltonian:
+        if conservative_shortcuts and sw.solver.hamiltonian:
             U = min(
                 max(int(eigs[i].info["harmonics"]), int(inside.info["harmonics"])) + 1, sw.u_max
             )
