@@ -215,9 +215,8 @@ def stability_reduced(
         a, b = float(w[i]), float(w[i + 1])
         inside = eigs[i + 1] if unstable[i + 1] else eigs[i]
         if conservative_shortcuts and sw.solver.hamiltonian:
-            U = min(
-                max(int(eigs[i].info["harmonics"]), int(inside.info["harmonics"])) + 1, sw.u_max
-            )
+            # one U above the larger of the two grid speeds' (as the general function)
+            U = min(max(int(e.info["harmonics"]) for e in eigs[i : i + 2]) + 1, sw.u_max)
             edge = pair_edge(system, a, b, inside, U, thr, xtol)
             if edge is not None:
                 edge_at[i] = edge.rad_s
