@@ -52,6 +52,10 @@ class HillPair:
         Relative residual of the invariant subspace (what is left).
     converged
         Whether ``residual <= tol`` was reached.
+    axis_offset
+        ``|Re(mu_1 + mu_2)| / 2``: the pair's distance from the imaginary axis (round-off
+        for the two exponents of a conservative system that collide, ``+-g + j w`` or
+        ``j w_a``, ``j w_b``; a growing eigenvalue paired with an unrelated one shows).
     subspace
         Orthonormal basis of the pair's states ``[x; lambda x]`` (``2 n (2U + 1)`` x 2): the
         start at a neighbouring speed.
@@ -65,6 +69,7 @@ class HillPair:
     discriminant: float
     residual: float
     converged: bool
+    axis_offset: float
     subspace: np.ndarray
     steps: int
 
@@ -222,6 +227,7 @@ def hill_pair(
         discriminant=float(disc.real),
         residual=res,
         converged=bool(res <= tol),
+        axis_offset=float(abs((G[0, 0] + G[1, 1]).real) / 2.0),
         subspace=Q,
         steps=steps,
     )
@@ -270,8 +276,10 @@ def pair_edge(
     start. Each evaluation starts from the nearest speed evaluated before (its subspace
     and the mean of its pair as the shift). Returns None, so that the caller uses its
     general edge function, when this is not the case it covers: not exactly one growing
-    eigenvalue at ``inside``, a pair not converged, or a discriminant whose signs at the
-    ends are not those of the grid (growing inside, two imaginary eigenvalues outside).
+    eigenvalue at ``inside``, a pair not converged or not symmetric about the imaginary
+    axis (``axis_offset`` above ``threshold``: not the two colliding exponents), or a
+    discriminant whose signs at the ends are not those of the grid (growing inside, two
+    imaginary eigenvalues outside).
     """
     import scipy.optimize
 
@@ -294,7 +302,7 @@ def pair_edge(
         else:
             sub, sig = start, center
         p = hill_pair(system, om, U, sig, sub)
-        if not p.converged:
+        if not p.converged or p.axis_offset > threshold:
             raise _Failed
         pairs.append(p)
         return p.discriminant

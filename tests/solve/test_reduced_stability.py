@@ -3,6 +3,7 @@ tongue edges on the full-order pair discriminant."""
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from pathlib import Path
 
@@ -41,6 +42,7 @@ def test_pair_is_two_eigenvalues_of_the_dense_full_order_hill_matrix(f1, rpm, gr
     om = rpm * RPM
     p = hill_pair(f1, om, 4, 68.0j)
     assert p.converged and p.residual <= 1e-11
+    assert p.axis_offset < 1e-8  # a conservative pair: symmetric about the imaginary axis
     full = _dense_full_hill(f1, om, 4)
     for mu in p.eigenvalues:
         assert np.min(np.abs(full - mu)) <= 1e-9 * abs(mu)
@@ -106,3 +108,22 @@ def test_edges_on_the_pair_discriminant_equal_those_of_the_full_evaluations(f1):
         ref = rs.stability_reduced(f1, w, conservative_shortcuts=False)
     assert ref.info["pair_edge_evaluations"] == 0 == ref.info["growth_only_speeds"]
     assert edges == pytest.approx(np.ravel(ref.unstable_ranges_rpm), abs=0.003)
+
+
+def test_pair_edge_declines_what_it_does_not_cover(f1):
+    # the general edge function must take over (None) where the grid speed said to be
+    # inside has no growing eigenvalue (a stable speed: nothing to lock on) or where the
+    # pair's signs disagree with the grid's (two stable ends)
+    from rotorlab.solve.hill_pair import pair_edge
+    from rotorlab.solve.reduced_hill import ReducedHill
+
+    solver = ReducedHill.build(f1)
+    a, b = 600.0 * RPM, 607.5 * RPM
+    stable = solver.eigen(b, 3, refine=False)
+    assert pair_edge(f1, a, b, stable, 4, 2e-4, 1e-4) is None
+    inside = solver.eigen(650.0 * RPM, 3, refine=False)
+    grow = np.asarray(inside.eigenvalues)
+    assert np.sum(grow.real > 2e-4) == 1
+    # the growing pair of 650 rpm offered as the inside of a bracket far outside the tongue
+    moved = dataclasses.replace(inside, omega=b)
+    assert pair_edge(f1, a, b, moved, 4, 2e-4, 1e-4) is None
