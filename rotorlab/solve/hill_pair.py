@@ -233,13 +233,8 @@ def hill_pair(
     )
 
 
-@dataclass
-class PairEdge:
-    """A tongue edge found on the pair's discriminant (:func:`pair_edge`)."""
-
-    rad_s: float
-    evaluations: int
-    pairs: list[HillPair]
+class PairFailed(Exception):
+    """The pair discriminant does not apply here (see :class:`PairDiscriminant`)."""
 
 
 def _start_states(e: SpeedEigen, lock: complex, U: int) -> np.ndarray | None:
@@ -258,65 +253,50 @@ def _start_states(e: SpeedEigen, lock: complex, U: int) -> np.ndarray | None:
     return np.vstack([x, x * lam[idx]])
 
 
-def pair_edge(
-    system: PeriodicSystem,
-    a: float,
-    b: float,
-    inside: SpeedEigen,
-    U: int,
-    threshold: float,
-    xtol: float,
-) -> PairEdge | None:
-    """Edge of a conservative system's parametric tongue between grid speeds ``a`` and ``b``
-    [rad/s]: the root of the full-order pair discriminant (:func:`hill_pair`) at U, by
-    :func:`scipy.optimize.brentq` to ``xtol``.
+class PairDiscriminant:
+    """A conservative system's tongue edge function near a growing eigenvalue: ``q(omega)``,
+    the discriminant of the full-order pair (:func:`hill_pair`) at truncation U.
 
-    ``inside`` is the grid result (with eigenvectors) at the unstable end; its single
-    growing eigenvalue (``Re > threshold``) sets the shift, its pair of eigenvectors the
-    start. Each evaluation starts from the nearest speed evaluated before (its subspace
-    and the mean of its pair as the shift). Returns None, so that the caller uses its
-    general edge function, when this is not the case it covers: not exactly one growing
-    eigenvalue at ``inside``, a pair not converged or not symmetric about the imaginary
-    axis (``axis_offset`` above ``threshold``: not the two colliding exponents), or a
-    discriminant whose signs at the ends are not those of the grid (growing inside, two
-    imaginary eigenvalues outside).
+    ``inside`` is a grid result with eigenvectors at an unstable speed; its single growing
+    eigenvalue (``Re > threshold``) sets the shift, its pair of eigenvectors the start.
+    Each evaluation starts from the nearest speed evaluated before (its subspace, and the
+    mean of its pair as the shift). :class:`PairFailed` is raised, so that the caller
+    uses its general edge function, where this does not apply: not exactly one growing
+    eigenvalue at ``inside`` (at construction), a pair not converged, or not symmetric
+    about the imaginary axis (``axis_offset`` above ``threshold``: not the two colliding
+    exponents).
     """
-    import scipy.optimize
 
-    lam = np.asarray(inside.eigenvalues)
-    grow = lam[lam.real > threshold]
-    if grow.size != 1:
-        return None
-    lock = complex(grow[0])
-    center = 1j * lock.imag
-    start = _start_states(inside, lock, U)
-    pairs: list[HillPair] = []
+    def __init__(self, system: PeriodicSystem, inside: SpeedEigen, U: int, threshold: float):
+        lam = np.asarray(inside.eigenvalues)
+        grow = lam[lam.real > threshold]
+        if grow.size != 1:
+            raise PairFailed(f"{grow.size} growing eigenvalues at {inside.omega} rad/s")
+        lock = complex(grow[0])
+        self.system, self.U, self.threshold = system, int(U), float(threshold)
+        self.center = 1j * lock.imag
+        self.start = _start_states(inside, lock, self.U)
+        self.pairs: list[HillPair] = []
 
-    class _Failed(Exception):
-        pass
+    @property
+    def evaluations(self) -> int:
+        return len(self.pairs)
 
-    def q(om: float) -> float:
-        if pairs:
-            near = min(pairs, key=lambda p: abs(p.omega - om))
+    def __call__(self, omega: float) -> float:
+        om = float(omega)
+        for p in self.pairs:
+            if p.omega == om:
+                return p.discriminant
+        if self.pairs:
+            near = min(self.pairs, key=lambda p: abs(p.omega - om))
             sub, sig = near.subspace, near.center
         else:
-            sub, sig = start, center
-        p = hill_pair(system, om, U, sig, sub)
-        if not p.converged or p.axis_offset > threshold:
-            raise _Failed
-        pairs.append(p)
+            sub, sig = self.start, self.center
+        try:
+            p = hill_pair(self.system, om, self.U, sig, sub)
+        except np.linalg.LinAlgError as exc:
+            raise PairFailed(str(exc)) from exc
+        if not p.converged or p.axis_offset > self.threshold:
+            raise PairFailed(f"pair at {om} rad/s: residual {p.residual:.1e}")
+        self.pairs.append(p)
         return p.discriminant
-
-    out_end = b if inside.omega == a else a
-    try:
-        q_in = q(inside.omega)
-        q_out = q(out_end)
-        if not (q_in > 0.0 > q_out):
-            return None
-        fa, fb = (q_in, q_out) if inside.omega == a else (q_out, q_in)
-        x = scipy.optimize.brentq(
-            lambda om: fa if om == a else (fb if om == b else q(om)), a, b, xtol=xtol
-        )
-    except (_Failed, np.linalg.LinAlgError):
-        return None
-    return PairEdge(rad_s=float(x), evaluations=len(pairs), pairs=pairs)

@@ -30,7 +30,7 @@ import scipy.optimize
 
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.grid import ranges_from_mask, speed_grid
-from rotorlab.solve.hill_pair import pair_edge
+from rotorlab.solve.hill_pair import PairDiscriminant, PairFailed
 from rotorlab.solve.mode_ranges import folded_eigenvalues, mode_ranges
 from rotorlab.solve.reduced_growth import GrowthOnlyHill
 from rotorlab.solve.reduced_sweep import ReducedSweep
@@ -87,6 +87,61 @@ class _EdgeFunctions:
         if near.size < 2:
             return -1.0
         return -0.25 * float(two[0] - two[1]) ** 2
+
+
+#: grid intervals an edge search may move into (the reduced model's edges differ from the
+#: full model's by ~0.1 rpm on F.1: on a fine grid a grid speed may lie in between)
+EDGE_STEPS = 2
+
+
+def edge_root(
+    f: Callable[[float], float],
+    w: np.ndarray,
+    i: int,
+    unstable: np.ndarray,
+    xtol: float,
+    *,
+    steps: int = EDGE_STEPS,
+) -> float | None:
+    """Root of a full-order edge function ``f`` (> 0 unstable, <= 0 stable) for the change
+    of stability the grid flags ``unstable`` show between ``w[i]`` and ``w[i + 1]``, by
+    :func:`scipy.optimize.brentq` to ``xtol``.
+
+    Where ``f`` has the same sign at both grid speeds (the reduced model's edge and the
+    full one lie on either side of a grid speed), the bracket moves by up to ``steps``
+    grid intervals: inwards (over grid speeds flagged unstable) when both ends are stable
+    at full order, outwards (over speeds flagged stable) when both are unstable. None
+    when no bracket is found.
+    """
+    up = bool(unstable[i + 1])  # the range lies above the edge
+    j_in, j_out = (i + 1, i) if up else (i, i + 1)
+    d = 1 if up else -1  # from the outside end towards the inside
+    vals: dict[int, float] = {}
+
+    def val(j: int) -> float:
+        if j not in vals:
+            vals[j] = float(f(float(w[j])))
+        return vals[j]
+
+    for _ in range(steps + 1):
+        fi, fo = val(j_in), val(j_out)
+        if fi > 0.0 >= fo:
+            lo, hi = min(j_in, j_out), max(j_in, j_out)
+            # (f memoises: the ends are not evaluated again)
+            return float(scipy.optimize.brentq(f, float(w[lo]), float(w[hi]), xtol=xtol))
+        if fi <= 0.0 and fo <= 0.0:  # the full-order edge lies further inside
+            nxt = j_in + d
+            if not (0 <= nxt < w.size and unstable[nxt]):
+                return None
+            j_in, j_out = nxt, j_in
+        elif fi > 0.0 and fo > 0.0:  # ... further outside
+            nxt = j_out - d
+            if not (0 <= nxt < w.size and not unstable[nxt]):
+                return None
+            j_in, j_out = j_out, nxt
+        else:
+            return None
+    return None
 
 
 def _lock_frequency(e: SpeedEigen, thr: float) -> float:
@@ -212,27 +267,28 @@ def stability_reduced(
     for i in range(w.size - 1):
         if unstable[i] == unstable[i + 1]:
             continue
-        a, b = float(w[i]), float(w[i + 1])
         inside = eigs[i + 1] if unstable[i + 1] else eigs[i]
+        x = None
         if conservative_shortcuts and sw.solver.hamiltonian:
             # one U above the larger of the two grid speeds' (as the general function)
             U = min(max(int(e.info["harmonics"]) for e in eigs[i : i + 2]) + 1, sw.u_max)
-            edge = pair_edge(system, a, b, inside, U, thr, xtol)
-            if edge is not None:
-                edge_at[i] = edge.rad_s
-                pair_evals += edge.evaluations
-                continue
-            pair_fallbacks += 1
-        if undamped:
-            lock = _lock_frequency(fn.at(inside.omega), thr)
-            f = lambda om, lock=lock: fn.collision(om, lock)  # noqa: E731
-        else:
-            f = fn.growth
-        fa, fb = f(a), f(b)
-        if fa * fb > 0:  # the refined values disagree with the grid's: keep the grid's bracket
-            edge_at[i] = 0.5 * (a + b)
-            continue
-        edge_at[i] = float(scipy.optimize.brentq(f, a, b, xtol=xtol))
+            try:
+                pair = PairDiscriminant(system, inside, U, thr)
+                x = edge_root(pair, w, i, unstable, xtol)
+            except PairFailed:
+                x = None
+                pair_fallbacks += 1
+            else:
+                pair_evals += pair.evaluations
+        if x is None:
+            if undamped:
+                lock = _lock_frequency(fn.at(inside.omega), thr)
+                f = lambda om, lock=lock: fn.collision(om, lock)  # noqa: E731
+            else:
+                f = fn.growth
+            x = edge_root(f, w, i, unstable, xtol)
+        # no sign change near the grid's bracket: keep the grid's bracket
+        edge_at[i] = 0.5 * float(w[i] + w[i + 1]) if x is None else x
     ranges, open_ends = ranges_from_mask(w, unstable, edge_at.__getitem__)
     narrow = 0
     if not undamped:

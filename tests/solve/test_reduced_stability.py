@@ -110,20 +110,43 @@ def test_edges_on_the_pair_discriminant_equal_those_of_the_full_evaluations(f1):
     assert edges == pytest.approx(np.ravel(ref.unstable_ranges_rpm), abs=0.003)
 
 
-def test_pair_edge_declines_what_it_does_not_cover(f1):
-    # the general edge function must take over (None) where the grid speed said to be
-    # inside has no growing eigenvalue (a stable speed: nothing to lock on) or where the
-    # pair's signs disagree with the grid's (two stable ends)
-    from rotorlab.solve.hill_pair import pair_edge
+def test_pair_discriminant_declines_what_it_does_not_cover(f1):
+    # the general edge function must take over where the grid speed said to be inside has
+    # no growing eigenvalue (nothing to lock on: PairFailed), and no root is claimed where
+    # the pair fails or its signs disagree with the grid's over the bracket and neighbours
+    # (the growing pair of 650 rpm offered as the inside of a bracket far outside the
+    # tongue: every speed there is stable at full order)
+    from rotorlab.solve.hill_pair import PairDiscriminant, PairFailed
     from rotorlab.solve.reduced_hill import ReducedHill
+    from rotorlab.solve.reduced_stability import edge_root
 
     solver = ReducedHill.build(f1)
-    a, b = 600.0 * RPM, 607.5 * RPM
-    stable = solver.eigen(b, 3, refine=False)
-    assert pair_edge(f1, a, b, stable, 4, 2e-4, 1e-4) is None
+    w = np.arange(590.0, 615.1, 7.5) * RPM
+    with pytest.raises(PairFailed):
+        PairDiscriminant(f1, solver.eigen(w[2], 3, refine=False), 4, 2e-4)
     inside = solver.eigen(650.0 * RPM, 3, refine=False)
-    grow = np.asarray(inside.eigenvalues)
-    assert np.sum(grow.real > 2e-4) == 1
-    # the growing pair of 650 rpm offered as the inside of a bracket far outside the tongue
-    moved = dataclasses.replace(inside, omega=b)
-    assert pair_edge(f1, a, b, moved, 4, 2e-4, 1e-4) is None
+    assert np.sum(np.asarray(inside.eigenvalues).real > 2e-4) == 1
+    q = PairDiscriminant(f1, dataclasses.replace(inside, omega=w[2]), 4, 2e-4)
+    flags = np.array([False, False, True, True])
+    try:
+        root = edge_root(q, w, 1, flags, 1e-4)
+    except PairFailed:  # no converged symmetric pair there: declined as well
+        root = None
+    assert root is None
+
+
+def test_edge_search_moves_to_the_neighbouring_interval_with_the_full_order_sign_change(f1):
+    # on a 0.25 rpm grid the reduced model's first tongue edge (635.51 rpm) and the full
+    # one (635.451) lie on either side of 635.5 rpm: the grid's bracket 635.5-635.75 has
+    # no full-order sign change (before: its midpoint 635.625 was reported, 0.17 rpm off);
+    # the search moves one interval down and finds the full-order edge (bisection 635.4508
+    # at auto U) to 0.005 rpm
+    from rotorlab.solve import stability
+
+    w = np.arange(634.0, 637.01, 0.25) * RPM
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        st = stability(f1, w)
+    assert "reduction" in st.info
+    lo = st.unstable_ranges_rpm[0][0]
+    assert lo == pytest.approx(635.4508, abs=0.005)
