@@ -14,7 +14,9 @@ stability command and F.2 on the F.9 bearings (analysis/models/f2_uniform_visco.
 100 DOF) ``stability`` and ``campbell`` on 200 speeds; its full-path baseline is timed
 on a few speeds and scaled to 200 (``--f2-full``: all 200, very slow).
 
-Run: ``python benchmarks/bench_reduced_sweep.py [--quick] [--f2-full]``
+Run: ``python benchmarks/bench_reduced_sweep.py [--quick] [--f2-full] [--no-cli]
+[--only stability|campbell] [--repeat N]`` (``--repeat``: each full/reduced pair timed N
+times, the ratios' min and median printed; the machine may be shared).
 """
 
 from __future__ import annotations
