@@ -12,11 +12,13 @@ the growth rate itself.
 Conservative systems take two shortcuts with the same results: grid speeds where no
 eigenvalue of the reduced Hill matrix grows are solved for eigenvalues only
 (:class:`rotorlab.solve.reduced_growth.GrowthOnlyHill`), and ``q`` is evaluated on the
-colliding pair alone (:func:`rotorlab.solve.hill_pair.pair_edge`: the discriminant of the
-two full-order eigenvalues nearest the locking frequency, a banded LU and a few solves per
-evaluation instead of a reduced solve and a refinement of every watched eigenvalue).
-Where a shortcut does not apply (several growing modes at an edge, no convergence, signs
-that disagree with the grid) the general function is used.
+colliding pair alone (:class:`rotorlab.solve.hill_pair.PairDiscriminant`: the
+discriminant of the two full-order eigenvalues nearest the locking frequency, a banded LU
+and a few solves per evaluation instead of a reduced solve and a refinement of every
+watched eigenvalue). Where a shortcut does not apply (several growing modes at an edge,
+no convergence, no sign change near the grid's bracket) the general function is used.
+Where the edge function has one sign over the grid's bracket, the bracket moves to a
+neighbouring grid interval (:func:`edge_root`).
 """
 
 from __future__ import annotations
@@ -239,7 +241,8 @@ def stability_reduced(
     conservative_shortcuts
         For a conservative system: grid speeds where no eigenvalue grows are solved for
         eigenvalues only (:class:`~rotorlab.solve.reduced_growth.GrowthOnlyHill`) and tongue
-        edges are roots of the pair discriminant (:func:`~rotorlab.solve.hill_pair.pair_edge`).
+        edges are roots of the pair discriminant
+        (:class:`~rotorlab.solve.hill_pair.PairDiscriminant`).
         False: every speed with eigenvectors and every edge on the general functions
         (a cross-check).
     **opts
@@ -272,14 +275,14 @@ def stability_reduced(
         if conservative_shortcuts and sw.solver.hamiltonian:
             # one U above the larger of the two grid speeds' (as the general function)
             U = min(max(int(e.info["harmonics"]) for e in eigs[i : i + 2]) + 1, sw.u_max)
+            pair = None
             try:
                 pair = PairDiscriminant(system, inside, U, thr)
                 x = edge_root(pair, w, i, unstable, xtol)
             except PairFailed:
                 x = None
-                pair_fallbacks += 1
-            else:
-                pair_evals += pair.evaluations
+            pair_evals += 0 if pair is None else pair.evaluations
+            pair_fallbacks += x is None
         if x is None:
             if undamped:
                 lock = _lock_frequency(fn.at(inside.omega), thr)
