@@ -8,6 +8,17 @@ eigenvalue copies collide) the signed square ``q = g^2`` inside and ``-(gap / 2)
 outside (``g`` the growth rate, ``gap`` the frequency distance of the colliding pair),
 which is linear in speed near the edge, so a few evaluations suffice; damped systems use
 the growth rate itself.
+
+Conservative systems take two shortcuts with the same results: grid speeds where no
+eigenvalue of the reduced Hill matrix grows are solved for eigenvalues only
+(:class:`rotorlab.solve.reduced_growth.GrowthOnlyHill`), and ``q`` is evaluated on the
+colliding pair alone (:class:`rotorlab.solve.hill_pair.PairDiscriminant`: the
+discriminant of the two full-order eigenvalues nearest the locking frequency, a banded LU
+and a few solves per evaluation instead of a reduced solve and a refinement of every
+watched eigenvalue). Where a shortcut does not apply (several growing modes at an edge,
+no convergence, no sign change near the grid's bracket) the general function is used.
+Where the edge function has one sign over the grid's bracket, the bracket moves to a
+neighbouring grid interval (:func:`edge_root`).
 """
 
 from __future__ import annotations
@@ -21,7 +32,9 @@ import scipy.optimize
 
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.grid import ranges_from_mask, speed_grid
+from rotorlab.solve.hill_pair import PairDiscriminant, PairFailed
 from rotorlab.solve.mode_ranges import folded_eigenvalues, mode_ranges
+from rotorlab.solve.reduced_growth import GrowthOnlyHill
 from rotorlab.solve.reduced_sweep import ReducedSweep
 from rotorlab.solve.results import StabilityResult
 from rotorlab.solve.speed_results import SpeedEigen
@@ -78,21 +91,105 @@ class _EdgeFunctions:
         return -0.25 * float(two[0] - two[1]) ** 2
 
 
+#: grid intervals an edge search may move into (the reduced model's edges differ from the
+#: full model's by ~0.1 rpm on F.1: on a fine grid a grid speed may lie in between)
+EDGE_STEPS = 2
+
+
+def edge_root(
+    f: Callable[[float], float],
+    w: np.ndarray,
+    i: int,
+    unstable: np.ndarray,
+    xtol: float,
+    *,
+    steps: int = EDGE_STEPS,
+) -> float | None:
+    """Root of a full-order edge function ``f`` (> 0 unstable, <= 0 stable) for the change
+    of stability the grid flags ``unstable`` show between ``w[i]`` and ``w[i + 1]``, by
+    :func:`scipy.optimize.brentq` to ``xtol``.
+
+    Where ``f`` has the same sign at both grid speeds (the reduced model's edge and the
+    full one lie on either side of a grid speed), the bracket moves by up to ``steps``
+    grid intervals: inwards (over grid speeds flagged unstable) when both ends are stable
+    at full order, outwards (over speeds flagged stable) when both are unstable. None
+    when no bracket is found.
+    """
+    up = bool(unstable[i + 1])  # the range lies above the edge
+    j_in, j_out = (i + 1, i) if up else (i, i + 1)
+    d = 1 if up else -1  # from the outside end towards the inside
+    vals: dict[int, float] = {}
+
+    def val(j: int) -> float:
+        if j not in vals:
+            vals[j] = float(f(float(w[j])))
+        return vals[j]
+
+    for _ in range(steps + 1):
+        fi, fo = val(j_in), val(j_out)
+        if fi > 0.0 >= fo:
+            lo, hi = min(j_in, j_out), max(j_in, j_out)
+            # (f memoises: the ends are not evaluated again)
+            return float(scipy.optimize.brentq(f, float(w[lo]), float(w[hi]), xtol=xtol))
+        if fi <= 0.0 and fo <= 0.0:  # the full-order edge lies further inside
+            nxt = j_in + d
+            if not (0 <= nxt < w.size and unstable[nxt]):
+                return None
+            j_in, j_out = nxt, j_in
+        elif fi > 0.0 and fo > 0.0:  # ... further outside
+            nxt = j_out - d
+            if not (0 <= nxt < w.size and not unstable[nxt]):
+                return None
+            j_in, j_out = j_out, nxt
+        else:
+            return None
+    return None
+
+
 def _lock_frequency(e: SpeedEigen, thr: float) -> float:
     lam = np.asarray(e.eigenvalues)
     grow = lam[lam.real > thr]
     return float(np.abs(grow[np.argmax(grow.real)].imag)) if grow.size else 0.0
 
 
+def _top_frequency(system: PeriodicSystem) -> float:
+    """The full model's highest averaged natural frequency [rad/s]."""
+    m0 = np.real(system.M.terms[(0, 0)])
+    k0 = np.real(system.K.terms[(0, 0)])
+    return float(np.sqrt(max(scipy.linalg.eigvalsh(0.5 * (k0 + k0.T), 0.5 * (m0 + m0.T))[-1], 0.0)))
+
+
 def default_growth_tol(system: PeriodicSystem, eigs: list[SpeedEigen]) -> float:
     """``1e-9 * max |Lambda|`` as the full path's default, with the full model's highest
     averaged natural frequency in the maximum (the reduced sweep computes only the
     eigenvalues below its cutoff)."""
-    m0 = np.real(system.M.terms[(0, 0)])
-    k0 = np.real(system.K.terms[(0, 0)])
-    top = float(np.sqrt(max(scipy.linalg.eigvalsh(0.5 * (k0 + k0.T), 0.5 * (m0 + m0.T))[-1], 0.0)))
-    scale = max([top] + [float(np.max(np.abs(e.eigenvalues), initial=0.0)) for e in eigs])
+    scale = max(
+        [_top_frequency(system)] + [float(np.max(np.abs(e.eigenvalues), initial=0.0)) for e in eigs]
+    )
     return 1e-9 * max(scale, 1.0)
+
+
+def _sweep(
+    system: PeriodicSystem,
+    w: np.ndarray,
+    growth_tol: float | None,
+    progress: Callable[[int], None] | None,
+    opts: dict[str, Any],
+    shortcuts: bool = True,
+) -> tuple[ReducedSweep, list[SpeedEigen], GrowthOnlyHill | None]:
+    """The reduced grid; a conservative system's unchecked speeds are solved for
+    eigenvalues only where none grows (:class:`GrowthOnlyHill`, with a threshold not above
+    the one the results are judged with: the default's lower bound, or ``growth_tol``)."""
+    sw = ReducedSweep(system, **opts)
+    fast = None
+    if shortcuts and sw.solver.hamiltonian:
+        low = 1e-9 * max(_top_frequency(system), 1.0) if growth_tol is None else float(growth_tol)
+        fast = GrowthOnlyHill(sw.solver, low)
+        sw.solver = fast
+    eigs = sw.grid(w, progress)
+    if fast is not None:
+        sw.solver = fast.solver
+    return sw, eigs, fast
 
 
 def unstable_flags_reduced(
@@ -108,8 +205,7 @@ def unstable_flags_reduced(
     reduction summary (``info["reduction"]`` of the other results).
     """
     w = speed_grid(speeds_rad_s)
-    sw = ReducedSweep(system, **opts)
-    eigs = sw.grid(w, progress)
+    sw, eigs, _ = _sweep(system, w, None, progress, opts)
     thr = default_growth_tol(system, eigs)
     return np.array([e.max_growth > thr for e in eigs]), thr, sw.summary(eigs)
 
@@ -122,6 +218,7 @@ def stability_reduced(
     growth_tol: float | None = None,
     by_mode_ranges: bool = True,
     progress: Callable[[int], None] | None = None,
+    conservative_shortcuts: bool = True,
     **opts: Any,
 ) -> StabilityResult:
     """Unstable speed ranges of a periodic FE system by the reduced sweep, edges on the full model.
@@ -141,6 +238,13 @@ def stability_reduced(
         Strictly increasing speeds [rad/s].
     rpm_tol, growth_tol, by_mode_ranges, progress
         As for :func:`rotorlab.solve.stability`.
+    conservative_shortcuts
+        For a conservative system: grid speeds where no eigenvalue grows are solved for
+        eigenvalues only (:class:`~rotorlab.solve.reduced_growth.GrowthOnlyHill`) and tongue
+        edges are roots of the pair discriminant
+        (:class:`~rotorlab.solve.hill_pair.PairDiscriminant`).
+        False: every speed with eigenvectors and every edge on the general functions
+        (a cross-check).
     **opts
         Options of :class:`ReducedSweep`.
 
@@ -154,8 +258,7 @@ def stability_reduced(
     from rotorlab.solve.critical import critical_speeds
 
     w = speed_grid(speeds_rad_s)
-    sw = ReducedSweep(system, **opts)
-    eigs = sw.grid(w, progress)
+    sw, eigs, fast = _sweep(system, w, growth_tol, progress, opts, conservative_shortcuts)
     g = np.array([e.max_growth for e in eigs])
     thr = default_growth_tol(system, eigs) if growth_tol is None else float(growth_tol)
     xtol = 0.1 * float(rpm_tol) * RPM_TO_RAD_S
@@ -163,21 +266,32 @@ def stability_reduced(
     undamped = is_undamped(system)
     unstable = g > thr
     edge_at: dict[int, float] = {}
+    pair_evals = pair_fallbacks = 0
     for i in range(w.size - 1):
         if unstable[i] == unstable[i + 1]:
             continue
-        a, b = float(w[i]), float(w[i + 1])
-        if undamped:
-            inside = eigs[i + 1] if unstable[i + 1] else eigs[i]
-            lock = _lock_frequency(fn.at(inside.omega), thr)
-            f = lambda om, lock=lock: fn.collision(om, lock)  # noqa: E731
-        else:
-            f = fn.growth
-        fa, fb = f(a), f(b)
-        if fa * fb > 0:  # the refined values disagree with the grid's: keep the grid's bracket
-            edge_at[i] = 0.5 * (a + b)
-            continue
-        edge_at[i] = float(scipy.optimize.brentq(f, a, b, xtol=xtol))
+        inside = eigs[i + 1] if unstable[i + 1] else eigs[i]
+        x = None
+        if conservative_shortcuts and sw.solver.hamiltonian:
+            # one U above the larger of the two grid speeds' (as the general function)
+            U = min(max(int(e.info["harmonics"]) for e in eigs[i : i + 2]) + 1, sw.u_max)
+            pair = None
+            try:
+                pair = PairDiscriminant(system, inside, U, thr)
+                x = edge_root(pair, w, i, unstable, xtol)
+            except PairFailed:
+                x = None
+            pair_evals += 0 if pair is None else pair.evaluations
+            pair_fallbacks += x is None
+        if x is None:
+            if undamped:
+                lock = _lock_frequency(fn.at(inside.omega), thr)
+                f = lambda om, lock=lock: fn.collision(om, lock)  # noqa: E731
+            else:
+                f = fn.growth
+            x = edge_root(f, w, i, unstable, xtol)
+        # no sign change near the grid's bracket: keep the grid's bracket
+        edge_at[i] = 0.5 * float(w[i] + w[i + 1]) if x is None else x
     ranges, open_ends = ranges_from_mask(w, unstable, edge_at.__getitem__)
     narrow = 0
     if not undamped:
@@ -233,7 +347,10 @@ def stability_reduced(
             + "; undamped tongues between grid speeds need the full path (--full --tongues)"
         ),
         info={
-            "refine_evaluations": fn.evaluations,
+            "refine_evaluations": fn.evaluations + pair_evals,
+            "pair_edge_evaluations": pair_evals,
+            "pair_edge_fallbacks": pair_fallbacks,
+            "growth_only_speeds": 0 if fast is None else fast.growth_only,
             "narrow_ranges_found": narrow,
             "tongues_found": 0,
             "harmonics": "auto",
