@@ -24,6 +24,7 @@ not only estimated; its size (the total Newton correction) and the last Newton s
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,6 +33,7 @@ from scipy.linalg.lapack import zgbtrf, zgbtrs
 
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.hill_eigenproblem import hill_eig, hill_eigenproblem
+from rotorlab.solve.reduced_truncation import boundary_share, pad_blocks, selection_harmonics
 from rotorlab.solve.reduction import Reduction, reduce_system
 from rotorlab.solve.speed_results import SpeedEigen
 
@@ -141,6 +143,7 @@ class ReducedHill:
         u_max: int,
         check: bool = True,
         refine: bool = False,
+        guess: Callable[[complex], int] | None = None,
     ) -> tuple[SpeedEigen, int]:
         """:meth:`eigen` at the smallest U >= ``start`` that passes the full-order
         truncation check (:meth:`truncation_error` <= ``tol``), capped at ``u_max``.
@@ -148,14 +151,16 @@ class ReducedHill:
         Returns the result (``info["converged"]``, ``info["convergence_error"]``) and the
         U to start the next speed with (one lower when the check passed by a factor 100).
         With ``check=False`` the result at ``start`` is returned unchecked (``converged``
-        None), refined on the full model only with ``refine=True``.
+        None), refined on the full model only with ``refine=True`` (then at the per-eigenvalue
+        truncations ``guess`` gives, see :meth:`eigen`).
         """
         U = int(min(max(start, 1), u_max))
         while True:
-            e = self.eigen(omega, U, refine=check or refine)
             if not check:
+                e = self.eigen(omega, U, refine=refine, guess=guess)
                 e.info["converged"], e.info["convergence_error"] = None, None
                 return e, U
+            e = self.eigen(omega, U, refine=True)
             err = self.truncation_error(e)
             if err <= tol or U >= u_max:
                 break
@@ -307,7 +312,6 @@ class ReducedHill:
         return lam, x, float(total), float(step)
 
     @staticmethod
-    @staticmethod
     def _iterate(op: dict, lam: complex, x0: np.ndarray, scale: float, tol: float):
         # every vector in the band order (x_band = x[perm]); back at the end (x = x_band[pos])
         bw, perm, pos, N = op["bw"], op["perm"], op["pos"], op["N"]
@@ -347,7 +351,14 @@ class ReducedHill:
 
     # ---------------------------------------------------------------- one speed
 
-    def eigen(self, omega: float, U: int, *, refine: bool = True) -> SpeedEigen:
+    def eigen(
+        self,
+        omega: float,
+        U: int,
+        *,
+        refine: bool = True,
+        guess: Callable[[complex], int] | None = None,
+    ) -> SpeedEigen:
         """Watched basic eigenvalues at ``omega`` and truncation ``U``, refined on the full model.
 
         Returns a :class:`SpeedEigen` in the format of :func:`rotorlab.solve.hill.eigen_hill`
@@ -356,6 +367,12 @@ class ReducedHill:
         the reduced model's error), ``refine_residual`` (largest last Newton step) and
         ``cutoff_margin`` (smallest relative distance of a basic reduced eigenvalue's
         modulus to the cutoff).
+
+        ``guess`` (with ``refine``): the truncation ``U_m >= U`` at which each selected
+        eigenvalue (given its reduced value) is refined (its start padded with zero
+        blocks); the blocks are then padded to the largest ``U_m``, which becomes
+        ``info["harmonics"]``, with ``info["mode_harmonics"]`` per eigenvalue and
+        ``info["selection_harmonics"] = U``.
         """
         omega = float(omega)
         rs = self.reduction.system
@@ -376,19 +393,24 @@ class ReducedHill:
         V = self.reduction.basis
         reduced = lam[idx]
         out = np.empty(idx.size, dtype=complex)
-        full_blocks = np.empty((nb, n, idx.size), dtype=complex)
+        um = np.full(idx.size, U, dtype=int)
+        if refine and guess is not None:
+            um = np.maximum(np.array([int(guess(lam[i])) for i in idx], dtype=int), U)
+        ut = int(np.max(um, initial=U))
+        full_blocks = np.zeros((2 * ut + 1, n, idx.size), dtype=complex)
         red_err = 0.0
         resid = 0.0
         for a, i in enumerate(idx):
-            x0 = (blocks[:, :, i] @ V.T).reshape(-1)
+            x0 = pad_blocks(blocks[:, :, i] @ V.T, int(um[a]))
             if refine:
-                li, xi, tot, stp = self.refine(omega, U, lam[i], x0)
+                li, xi, tot, stp = self.refine(omega, int(um[a]), lam[i], x0.reshape(-1))
                 red_err, resid = max(red_err, tot), max(resid, stp)
             else:
                 li, xi = lam[i], x0
             out[a] = li
-            full_blocks[:, :, a] = xi.reshape(nb, n)
-        res = self._result(omega, U, out, full_blocks, reduced=reduced)
+            full_blocks[:, :, a] = pad_blocks(xi.reshape(-1, n), ut)
+        res = self.assemble(omega, ut, out, full_blocks, reduced=reduced, mode_harmonics=um)
+        res.info["selection_harmonics"] = int(U)
         res.info.update(
             reduction_error=red_err,
             refine_residual=resid,
@@ -399,7 +421,13 @@ class ReducedHill:
         return res
 
     def continued(
-        self, omega: float, U: int, prev: SpeedEigen, before: SpeedEigen | None = None
+        self,
+        omega: float,
+        U: int,
+        prev: SpeedEigen,
+        before: SpeedEigen | None = None,
+        *,
+        boundary_limit: float | None = None,
     ) -> SpeedEigen | None:
         """The refined eigenpairs of a neighbouring speed continued to ``omega`` (same U).
 
@@ -414,20 +442,26 @@ class ReducedHill:
         an eigenvector's second-largest harmonic block holds ``CONTINUE_TIE`` of the
         largest one's modal energy or more (another harmonic copy could be selected: near
         a parametric tongue, or for modes far above the harmonic window).
+
+        ``U`` is the selection truncation (``info["selection_harmonics"]``); each eigenpair
+        is refined at its own ``info["mode_harmonics"]``. With ``boundary_limit``, also
+        None where a refined eigenvector holds more than that share of its energy in an
+        outermost harmonic block (:func:`boundary_share`: it needs a larger truncation).
         """
         omega = float(omega)
-        if int(prev.info["harmonics"]) != U or "blocks" not in prev.info:
+        if selection_harmonics(prev) != U or "blocks" not in prev.info:
             return None
         if not prev.info.get("cutoff_margin", 0.0) > CONTINUE_CUTOFF_MARGIN:
             return None
         lam0 = np.asarray(prev.eigenvalues, dtype=complex)
         xb = prev.info["blocks"]
-        if not self._untied(xb, U):
+        ut = (xb.shape[0] - 1) // 2  # blocks padded to the largest per-eigenvalue U
+        if not self._untied(xb, ut):
             return None
         pred = lam0.copy()
         if (
             before is not None
-            and int(before.info["harmonics"]) == U
+            and selection_harmonics(before) == U
             and np.size(before.eigenvalues) == lam0.size
             and before.omega != prev.omega
         ):
@@ -436,18 +470,24 @@ class ReducedHill:
             if np.unique(near).size == lam0.size:  # one-to-one: extrapolate
                 pred = lam0 + (lam0 - lb[near]) * (omega - prev.omega) / (prev.omega - before.omega)
         n = self.system.ndof
-        nb = 2 * U + 1
+        um = np.asarray(prev.info.get("mode_harmonics", np.full(lam0.size, ut)), dtype=int)
         out = np.empty(lam0.size, dtype=complex)
-        full_blocks = np.empty((nb, n, lam0.size), dtype=complex)
+        full_blocks = np.zeros_like(xb)
         resid = 0.0
+        shares = np.zeros(lam0.size)
         for a in range(lam0.size):
             others = np.delete(pred, a)
             room = 0.3 * min(float(np.min(np.abs(others - pred[a]), initial=np.inf)), 2.0 * omega)
-            li, xi, _, stp = self.refine(omega, U, pred[a], xb[:, :, a].reshape(-1))
+            x0 = pad_blocks(xb[:, :, a], int(um[a])).reshape(-1)
+            li, xi, _, stp = self.refine(omega, int(um[a]), pred[a], x0)
             if not stp <= REFINE_TOL or abs(li - pred[a]) > room:
                 return None
+            xi = xi.reshape(-1, n)
+            shares[a] = boundary_share(xi)
+            if boundary_limit is not None and shares[a] > boundary_limit:
+                return None  # this eigenpair needs a larger truncation
             out[a], resid = li, max(resid, stp)
-            full_blocks[:, :, a] = xi.reshape(nb, n)
+            full_blocks[:, :, a] = pad_blocks(xi, ut)
         scale = np.maximum(np.abs(out), omega)
         if np.any(out.imag < -1e-9 * np.abs(out)) or np.any(
             np.abs(out) > (1.0 - CONTINUE_CUTOFF_MARGIN) * self.cutoff_rad_s
@@ -457,9 +497,12 @@ class ReducedHill:
             gap = np.abs(out[:, None] - out[None, :]) + np.diag(np.full(out.size, np.inf))
             if np.any(np.min(gap, axis=1) <= 1e-6 * scale):
                 return None
-        if not self._untied(full_blocks, U):
+        if not self._untied(full_blocks, ut):
             return None
-        res = self._result(omega, U, out, full_blocks, reduced=None)
+        res = self.assemble(
+            omega, ut, out, full_blocks, reduced=None, mode_harmonics=um, boundary=shares
+        )
+        res.info["selection_harmonics"] = int(U)
         res.info.update(
             reduction_error=prev.info["reduction_error"],
             refine_residual=resid,
@@ -487,7 +530,7 @@ class ReducedHill:
         srt = np.sort(em, axis=0)
         return bool(np.all(np.argmax(em, axis=0) == U) and np.all(srt[-2] < CONTINUE_TIE * srt[-1]))
 
-    def _result(
+    def assemble(
         self,
         omega: float,
         U: int,
@@ -495,8 +538,14 @@ class ReducedHill:
         full_blocks: np.ndarray,
         *,
         reduced: np.ndarray | None,
+        mode_harmonics: np.ndarray | None = None,
+        boundary: np.ndarray | None = None,
     ) -> SpeedEigen:
-        """A :class:`SpeedEigen` of the (refined) eigenpairs, sorted as :meth:`eigen`'s."""
+        """A :class:`SpeedEigen` of the (refined) eigenpairs, sorted as :meth:`eigen`'s.
+
+        ``full_blocks``: ``(2U + 1, n, k)`` displacement blocks (zero-padded beyond each
+        eigenpair's own truncation ``mode_harmonics``, default ``U``); ``boundary``: each
+        one's outermost-block energy share (``info["boundary_share"]``)."""
         en = np.sum(np.abs(full_blocks) ** 2, axis=1)
         tot_en = en.sum(axis=0)
         en = en / np.where(tot_en > 0, tot_en, 1.0)
@@ -514,7 +563,14 @@ class ReducedHill:
             "blocks": full_blocks,
             "n_coordinates": int(self.reduction.system.ndof),
             "cutoff_rad_s": self.cutoff_rad_s,
+            "mode_harmonics": (
+                np.full(out.size, int(U), dtype=int)
+                if mode_harmonics is None
+                else np.asarray(mode_harmonics, dtype=int)[order]
+            ),
         }
+        if boundary is not None:
+            info["boundary_share"] = np.asarray(boundary, dtype=float)[order]
         if reduced is not None:
             info["reduced_eigenvalues"] = reduced[order]
         return SpeedEigen(

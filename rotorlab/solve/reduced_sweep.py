@@ -31,6 +31,12 @@ from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.grid import speed_grid
 from rotorlab.solve.reduced_hill import DEFAULT_MODES, ReducedHill
+from rotorlab.solve.reduced_truncation import (
+    BOUNDARY_LIMIT,
+    converge_modes,
+    harmonics_guess,
+    selection_harmonics,
+)
 from rotorlab.solve.results import CampbellResult
 from rotorlab.solve.speed_results import SpeedEigen
 from rotorlab.units import RAD_S_TO_RPM
@@ -54,6 +60,7 @@ _KNOWN = {
     "check_every",
     "start_harmonics",
     "continuation",
+    "mode_truncation",
 }
 
 
@@ -137,6 +144,13 @@ class ReducedSweep:
         the set of eigenvalues could change). At the next reduced solve the continuation
         is compared with it; if the sets differ, the continued speeds since the last
         reduced solve are solved again by the reduced model.
+    mode_truncation
+        When every speed is refined (Campbell): each eigenvalue at its own truncation
+        (:func:`rotorlab.solve.reduced_truncation.converge_modes`: its eigenvector's
+        outermost harmonic blocks hold at most ``BOUNDARY_LIMIT`` of its energy, and at
+        the check speeds it changes by at most ``tol`` from ``U_m`` to ``U_m + 1``);
+        eigenvalues not converged by ``u_max`` are not reported. False: every eigenvalue
+        at the speed's U (converged inside the harmonic window only, like the full path).
     """
 
     def __init__(
@@ -150,6 +164,7 @@ class ReducedSweep:
         check_every: int = CHECK_EVERY,
         start_harmonics: int | None = None,
         continuation: bool = True,
+        mode_truncation: bool = True,
     ) -> None:
         if system.frame != "fixed" or not system.is_periodic:
             raise SolverError(
@@ -162,6 +177,8 @@ class ReducedSweep:
         self.check_every = max(1, int(check_every))
         self.start = 2 if start_harmonics is None else int(start_harmonics)
         self.continuation = bool(continuation)
+        self.mode_truncation = bool(mode_truncation)
+        self.per_mode = False  # set by grid(): per-eigenvalue truncation in this run
         self.unconverged: list[float] = []
         self.recomputed = 0
 
@@ -171,7 +188,21 @@ class ReducedSweep:
         if not prev.info.get("refined") or prev.omega == 0.0:
             return None
         before = out[-2] if len(out) > 1 and out[-2].info.get("refined") else None
-        return self.solver.continued(om, U, prev, before)
+        limit = BOUNDARY_LIMIT if self.per_mode else None
+        return self.solver.continued(om, U, prev, before, boundary_limit=limit)
+
+    def _solve(
+        self, om: float, U: int, *, check: bool, refine: bool, prev: SpeedEigen | None
+    ) -> tuple[SpeedEigen, int]:
+        """The reduced solve at ``om`` (:meth:`ReducedHill.eigen_converged`), then, with
+        per-eigenvalue truncation, each eigenvalue at its own converged truncation."""
+        guess = harmonics_guess(prev, U) if self.per_mode else None
+        e, nxt = self.solver.eigen_converged(
+            om, U, tol=self.tol, u_max=self.u_max, check=check, refine=refine, guess=guess
+        )
+        if self.per_mode:
+            e = converge_modes(self.solver, e, tol=self.tol, u_max=self.u_max, measure=check)
+        return e, nxt
 
     def _agrees(self, om: float, e: SpeedEigen, out: list[SpeedEigen]) -> bool:
         """Whether the reduced solve ``e`` at ``om`` selected the set the continuation
@@ -225,6 +256,7 @@ class ReducedSweep:
         # about as much as the reduced solve it saves when the values are not needed)
         cont = self.continuation and refine_all
         refine = refine_all
+        self.per_mode = self.mode_truncation and refine_all
         for i, om in enumerate(w):
             if om == 0.0:
                 out.append(_standstill(self.solver))
@@ -234,7 +266,7 @@ class ReducedSweep:
                 continue
             prev = out[-1] if out else None
             check = i - last_check >= self.check_every or U != (
-                prev.info["harmonics"] if prev else None
+                selection_harmonics(prev) if prev else None
             )
             e = None
             if cont and not check and prev is not None:
@@ -243,9 +275,7 @@ class ReducedSweep:
                 e.info["converged"], e.info["convergence_error"] = None, None
                 since.append(i)
             else:
-                e, U = self.solver.eigen_converged(
-                    float(om), U, tol=self.tol, u_max=self.u_max, check=check, refine=refine
-                )
+                e, U = self._solve(float(om), U, check=check, refine=refine, prev=prev)
                 if check:
                     last_check = i
                     if not e.info["converged"]:
@@ -254,16 +284,10 @@ class ReducedSweep:
                     # the reduced solve selected another set than the continuation carried:
                     # the continued speeds since the last reduced solve are solved again
                     for j in since:
-                        Uj = int(out[j].info["harmonics"])
-                        r, _ = self.solver.eigen_converged(
-                            float(w[j]),
-                            Uj,
-                            tol=self.tol,
-                            u_max=self.u_max,
-                            check=False,
-                            refine=refine,
+                        Uj = selection_harmonics(out[j])
+                        out[j], _ = self._solve(
+                            float(w[j]), Uj, check=False, refine=refine, prev=out[j - 1]
                         )
-                        out[j] = r
                     self.recomputed += len(since)
                 since = []
             out.append(e)
