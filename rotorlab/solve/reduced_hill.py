@@ -109,13 +109,14 @@ class ReducedHill:
         A, B = hill_eigenproblem(self.reduction.system, omega, U)
         return hill_eig(A, B, U, vectors=vectors)
 
-    def truncation_error(self, e: SpeedEigen) -> float:
+    def truncation_error(self, e: SpeedEigen, *, checked: list | None = None) -> float:
         """Full-order truncation check of a refined result at U.
 
         Each eigenpair inside the harmonic window ``|lambda| <= 4 Omega (U + 1)`` (the
         window of :func:`rotorlab.solve.hill.eigen_hill`'s test; at least the lowest
         eigenvalue) is refined again at U + 1 (its vector padded with zero blocks); the
-        largest relative change is returned.
+        largest relative change is returned. ``checked``: a list that receives the refined
+        pairs at U + 1 (per eigenvalue, None outside the window).
         """
         U = int(e.info["harmonics"])
         n = self.system.ndof
@@ -125,13 +126,17 @@ class ReducedHill:
             return 0.0
         window = max(WINDOW_FACTOR * 2.0 * e.omega * (U + 1), float(np.min(np.abs(lam_all))))
         err = 0.0
+        found: list = [None] * lam_all.size
         for a, lam in enumerate(lam_all):
             if abs(lam) > window:
                 continue
             x = np.zeros((2 * U + 3, n), dtype=complex)
             x[1:-1] = blocks[:, :, a]
-            lam1, _, _, _ = self.refine(e.omega, U + 1, lam, x.reshape(-1))
+            lam1, x1, _, _ = self.refine(e.omega, U + 1, lam, x.reshape(-1))
+            found[a] = (lam1, x1.reshape(2 * U + 3, n))
             err = max(err, abs(lam1 - lam) / max(abs(lam1), e.omega, 1e-300))
+        if checked is not None:
+            checked[:] = found
         return float(err)
 
     def eigen_converged(
@@ -144,6 +149,7 @@ class ReducedHill:
         check: bool = True,
         refine: bool = False,
         guess: Callable[[complex], int] | None = None,
+        checked: list | None = None,
     ) -> tuple[SpeedEigen, int]:
         """:meth:`eigen` at the smallest U >= ``start`` that passes the full-order
         truncation check (:meth:`truncation_error` <= ``tol``), capped at ``u_max``.
@@ -152,7 +158,8 @@ class ReducedHill:
         U to start the next speed with (one lower when the check passed by a factor 100).
         With ``check=False`` the result at ``start`` is returned unchecked (``converged``
         None), refined on the full model only with ``refine=True`` (then at the per-eigenvalue
-        truncations ``guess`` gives, see :meth:`eigen`).
+        truncations ``guess`` gives, see :meth:`eigen`). ``checked`` receives the last
+        check's refined pairs at U + 1 (:meth:`truncation_error`).
         """
         U = int(min(max(start, 1), u_max))
         while True:
@@ -161,7 +168,7 @@ class ReducedHill:
                 e.info["converged"], e.info["convergence_error"] = None, None
                 return e, U
             e = self.eigen(omega, U, refine=True)
-            err = self.truncation_error(e)
+            err = self.truncation_error(e, checked=checked)
             if err <= tol or U >= u_max:
                 break
             U += 1
@@ -243,13 +250,16 @@ class ReducedHill:
         return pat
 
     def _operator(self, omega: float, U: int) -> dict:
-        key = (float(omega), int(U))
+        key = ("op", float(omega), int(U))
         op = self._ops.get(key)
         if op is not None:
             return op
         pat = self._pattern(U)
         N, bw, ii, jj = pat["N"], pat["bw"], pat["ii"], pat["jj"]
-        Mk, Ck, Kk = self.system.matrices(omega)
+        mats = self._ops.get(("matrices", float(omega)))
+        if mats is None:
+            mats = self.system.matrices(omega)
+        Mk, Ck, Kk = mats
 
         def gather(parts: dict) -> np.ndarray:
             out = np.zeros((pat["ks"].size, ii.size), dtype=complex)
@@ -268,14 +278,19 @@ class ReducedHill:
         band = np.zeros((3, 3 * bw + 1, N), dtype=complex)
         for q in range(3):
             band[q].ravel()[pat["band_flat"]] = vals[q]
+        core = np.ascontiguousarray(band[:, bw:, :]).reshape(3, -1)  # without the fill-in rows
         stacked = scipy.sparse.csr_matrix(
             (vals.ravel()[pat["order"]], pat["indices"], pat["indptr"]), shape=(3 * N, N)
         )  # [A2; A1; A0]
-        op = {"A": stacked, "band": band, "bw": bw, "N": N, "perm": pat["perm"], "pos": pat["pos"]}
-        ops = [k for k in self._ops if k[0] != "pattern"]
-        if len(ops) >= 3:  # a speed at U and U + 1 (truncation check) at a time
-            self._ops.pop(ops[0])
+        op = {"A": stacked, "core": core, "bw": bw, "N": N, "perm": pat["perm"], "pos": pat["pos"]}
+        # every truncation of the last two speeds is kept (per-eigenvalue truncations, the
+        # check at U + 1, a continuation's previous speed)
+        speeds = list(dict.fromkeys(k[1] for k in self._ops if k[0] != "pattern"))
+        if float(omega) not in speeds and len(speeds) >= 2:
+            for k in [k for k in self._ops if k[0] != "pattern" and k[1] == speeds[0]]:
+                del self._ops[k]
         self._ops[key] = op
+        self._ops[("matrices", float(omega))] = mats
         return op
 
     def refine(
@@ -316,14 +331,15 @@ class ReducedHill:
         # every vector in the band order (x_band = x[perm]); back at the end (x = x_band[pos])
         bw, perm, pos, N = op["bw"], op["perm"], op["pos"], op["N"]
         A = op["A"]
-        band = op["band"]
+        core = op["core"]
         x0 = x0[perm]
         w = x0 / np.linalg.norm(x0)
         x = x0 / np.vdot(w, x0)
         step = np.inf
         for _ in range(REFINE_RESTARTS + 1):
             sigma = lam
-            zs = np.tensordot(np.array([sigma * sigma, sigma, 1.0]), band, axes=1)
+            zs = np.zeros((3 * bw + 1, N), dtype=complex)
+            np.dot(np.array([sigma * sigma, sigma, 1.0]), core, out=zs[bw:].reshape(-1))
             lu, piv, info = zgbtrf(zs, bw, bw, overwrite_ab=1)
             if info != 0:  # exactly singular: sigma is an eigenvalue of the full operator
                 return sigma, x[pos], 0.0

@@ -197,11 +197,21 @@ class ReducedSweep:
         """The reduced solve at ``om`` (:meth:`ReducedHill.eigen_converged`), then, with
         per-eigenvalue truncation, each eigenvalue at its own converged truncation."""
         guess = harmonics_guess(prev, U) if self.per_mode else None
+        checked: list = []
         e, nxt = self.solver.eigen_converged(
-            om, U, tol=self.tol, u_max=self.u_max, check=check, refine=refine, guess=guess
+            om,
+            U,
+            tol=self.tol,
+            u_max=self.u_max,
+            check=check,
+            refine=refine,
+            guess=guess,
+            checked=checked,
         )
         if self.per_mode:
-            e = converge_modes(self.solver, e, tol=self.tol, u_max=self.u_max, measure=check)
+            e = converge_modes(
+                self.solver, e, tol=self.tol, u_max=self.u_max, measure=check, checked=checked
+            )
         return e, nxt
 
     def _agrees(self, om: float, e: SpeedEigen, out: list[SpeedEigen]) -> bool:
@@ -341,7 +351,14 @@ class ReducedSweep:
 
 
 def _clean(info: dict[str, Any]) -> dict[str, Any]:
-    drop = ("harmonic_energy", "dominant_modes", "blocks", "reduced_eigenvalues", "cutoff_margin")
+    drop = (
+        "harmonic_energy",
+        "dominant_modes",
+        "blocks",
+        "reduced_eigenvalues",
+        "cutoff_margin",
+        "boundary_share",
+    )
     return {k: v for k, v in info.items() if k not in drop}
 
 

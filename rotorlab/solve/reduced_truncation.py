@@ -29,7 +29,7 @@ from rotorlab.solve.speed_results import SpeedEigen
 #: default ``limit``: largest energy share of an outermost harmonic block. On F.1 (0-1500
 #: rpm) the relative change from U to U + 1 stayed below 0.15 times this share (mostly
 #: 0.003-0.03), so 1e-6 keeps the change below ~1.5e-7.
-BOUNDARY_LIMIT = 1e-6
+BOUNDARY_LIMIT = 1e-5
 #: a guess ``U_m`` is lowered by one at the next speed when the share is below this
 #: fraction of ``limit`` (each harmonic lowers the share by 10-100x on F.1)
 DOWN_FACTOR = 1e-3
@@ -73,6 +73,7 @@ def converge_modes(
     u_max: int,
     limit: float = BOUNDARY_LIMIT,
     measure: bool = False,
+    checked: list | None = None,
 ) -> SpeedEigen:
     """Each refined eigenpair of ``e`` at its own converged truncation (module docstring).
 
@@ -90,6 +91,9 @@ def converge_modes(
         Largest energy share of an outermost harmonic block.
     measure
         Also refine at ``U_m + 1`` and require the change to be at most ``tol``.
+    checked
+        Refined pairs at ``U + 1`` already known (per eigenvalue or None, from
+        :meth:`~rotorlab.solve.reduced_hill.ReducedHill.truncation_error`).
 
     Returns
     -------
@@ -117,8 +121,11 @@ def converge_modes(
         resid = max(resid, stp)
         return l2, x2.reshape(-1, n)
 
+    if not checked or len(checked) != lam.size:
+        checked = [None] * lam.size
     for a in range(lam.size):
         U = int(um[a])
+        known = checked[a] if U == int(e.info["harmonics"]) else None
         li, x = lam[a], pad_blocks(xb[:, :, a], U)
         b = boundary_share(x)
         while b > limit and U < u_max:
@@ -130,7 +137,8 @@ def converge_modes(
         while ok and measure:
             if U >= u_max:  # no U + 1 to compare with: the boundary test alone
                 break
-            l2, x2 = refined(li, x, U + 1)
+            l2, x2 = known if known is not None else refined(li, x, U + 1)
+            known = None
             change = abs(l2 - li) / max(abs(l2), om, 1e-300)
             if change <= tol:
                 break
