@@ -33,7 +33,12 @@ from scipy.linalg.lapack import zgbtrf, zgbtrs
 
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.hill_eigenproblem import hill_eig, hill_eigenproblem
-from rotorlab.solve.reduced_truncation import boundary_share, pad_blocks, selection_harmonics
+from rotorlab.solve.reduced_truncation import (
+    boundary_share,
+    class_gaps,
+    pad_blocks,
+    selection_harmonics,
+)
 from rotorlab.solve.reduction import Reduction, reduce_system
 from rotorlab.solve.speed_results import SpeedEigen
 
@@ -444,6 +449,7 @@ class ReducedHill:
         before: SpeedEigen | None = None,
         *,
         boundary_limit: float | None = None,
+        by_exponent: bool = False,
     ) -> SpeedEigen | None:
         """The refined eigenpairs of a neighbouring speed continued to ``omega`` (same U).
 
@@ -463,6 +469,10 @@ class ReducedHill:
         is refined at its own ``info["mode_harmonics"]``. With ``boundary_limit``, also
         None where a refined eigenvector holds more than that share of its energy in an
         outermost harmonic block (:func:`boundary_share`: it needs a larger truncation).
+        ``by_exponent``: the set is one value per exponent, whichever harmonic copy
+        (the per-eigenvalue truncation's sets): the distances above are taken modulo
+        ``j 2 Omega`` and conjugation (:func:`class_distance`, including an eigenvalue's
+        own conjugate: a tongue edge), and harmonic-copy ties do not stop it.
         """
         omega = float(omega)
         if selection_harmonics(prev) != U or "blocks" not in prev.info:
@@ -470,9 +480,11 @@ class ReducedHill:
         if not prev.info.get("cutoff_margin", 0.0) > CONTINUE_CUTOFF_MARGIN:
             return None
         lam0 = np.asarray(prev.eigenvalues, dtype=complex)
+        if lam0.size == 0:  # nothing to continue (at low speed all may be unconverged)
+            return None
         xb = prev.info["blocks"]
         ut = (xb.shape[0] - 1) // 2  # blocks padded to the largest per-eigenvalue U
-        if not self._untied(xb, ut):
+        if not by_exponent and not self._untied(xb, ut):
             return None
         pred = lam0.copy()
         if (
@@ -491,9 +503,19 @@ class ReducedHill:
         full_blocks = np.zeros_like(xb)
         resid = 0.0
         shares = np.zeros(lam0.size)
+        room_all = (
+            0.3 * np.minimum(class_gaps(pred, omega, own=False), 2.0 * omega)
+            if by_exponent
+            else None
+        )
         for a in range(lam0.size):
-            others = np.delete(pred, a)
-            room = 0.3 * min(float(np.min(np.abs(others - pred[a]), initial=np.inf)), 2.0 * omega)
+            if room_all is not None:
+                room = float(room_all[a])
+            else:
+                others = np.delete(pred, a)
+                room = 0.3 * min(
+                    float(np.min(np.abs(others - pred[a]), initial=np.inf)), 2.0 * omega
+                )
             x0 = pad_blocks(xb[:, :, a], int(um[a])).reshape(-1)
             li, xi, _, stp = self.refine(omega, int(um[a]), pred[a], x0)
             if not stp <= REFINE_TOL or abs(li - pred[a]) > room:
@@ -509,11 +531,14 @@ class ReducedHill:
             np.abs(out) > (1.0 - CONTINUE_CUTOFF_MARGIN) * self.cutoff_rad_s
         ):
             return None
-        if out.size > 1:
+        if by_exponent:
+            if out.size and np.any(class_gaps(out, omega) <= 1e-6 * scale):
+                return None
+        elif out.size > 1:
             gap = np.abs(out[:, None] - out[None, :]) + np.diag(np.full(out.size, np.inf))
             if np.any(np.min(gap, axis=1) <= 1e-6 * scale):
                 return None
-        if not self._untied(full_blocks, ut):
+        if not by_exponent and not self._untied(full_blocks, ut):
             return None
         res = self.assemble(
             omega, ut, out, full_blocks, reduced=None, mode_harmonics=um, boundary=shares

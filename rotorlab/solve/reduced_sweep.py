@@ -33,6 +33,8 @@ from rotorlab.solve.grid import speed_grid
 from rotorlab.solve.reduced_hill import DEFAULT_MODES, ReducedHill
 from rotorlab.solve.reduced_truncation import (
     BOUNDARY_LIMIT,
+    class_distance,
+    class_gaps,
     converge_modes,
     harmonics_guess,
     selection_harmonics,
@@ -218,7 +220,9 @@ class ReducedSweep:
         """Whether the reduced solve ``e`` at ``om`` selected the set the continuation
         carried: as many eigenvalues, each within 30 % of the distance to the nearest
         other one (and of ``2 Omega``) of one of the previous speeds' values extrapolated
-        to ``om`` (one to one; the truncation U may have changed at ``e``)."""
+        to ``om`` (one to one; the truncation U may have changed at ``e``). With
+        per-eigenvalue truncation the sets hold one value per exponent and the distances
+        are taken modulo ``j 2 Omega`` and conjugation."""
         prev = out[-1]
         a = np.asarray(prev.eigenvalues, dtype=complex)
         b = np.asarray(e.eigenvalues, dtype=complex)
@@ -231,12 +235,18 @@ class ReducedSweep:
             near = np.argmin(np.abs(a[:, None] - lb[None, :]), axis=1)
             if np.unique(near).size == a.size:
                 a = a + (a - lb[near]) * (om - prev.omega) / (prev.omega - out[-2].omega)
-        d = np.abs(a[:, None] - b[None, :])
+        if self.per_mode:  # one value per exponent, any harmonic copy
+            d = class_distance(a[:, None], b[None, :], om)
+            spacing = class_gaps(a, om, own=False)
+        else:
+            d = np.abs(a[:, None] - b[None, :])
+            spacing = np.min(
+                np.abs(a[:, None] - a[None, :]) + np.diag(np.full(a.size, np.inf)), axis=1
+            )
         match = np.argmin(d, axis=1)
         if np.unique(match).size != a.size:
             return False
-        spacing = np.abs(a[:, None] - a[None, :]) + np.diag(np.full(a.size, np.inf))
-        room = 0.3 * np.minimum(np.min(spacing, axis=1), 2.0 * om)
+        room = 0.3 * np.minimum(spacing, 2.0 * om)
         return bool(np.all(d[np.arange(a.size), match] <= room))
 
     @property

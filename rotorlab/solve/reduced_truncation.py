@@ -33,9 +33,9 @@ BOUNDARY_LIMIT = 1e-5
 #: a guess ``U_m`` is lowered by one at the next speed when the share is below this
 #: fraction of ``limit`` (each harmonic lowers the share by 10-100x on F.1)
 DOWN_FACTOR = 1e-3
-#: two refined eigenvalues closer than this (relative) are one (tie copies of the
-#: reduced selection that converge to the same full-order eigenvalue)
-SAME_REL = 1e-8
+#: two refined eigenvalues closer than this (relative, modulo ``j 2 Omega`` and
+#: conjugation) are one exponent (tie copies of the reduced selection): reported once
+SAME_REL = 1e-5
 
 
 def pad_blocks(x: np.ndarray, U: int) -> np.ndarray:
@@ -57,6 +57,61 @@ def boundary_share(x: np.ndarray) -> float:
     e = np.sum(np.abs(x) ** 2, axis=1)
     tot = float(e.sum())
     return float(max(e[0], e[-1])) / tot if tot > 0 else 0.0
+
+
+def class_distance(a: np.ndarray, b: np.ndarray, omega: float) -> np.ndarray:
+    """Distance between the exponents ``a`` and ``b`` modulo ``j 2 Omega`` and conjugation
+    (``lambda + j 2 k Omega`` and ``conj(lambda)`` describe the same real motion of a
+    real ``pi / Omega``-periodic system), broadcast."""
+    a = np.asarray(a, dtype=complex)
+    b = np.asarray(b, dtype=complex)
+    out = np.full(np.broadcast(a, b).shape, np.inf)
+    for z in (b, np.conj(b)):
+        d = a - z
+        if omega > 0:
+            d = d - 2j * omega * np.round(d.imag / (2.0 * omega))
+        out = np.minimum(out, np.abs(d))
+    return out
+
+
+def class_gaps(lam: np.ndarray, omega: float, *, own: bool = True) -> np.ndarray:
+    """Per exponent, the distance (modulo ``j 2 Omega`` and conjugation) to the nearest other
+    one and (``own``) to its own conjugate's copies (a collision there: a tongue edge)."""
+    lam = np.asarray(lam, dtype=complex)
+    d = class_distance(lam[:, None], lam[None, :], omega)
+    d[np.diag_indices_from(d)] = np.inf
+    out = np.min(d, axis=1, initial=np.inf)
+    if own:
+        c = 2.0 * np.abs(lam.imag)
+        if omega > 0:
+            c = 2.0 * np.abs(lam.imag - omega * np.round(lam.imag / omega))
+        out = np.minimum(out, c)
+    return out
+
+
+def same_exponent(a: complex, xa: np.ndarray, b: complex, xb: np.ndarray, omega: float) -> bool:
+    """Whether ``(a, xa)`` and ``(b, xb)`` (harmonic blocks ``(2U + 1, n)``) are copies of one
+    exponent: ``b = a + j 2 k Omega`` (or its conjugate) to ``SAME_REL`` and the eigenvector
+    blocks shifted by ``k`` (reversed and conjugated) parallel (MAC >= 0.99). Copies of two
+    different exponents may line up modulo ``j 2 Omega`` at some speed; their vectors differ.
+    """
+    if float(class_distance(a, b, omega)) > SAME_REL * abs(a) or omega <= 0:
+        return False
+    U = max(xa.shape[0], xb.shape[0])
+    for conj in (False, True):
+        z, y = (np.conj(b), np.conj(xb[::-1])) if conj else (b, xb)
+        k = int(np.round((z.imag - a.imag) / (2.0 * omega)))
+        if abs(z - a - 2j * omega * k) > SAME_REL * abs(a):
+            continue
+        W = (U - 1) // 2 + abs(k)
+        pa, pb = pad_blocks(xa, W), pad_blocks(y, W)
+        # z = a + j 2 k Omega: its blocks are a's moved by k (z's block u is a's u + k)
+        pa = np.roll(pa, -k, axis=0)
+        num = abs(np.vdot(pa.ravel(), pb.ravel())) ** 2
+        den = float(np.vdot(pa.ravel(), pa.ravel()).real * np.vdot(pb.ravel(), pb.ravel()).real)
+        if den > 0 and num / den >= 0.99:
+            return True
+    return False
 
 
 def selection_harmonics(e: SpeedEigen) -> int:
@@ -123,7 +178,9 @@ def converge_modes(
 
     if not checked or len(checked) != lam.size:
         checked = [None] * lam.size
-    for a in range(lam.size):
+    en = np.sum(np.abs(xb) ** 2, axis=1)
+    share0 = en[(xb.shape[0] - 1) // 2] / np.maximum(en.sum(axis=0), 1e-300)
+    for a in np.argsort(-share0, kind="stable"):  # the most central copy first
         U = int(um[a])
         known = checked[a] if U == int(e.info["harmonics"]) else None
         li, x = lam[a], pad_blocks(xb[:, :, a], U)
@@ -145,10 +202,11 @@ def converge_modes(
             U, li, x = U + 1, l2, x2
             b = boundary_share(x)
             ok = U < u_max
-        if not ok or any(abs(li - v) <= SAME_REL * abs(li) for v in vals):
-            if not ok:
-                dropped.append(complex(li))
+        if not ok:
+            dropped.append(complex(li))
             continue
+        if any(same_exponent(li, x, v, y, om) for v, y in zip(vals, vecs, strict=True)):
+            continue  # another copy of an exponent already reported
         vals.append(complex(li))
         vecs.append(x)
         us.append(U)
