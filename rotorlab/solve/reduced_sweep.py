@@ -314,7 +314,27 @@ class ReducedSweep:
             if progress is not None:
                 progress(1)
         self._warn()
+        self._warn_unreported(out)
         return out
+
+    def _warn_unreported(self, out: list[SpeedEigen]) -> None:
+        """A warning naming the speeds where eigenvalues were not reported (their Hill
+        truncation was not converged by ``u_max``)."""
+        where = [e for e in out if e.info.get("unconverged_eigenvalues")]
+        if not where:
+            return
+        n = sum(len(e.info["unconverged_eigenvalues"]) for e in where)
+        shown = ", ".join(f"{e.omega * RAD_S_TO_RPM:.1f}" for e in where[:5])
+        warnings.warn(
+            ConvergenceWarning(
+                f"{n} eigenvalues at {len(where)} speeds ({shown}{' ...' if len(where) > 5 else ''}"
+                f" rpm) not reported: their Hill truncation is not converged by U={self.u_max} "
+                "(raise u_max to get them)",
+                what=f"eigenvalues not reported: Hill truncation not converged by U={self.u_max}",
+                speed_rad_s=where[0].omega,
+            ),
+            stacklevel=3,
+        )
 
     def _warn(self) -> None:
         if self.unconverged:
@@ -335,6 +355,7 @@ class ReducedSweep:
         red = self.solver.reduction
         ce = [e.info.get("convergence_error") for e in eigs]
         ce = [c for c in ce if c is not None]
+        mc = [e.info["mode_truncation_change"] for e in eigs if "mode_truncation_change" in e.info]
         return {
             "n_modes": int(min(red.system.ndof, len(red.frequencies_rad_s))),
             "coordinates": int(red.system.ndof),
@@ -346,12 +367,25 @@ class ReducedSweep:
             "continued_speeds": int(sum(1 for e in eigs if e.info.get("continued"))),
             "recomputed_speeds": int(self.recomputed),
             "max_truncation_change": float(max(ce)) if ce else None,
+            "max_mode_truncation_change": float(max(mc)) if mc else None,
+            "unreported_eigenvalues": int(
+                sum(len(e.info.get("unconverged_eigenvalues", [])) for e in eigs)
+            ),
+            "unreported_speeds": int(sum(1 for e in eigs if e.info.get("unconverged_eigenvalues"))),
             "truncation_checks": len(ce),
             "per_speed_reduction_error": [
                 float(e.info["reduction_error"]) if e.info.get("refined") else None for e in eigs
             ],
             "basis": (
-                "values are full-order Hill eigenvalues at the U of each speed: the reduced "
+                (
+                    "values are full-order Hill eigenvalues, each at its own Hill truncation "
+                    "(its eigenvector's outermost harmonic blocks hold <= "
+                    f"{BOUNDARY_LIMIT:.0e} of its energy; unreported_eigenvalues: not "
+                    f"converged by U={self.u_max}): "
+                    if self.per_mode
+                    else "values are full-order Hill eigenvalues at the U of each speed: "
+                )
+                + "the reduced "
                 "model's eigenpairs refined on the full model; max_reduction_error is the "
                 "reduced model's own relative error (removed by the refinement), "
                 "max_refine_residual the last relative refinement step (what is left); "

@@ -33,6 +33,8 @@ BOUNDARY_LIMIT = 1e-5
 #: a guess ``U_m`` is lowered by one at the next speed when the share is below this
 #: fraction of ``limit`` (each harmonic lowers the share by 10-100x on F.1)
 DOWN_FACTOR = 1e-3
+#: at most this many harmonics are added at once when an eigenpair's truncation is raised
+MAX_JUMP = 3
 #: two refined eigenvalues closer than this (relative, modulo ``j 2 Omega`` and
 #: conjugation) are one exponent (tie copies of the reduced selection): reported once
 SAME_REL = 1e-5
@@ -114,6 +116,24 @@ def same_exponent(a: complex, xa: np.ndarray, b: complex, xb: np.ndarray, omega:
     return False
 
 
+def harmonics_to_add(x: np.ndarray, limit: float, *, most: int = MAX_JUMP) -> int:
+    """How many harmonics to add to blocks ``x`` (``(2U + 1, n)``) for the outermost-block
+    energy share to fall to ``limit``: geometric decay at the ratio of the outermost to
+    the next block's energy (a Hill eigenvector's decay only gets faster further out,
+    so this overestimates, by at most ``most``; at least 1)."""
+    e = np.sum(np.abs(x) ** 2, axis=1)
+    tot = float(e.sum())
+    if x.shape[0] < 3 or tot <= 0:
+        return 1
+    lo, hi = float(max(e[0], e[-1])) / tot, float(max(e[1], e[-2])) / tot
+    if lo <= limit:
+        return 1
+    r = lo / hi if hi > 0 else 1.0
+    if not 0.0 < r < 0.5:
+        return 1
+    return int(min(max(np.ceil(np.log(limit / lo) / np.log(r)), 1), most))
+
+
 def selection_harmonics(e: SpeedEigen) -> int:
     """The truncation of the reduced selection of a result (``info["harmonics"]`` unless
     the eigenpairs were refined at larger per-mode truncations)."""
@@ -186,7 +206,7 @@ def converge_modes(
         li, x = lam[a], pad_blocks(xb[:, :, a], U)
         b = boundary_share(x)
         while b > limit and U < u_max:
-            U += 1
+            U = min(U + harmonics_to_add(x, limit), u_max)
             li, x = refined(li, x, U)
             b = boundary_share(x)
         ok = b <= limit
