@@ -226,7 +226,10 @@ class ReducedHill:
         rows = ((v_of + k_of)[:, None] * n + ii[None, :]).ravel()
         cols = (v_of[:, None] * n + jj[None, :]).ravel()
         pr, pc = pos[rows], pos[cols]
-        band_flat = (2 * bw + pr - pc) * N + pc  # into band[q].ravel(), shape (3 bw + 1, N)
+        # into the band without its bw fill-in rows, (3, 2 bw + 1, N) raveled, q = 0, 1, 2
+        core_flat = np.concatenate(
+            [(q * (2 * bw + 1) + bw + pr - pc) * N + pc for q in range(3)]
+        )
         # CSR of the stacked [A2; A1; A0] (3N x N) in the band order (the refinement
         # works on vectors in that order): entries q, then (pair, pattern) order
         r3 = np.concatenate([q * N + pr for q in range(3)])
@@ -246,7 +249,7 @@ class ReducedHill:
             "ks": ks,
             "k_index": k_of + hmax,
             "v_shift": (v_of - U).astype(float),
-            "band_flat": band_flat,
+            "core_flat": core_flat,
             "order": order,
             "indices": c3[order].astype(np.int32),
             "indptr": indptr,
@@ -280,10 +283,9 @@ class ReducedHill:
         m_, c_, k_ = gather(Mk)[kx], gather(Ck)[kx], gather(Kk)[kx]
         d = (2j * omega * pat["v_shift"])[:, None]
         vals = np.stack([m_, 2.0 * d * m_ + c_, d * d * m_ + d * c_ + k_]).reshape(3, -1)
-        band = np.zeros((3, 3 * bw + 1, N), dtype=complex)
-        for q in range(3):
-            band[q].ravel()[pat["band_flat"]] = vals[q]
-        core = np.ascontiguousarray(band[:, bw:, :]).reshape(3, -1)  # without the fill-in rows
+        core = np.zeros(3 * (2 * bw + 1) * N, dtype=complex)
+        core[pat["core_flat"]] = vals.ravel()
+        core = core.reshape(3, -1)  # the band of A2, A1, A0 without the fill-in rows
         stacked = scipy.sparse.csr_matrix(
             (vals.ravel()[pat["order"]], pat["indices"], pat["indptr"]), shape=(3 * N, N)
         )  # [A2; A1; A0]
@@ -367,6 +369,10 @@ class ReducedHill:
                     return lam, x[pos], float(step)
                 if step > REFINE_CONTRACTION * last:  # slow: renew the LU at lambda
                     break
+                # linear convergence at the rate step / last: what is left after this
+                # step is about step^2 / last (the next step's size)
+                if last < np.inf and step * step <= tol * last:
+                    return lam, x[pos], float(step * step / last)
                 last = step
         return lam, x[pos], float(step)
 
