@@ -59,6 +59,10 @@ EPS_REL = 1e-3
 #: continuation stops within this relative distance of the cutoff (an eigenvalue may
 #: leave or enter the watched range)
 CONTINUE_CUTOFF_MARGIN = 0.03
+#: with one value per exponent (per-eigenvalue truncation): a continued eigenvector must
+#: keep this MAC with the previous speed's (else it may have moved to another exponent's
+#: harmonic copy, which is an eigenvalue of the same truncated operator)
+CONTINUE_MAC = 0.98
 #: ... and where a harmonic copy's share of an eigenvector's energy reaches this (the
 #: selection keeps copies within 0.9)
 CONTINUE_TIE = 0.75
@@ -227,9 +231,7 @@ class ReducedHill:
         cols = (v_of[:, None] * n + jj[None, :]).ravel()
         pr, pc = pos[rows], pos[cols]
         # into the band without its bw fill-in rows, (3, 2 bw + 1, N) raveled, q = 0, 1, 2
-        core_flat = np.concatenate(
-            [(q * (2 * bw + 1) + bw + pr - pc) * N + pc for q in range(3)]
-        )
+        core_flat = np.concatenate([(q * (2 * bw + 1) + bw + pr - pc) * N + pc for q in range(3)])
         # CSR of the stacked [A2; A1; A0] (3N x N) in the band order (the refinement
         # works on vectors in that order): entries q, then (pair, pattern) order
         r3 = np.concatenate([q * N + pr for q in range(3)])
@@ -476,9 +478,11 @@ class ReducedHill:
         None where a refined eigenvector holds more than that share of its energy in an
         outermost harmonic block (:func:`boundary_share`: it needs a larger truncation).
         ``by_exponent``: the set is one value per exponent, whichever harmonic copy
-        (the per-eigenvalue truncation's sets): the distances above are taken modulo
-        ``j 2 Omega`` and conjugation (:func:`class_distance`, including an eigenvalue's
-        own conjugate: a tongue edge), and harmonic-copy ties do not stop it.
+        (the per-eigenvalue truncation's sets): each refined eigenvector must keep a MAC
+        of ``CONTINUE_MAC`` with its start (the same mode, not another exponent's copy)
+        and move by less than 0.6 Omega; two values meeting is tested modulo
+        ``j 2 Omega`` and conjugation (:func:`class_gaps`, including an eigenvalue's own
+        conjugate: a tongue edge); harmonic-copy ties do not stop it.
         """
         omega = float(omega)
         if selection_harmonics(prev) != U or "blocks" not in prev.info:
@@ -509,14 +513,9 @@ class ReducedHill:
         full_blocks = np.zeros_like(xb)
         resid = 0.0
         shares = np.zeros(lam0.size)
-        room_all = (
-            0.3 * np.minimum(class_gaps(pred, omega, own=False), 2.0 * omega)
-            if by_exponent
-            else None
-        )
         for a in range(lam0.size):
-            if room_all is not None:
-                room = float(room_all[a])
+            if by_exponent:
+                room = 0.6 * omega  # and the same eigenvector (below)
             else:
                 others = np.delete(pred, a)
                 room = 0.3 * min(
@@ -526,6 +525,10 @@ class ReducedHill:
             li, xi, _, stp = self.refine(omega, int(um[a]), pred[a], x0)
             if not stp <= REFINE_TOL or abs(li - pred[a]) > room:
                 return None
+            if by_exponent and abs(np.vdot(x0, xi)) ** 2 < CONTINUE_MAC * float(
+                np.vdot(x0, x0).real * np.vdot(xi, xi).real
+            ):
+                return None  # not the continuation of this eigenvector: another mode's copy
             xi = xi.reshape(-1, n)
             shares[a] = boundary_share(xi)
             if boundary_limit is not None and shares[a] > boundary_limit:

@@ -191,7 +191,28 @@ class ReducedSweep:
             return None
         before = out[-2] if len(out) > 1 and out[-2].info.get("refined") else None
         limit = BOUNDARY_LIMIT if self.per_mode else None
-        return self.solver.continued(om, U, prev, before, boundary_limit=limit)
+        return self.solver.continued(
+            om, U, prev, before, boundary_limit=limit, by_exponent=self.per_mode
+        )
+
+    def _same_set(self, e: SpeedEigen, out: list[SpeedEigen]) -> bool:
+        """Per-eigenvalue truncation only: whether the continued set, carried on to the
+        speed of the reduced solve ``e``, holds the same exponents as ``e`` (one to one,
+        modulo ``j 2 Omega`` and conjugation, to 10 ``tol``: both are converged full-order
+        values) -- where the extrapolation of :meth:`_agrees` was not close enough
+        (veering modes)."""
+        if not self.per_mode or not out or not out[-1].info.get("continued"):
+            return False
+        c = self._continue(float(e.omega), selection_harmonics(out[-1]), out)
+        a = np.asarray(e.eigenvalues, dtype=complex)
+        if c is None or np.size(c.eigenvalues) != a.size:
+            return False
+        if a.size == 0:
+            return True
+        d = class_distance(np.asarray(c.eigenvalues)[:, None], a[None, :], float(e.omega))
+        match = np.argmin(d, axis=1)
+        ok = d[np.arange(a.size), match] <= 10.0 * self.tol * np.abs(a[match])
+        return bool(np.unique(match).size == a.size and np.all(ok))
 
     def _solve(
         self, om: float, U: int, *, check: bool, refine: bool, prev: SpeedEigen | None
@@ -300,7 +321,7 @@ class ReducedSweep:
                     last_check = i
                     if not e.info["converged"]:
                         self.unconverged.append(float(om))
-                if since and not self._agrees(float(om), e, out):
+                if since and not self._agrees(float(om), e, out) and not self._same_set(e, out):
                     # the reduced solve selected another set than the continuation carried:
                     # the continued speeds since the last reduced solve are solved again
                     for j in since:
