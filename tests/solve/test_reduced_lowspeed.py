@@ -111,3 +111,24 @@ def test_low_speed_values_converged_or_not_reported(f1, rpm, u_ref):
         assert len(e.info["unconverged_eigenvalues"]) > 0
     else:
         assert _classes(lam, e.omega) == 6
+
+
+def test_continuation_at_low_speed_gives_the_reduced_solve_exponents(f1):
+    # 100-250 rpm (20 speeds): the continuation carries one value per exponent (copies and
+    # the eigenvector MAC decide, see docs/reduced-sweep.md); at every speed its set must
+    # hold the same exponents as a reduced solve there, modulo j 2 Omega and conjugation,
+    # to 1e-7 relative (both converged to the truncation tolerance 1e-6 in value changes,
+    # measured 1.2e-8 on the whole F.1 grid; another exponent is >= 1e-4 away), and the
+    # continuation must actually be used
+    from rotorlab.solve.reduced_truncation import class_distance
+
+    w = np.linspace(100.0, 250.0, 20) * RPM
+    cont = _sweep(f1, w)
+    ref = _sweep(f1, w, continuation=False)
+    assert sum(bool(e.info.get("continued")) for e in cont) >= 5
+    for a, b in zip(cont, ref, strict=True):
+        x, y = np.asarray(a.eigenvalues), np.asarray(b.eigenvalues)
+        assert x.size == y.size == 6, a.omega / RPM
+        d = class_distance(x[:, None], y[None, :], a.omega)
+        assert np.all(np.min(d, axis=1) <= 1e-7 * np.abs(x)), a.omega / RPM
+        assert np.all(np.min(d, axis=0) <= 1e-7 * np.abs(y)), a.omega / RPM
