@@ -219,17 +219,12 @@ class ReducedSweep:
     ) -> tuple[SpeedEigen, int]:
         """The reduced solve at ``om`` (:meth:`ReducedHill.eigen_converged`), then, with
         per-eigenvalue truncation, each eigenvalue at its own converged truncation."""
-        guess = harmonics_guess(prev, U) if self.per_mode else None
         checked: list = []
+        # the per-eigenvalue options only with per-eigenvalue truncation (a wrapped solver
+        # of the stability sweep sees the plain call)
+        extra = {"guess": harmonics_guess(prev, U), "checked": checked} if self.per_mode else {}
         e, nxt = self.solver.eigen_converged(
-            om,
-            U,
-            tol=self.tol,
-            u_max=self.u_max,
-            check=check,
-            refine=refine,
-            guess=guess,
-            checked=checked,
+            om, U, tol=self.tol, u_max=self.u_max, check=check, refine=refine, **extra
         )
         if self.per_mode:
             e = converge_modes(
