@@ -222,7 +222,11 @@ class ReducedSweep:
         checked: list = []
         # the per-eigenvalue options only with per-eigenvalue truncation (a wrapped solver
         # of the stability sweep sees the plain call)
-        extra = {"guess": harmonics_guess(prev, U), "checked": checked} if self.per_mode else {}
+        extra = (
+            {"guess": harmonics_guess(prev, U, u_max=self.u_max), "checked": checked}
+            if self.per_mode
+            else {}
+        )
         e, nxt = self.solver.eigen_converged(
             om, U, tol=self.tol, u_max=self.u_max, check=check, refine=refine, **extra
         )

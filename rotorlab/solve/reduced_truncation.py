@@ -266,22 +266,33 @@ def converge_modes(
 
 
 def harmonics_guess(
-    prev: SpeedEigen | None, U: int, *, limit: float = BOUNDARY_LIMIT
+    prev: SpeedEigen | None,
+    U: int,
+    *,
+    limit: float = BOUNDARY_LIMIT,
+    u_max: int | None = None,
 ) -> Callable[[complex], int]:
     """Truncation to refine an eigenvalue at, from a neighbouring speed's result: the
     ``mode_harmonics`` of its nearest eigenvalue there (one lower where that one's
-    boundary share was below ``DOWN_FACTOR * limit``), at least ``U``."""
-    if prev is None or "mode_harmonics" not in prev.info or np.size(prev.eigenvalues) == 0:
+    boundary share was below ``DOWN_FACTOR * limit``), at least ``U``; ``u_max`` where the
+    nearest one was not converged by ``u_max`` there (``info["unconverged_eigenvalues"]``:
+    tried at ``u_max`` at once, not step by step)."""
+    if prev is None or "mode_harmonics" not in prev.info:
         return lambda lam: U
     pv = np.asarray(prev.eigenvalues, dtype=complex)
     pu = np.asarray(prev.info["mode_harmonics"], dtype=int)
     pb = np.asarray(prev.info.get("boundary_share", np.full(pv.size, np.inf)), dtype=float)
     if pb.size != pv.size:
         pb = np.full(pv.size, np.inf)
-    down = np.where(pb < DOWN_FACTOR * limit, 1, 0)
+    pu = pu - np.where(pb < DOWN_FACTOR * limit, 1, 0)
+    lost = np.asarray(prev.info.get("unconverged_eigenvalues", []), dtype=complex)
+    if u_max is not None and lost.size:
+        pv = np.concatenate([pv, lost])
+        pu = np.concatenate([pu, np.full(lost.size, int(u_max))])
+    if pv.size == 0:
+        return lambda lam: U
 
     def guess(lam: complex) -> int:
-        a = int(np.argmin(np.abs(pv - lam)))
-        return max(U, int(pu[a] - down[a]))
+        return max(U, int(pu[int(np.argmin(np.abs(pv - lam)))]))
 
     return guess
