@@ -17,9 +17,10 @@ the whole grid, and of the dense ``full=True`` path on the grid up to 300 rpm (t
 speeds and warm starts). ``spacing`` is the distance from a value to the second-nearest
 reference copy: a match is only meaningful well below it.
 
-Printed: per speed, per reference mode, the reference value, the reduced and the dense
-values nearest to it (modulo copies) and their relative differences; then the largest
-relative difference of every reported point of either path, the reduced sweep's CPU time
+Printed: per speed, per reference mode, the reference value, the relative difference of
+the reduced and the dense values nearest to it (modulo copies; "not rep." where none is
+within 1e-4: the reduced sweep does not report a value whose truncation is not
+converged); then the largest relative difference of every reported point of either path, the reduced sweep's CPU time
 and the number of eigenvalues it did not report (truncation not converged by u_max).
 
 Run: ``python benchmarks/bench_campbell_accuracy.py [--quick]``
@@ -122,8 +123,10 @@ def main(argv: list[str] | None = None) -> int:
                 if pts.size == 0:
                     cells.append("        -")
                     continue
-                d = [nearest(p, np.array([x]), om)[0] for p in pts]
-                cells.append(f"{min(d):9.1e}")
+                d = min(nearest(p, np.array([x]), om)[0] for p in pts)
+                # every reported point is compared below; a mode without a point within
+                # 1e-4 is not reported (reduced: its truncation not converged by u_max)
+                cells.append(f"{d:9.1e}" if d <= 1e-4 else " not rep.")
             print(
                 f"  {x.imag:12.5f}{'' if ok else ' (not conv.)':12s} {d_h:7.0e}   {cells[0]}"
                 f"            {cells[1]}"
