@@ -18,7 +18,7 @@ speeds and warm starts). ``spacing`` is the distance from a value to the second-
 reference copy: a match is only meaningful well below it.
 
 Printed: per speed, per reference mode, the reference value, the relative difference of
-the reduced and the dense values nearest to it (modulo copies; "not rep." where none is
+the reduced and the dense values nearest to it (modulo copies; "not rep." where no reduced value is
 within 1e-4: the reduced sweep does not report a value whose truncation is not
 converged); then the largest relative difference of every reported point of either path, the reduced sweep's CPU time
 and the number of eigenvalues it did not report (truncation not converged by u_max).
@@ -119,14 +119,14 @@ def main(argv: list[str] | None = None) -> int:
         rp, fp = rp[np.abs(rp) < cut], fp[np.abs(fp) < cut]
         for x, ok, d_h in zip(ref, conv, dh, strict=True):
             cells = []
-            for pts in (rp, fp):
+            for col, pts in enumerate((rp, fp)):
                 if pts.size == 0:
                     cells.append("        -")
                     continue
                 d = min(nearest(p, np.array([x]), om)[0] for p in pts)
                 # every reported point is compared below; a mode without a point within
                 # 1e-4 is not reported (reduced: its truncation not converged by u_max)
-                cells.append(f"{d:9.1e}" if d <= 1e-4 else " not rep.")
+                cells.append(f"{d:9.1e}" if d <= 1e-4 or col == 1 else " not rep.")
             print(
                 f"  {x.imag:12.5f}{'' if ok else ' (not conv.)':12s} {d_h:7.0e}   {cells[0]}"
                 f"            {cells[1]}"
