@@ -474,7 +474,8 @@ class ReducedHill:
         a parametric tongue, or for modes far above the harmonic window).
 
         ``U`` is the selection truncation (``info["selection_harmonics"]``); each eigenpair
-        is refined at its own ``info["mode_harmonics"]``. With ``boundary_limit``, also
+        is refined at its own ``info["mode_harmonics"]``. With ``boundary_limit`` (or
+        ``prev``'s per-eigenvalue ``info["mode_limit"]``), also
         None where a refined eigenvector holds more than that share of its energy in an
         outermost harmonic block (:func:`boundary_share`: it needs a larger truncation).
         ``by_exponent``: the set is one value per exponent, whichever harmonic copy
@@ -513,6 +514,9 @@ class ReducedHill:
         full_blocks = np.zeros_like(xb)
         resid = 0.0
         shares = np.zeros(lam0.size)
+        lims = np.full(lam0.size, np.inf if boundary_limit is None else boundary_limit)
+        if boundary_limit is not None and np.size(prev.info.get("mode_limit", [])) == lam0.size:
+            lims = np.asarray(prev.info["mode_limit"], dtype=float)  # per eigenvalue
         for a in range(lam0.size):
             if by_exponent:
                 room = 0.6 * omega  # and the same eigenvector (below)
@@ -531,7 +535,7 @@ class ReducedHill:
                 return None  # not the continuation of this eigenvector: another mode's copy
             xi = xi.reshape(-1, n)
             shares[a] = boundary_share(xi)
-            if boundary_limit is not None and shares[a] > boundary_limit:
+            if boundary_limit is not None and shares[a] > lims[a]:
                 return None  # this eigenpair needs a larger truncation
             out[a], resid = li, max(resid, stp)
             full_blocks[:, :, a] = pad_blocks(xi, ut)
@@ -550,7 +554,14 @@ class ReducedHill:
         if not by_exponent and not self._untied(full_blocks, ut):
             return None
         res = self.assemble(
-            omega, ut, out, full_blocks, reduced=None, mode_harmonics=um, boundary=shares
+            omega,
+            ut,
+            out,
+            full_blocks,
+            reduced=None,
+            mode_harmonics=um,
+            boundary=shares,
+            per_value={"mode_limit": lims} if boundary_limit is not None else None,
         )
         res.info["selection_harmonics"] = int(U)
         res.info.update(
@@ -590,12 +601,14 @@ class ReducedHill:
         reduced: np.ndarray | None,
         mode_harmonics: np.ndarray | None = None,
         boundary: np.ndarray | None = None,
+        per_value: dict[str, np.ndarray] | None = None,
     ) -> SpeedEigen:
         """A :class:`SpeedEigen` of the (refined) eigenpairs, sorted as :meth:`eigen`'s.
 
         ``full_blocks``: ``(2U + 1, n, k)`` displacement blocks (zero-padded beyond each
         eigenpair's own truncation ``mode_harmonics``, default ``U``); ``boundary``: each
-        one's outermost-block energy share (``info["boundary_share"]``)."""
+        one's outermost-block energy share (``info["boundary_share"]``); ``per_value``:
+        further per-eigenvalue arrays for ``info`` (sorted with the eigenvalues)."""
         en = np.sum(np.abs(full_blocks) ** 2, axis=1)
         tot_en = en.sum(axis=0)
         en = en / np.where(tot_en > 0, tot_en, 1.0)
@@ -621,6 +634,8 @@ class ReducedHill:
         }
         if boundary is not None:
             info["boundary_share"] = np.asarray(boundary, dtype=float)[order]
+        for k, v in (per_value or {}).items():
+            info[k] = np.asarray(v)[order]
         if reduced is not None:
             info["reduced_eigenvalues"] = reduced[order]
         return SpeedEigen(

@@ -37,6 +37,7 @@ from rotorlab.solve.reduced_truncation import (
     class_gaps,
     converge_modes,
     harmonics_guess,
+    nearest_limits,
     selection_harmonics,
 )
 from rotorlab.solve.results import CampbellResult
@@ -51,6 +52,9 @@ MIN_SPEEDS = 10
 DEFAULT_TOL = 1e-6
 #: default largest U
 DEFAULT_U_MAX = 10
+#: default relative tolerance of the per-eigenvalue truncation (Campbell): a tenth of the
+#: 1e-4 to which frequencies are wanted
+DEFAULT_MODE_TOL = 1e-5
 #: full-order truncation check every this many speeds (and wherever U changed)
 CHECK_EVERY = 8
 #: options of the full path the reduced path understands (others: full path)
@@ -63,6 +67,7 @@ _KNOWN = {
     "start_harmonics",
     "continuation",
     "mode_truncation",
+    "mode_tol",
 }
 
 
@@ -153,6 +158,10 @@ class ReducedSweep:
         the check speeds it changes by at most ``tol`` from ``U_m`` to ``U_m + 1``);
         eigenvalues not converged by ``u_max`` are not reported. False: every eigenvalue
         at the speed's U (converged inside the harmonic window only, like the full path).
+    mode_tol
+        Largest relative change from ``U_m`` to ``U_m + 1`` of an eigenvalue at the check
+        speeds (per-eigenvalue truncation; default 1e-5, a tenth of the 1e-4 to which
+        the frequencies are wanted).
     """
 
     def __init__(
@@ -167,6 +176,7 @@ class ReducedSweep:
         start_harmonics: int | None = None,
         continuation: bool = True,
         mode_truncation: bool = True,
+        mode_tol: float = DEFAULT_MODE_TOL,
     ) -> None:
         if system.frame != "fixed" or not system.is_periodic:
             raise SolverError(
@@ -180,6 +190,7 @@ class ReducedSweep:
         self.start = 2 if start_harmonics is None else int(start_harmonics)
         self.continuation = bool(continuation)
         self.mode_truncation = bool(mode_truncation)
+        self.mode_tol = float(mode_tol)
         self.per_mode = False  # set by grid(): per-eigenvalue truncation in this run
         self.unconverged: list[float] = []
         self.recomputed = 0
@@ -232,7 +243,13 @@ class ReducedSweep:
         )
         if self.per_mode:
             e = converge_modes(
-                self.solver, e, tol=self.tol, u_max=self.u_max, measure=check, checked=checked
+                self.solver,
+                e,
+                tol=self.mode_tol,
+                u_max=self.u_max,
+                measure=check,
+                checked=checked,
+                limits=nearest_limits(prev, e.eigenvalues),
             )
         return e, nxt
 

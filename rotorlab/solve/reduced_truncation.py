@@ -30,6 +30,8 @@ from rotorlab.solve.speed_results import SpeedEigen
 #: rpm) the relative change from U to U + 1 stayed below 0.15 times this share (mostly
 #: 0.003-0.03), so 1e-6 keeps the change below ~1.5e-7.
 BOUNDARY_LIMIT = 1e-5
+#: largest per-eigenvalue limit (set from the change measured at a check speed)
+LIMIT_CAP = 1e-2
 #: a guess ``U_m`` is lowered by one at the next speed when the share is below this
 #: fraction of ``limit`` (each harmonic lowers the share by 10-100x on F.1)
 DOWN_FACTOR = 1e-3
@@ -149,6 +151,7 @@ def converge_modes(
     limit: float = BOUNDARY_LIMIT,
     measure: bool = False,
     checked: list | None = None,
+    limits: np.ndarray | None = None,
 ) -> SpeedEigen:
     """Each refined eigenpair of ``e`` at its own converged truncation (module docstring).
 
@@ -166,6 +169,11 @@ def converge_modes(
         Largest energy share of an outermost harmonic block.
     measure
         Also refine at ``U_m + 1`` and require the change to be at most ``tol``.
+    limits
+        Per eigenvalue of ``e``, its own ``limit`` (``info["mode_limit"]`` of a
+        neighbouring speed, :func:`nearest_limits`); a check (``measure``) sets it to the
+        share at which the measured change would reach ``tol / 10`` (between ``limit`` and
+        ``LIMIT_CAP``).
     checked
         Refined pairs at ``U + 1`` already known (per eigenvalue or None, from
         :meth:`~rotorlab.solve.reduced_hill.ReducedHill.truncation_error`).
@@ -200,17 +208,32 @@ def converge_modes(
         checked = [None] * lam.size
     en = np.sum(np.abs(xb) ** 2, axis=1)
     share0 = en[(xb.shape[0] - 1) // 2] / np.maximum(en.sum(axis=0), 1e-300)
+    lims = np.full(lam.size, float(limit))
+    if limits is not None and np.size(limits) == lam.size:
+        lims = np.asarray(limits, dtype=float)
+    new_lims: list[float] = []
+    low = selection_harmonics(e)
     for a in np.argsort(-share0, kind="stable"):  # the most central copy first
         U = int(um[a])
         known = checked[a] if U == int(e.info["harmonics"]) else None
         li, x = lam[a], pad_blocks(xb[:, :, a], U)
         b = boundary_share(x)
-        while b > limit and U < u_max:
-            U = min(U + harmonics_to_add(x, limit), u_max)
+        lim = float(lims[a])
+        while b > lim and U < u_max:
+            U = min(U + harmonics_to_add(x, lim), u_max)
             li, x = refined(li, x, U)
             b = boundary_share(x)
-        ok = b <= limit
+        ok = b <= lim
         change = 0.0
+        if ok and measure and U > low:
+            # the check also tries one harmonic less: kept where the change to U is
+            # within tol / 10 (so that the share limit set from it, below, admits it)
+            l0, x0 = refined(li, x, U - 1)
+            c0 = abs(li - l0) / max(abs(li), om, 1e-300)
+            if c0 <= 0.1 * tol:
+                known = (li, x)  # U's pair is the U - 1 pair's check at U + 1
+                U, li, x = U - 1, l0, x0
+                b = boundary_share(x)
         while ok and measure:
             if U >= u_max:  # no U + 1 to compare with: the boundary test alone
                 break
@@ -218,6 +241,13 @@ def converge_modes(
             known = None
             change = abs(l2 - li) / max(abs(l2), om, 1e-300)
             if change <= tol:
+                # the share this eigenpair may reach before its change would reach tol
+                # (ratio change / share as measured, with a factor 10 to spare)
+                lim = (
+                    float(np.clip(tol * b / (10.0 * change), limit, LIMIT_CAP))
+                    if change
+                    else LIMIT_CAP
+                )
                 break
             U, li, x = U + 1, l2, x2
             b = boundary_share(x)
@@ -231,6 +261,7 @@ def converge_modes(
         vecs.append(x)
         us.append(U)
         shares.append(b)
+        new_lims.append(lim)
         worst = max(worst, change)
     ut = max(us, default=int(e.info["harmonics"]))
     blocks = np.zeros((2 * ut + 1, n, len(vals)), dtype=complex)
@@ -245,6 +276,7 @@ def converge_modes(
         reduced=None,
         mode_harmonics=np.asarray(us),
         boundary=np.asarray(shares),
+        per_value={"mode_limit": np.asarray(new_lims, dtype=float)},
     )
     keep = (
         "reduction_error",
@@ -284,7 +316,10 @@ def harmonics_guess(
     pb = np.asarray(prev.info.get("boundary_share", np.full(pv.size, np.inf)), dtype=float)
     if pb.size != pv.size:
         pb = np.full(pv.size, np.inf)
-    pu = pu - np.where(pb < DOWN_FACTOR * limit, 1, 0)
+    pl = np.asarray(prev.info.get("mode_limit", np.full(pv.size, limit)), dtype=float)
+    if pl.size != pv.size:
+        pl = np.full(pv.size, limit)
+    pu = pu - np.where(pb < DOWN_FACTOR * pl, 1, 0)
     lost = np.asarray(prev.info.get("unconverged_eigenvalues", []), dtype=complex)
     if u_max is not None and lost.size:
         pv = np.concatenate([pv, lost])
@@ -296,3 +331,16 @@ def harmonics_guess(
         return max(U, int(pu[int(np.argmin(np.abs(pv - lam)))]))
 
     return guess
+
+
+def nearest_limits(prev: SpeedEigen | None, lam: np.ndarray) -> np.ndarray | None:
+    """Per eigenvalue ``lam``, the ``info["mode_limit"]`` of the nearest eigenvalue of a
+    neighbouring speed's result (None: none known)."""
+    if prev is None or np.size(prev.info.get("mode_limit", [])) == 0:
+        return None
+    pv = np.asarray(prev.eigenvalues, dtype=complex)
+    pl = np.asarray(prev.info["mode_limit"], dtype=float)
+    lam = np.asarray(lam, dtype=complex)
+    if pv.size != pl.size or lam.size == 0:
+        return None
+    return pl[np.argmin(np.abs(lam[:, None] - pv[None, :]), axis=1)]

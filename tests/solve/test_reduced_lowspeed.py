@@ -64,13 +64,13 @@ def _classes(lam, omega, rel=1e-6):
     return len(out)
 
 
-# Tolerance 2e-6 relative: the sweep's truncation tolerance is 1e-6 (change from U_m to
-# U_m + 1 at check speeds; outermost-block energy share <= 1e-5 in between, measured to
-# keep the change below ~1.5e-6 on F.1); the refinement itself is converged to 1e-10 and
-# the dense reference to ~1e-12. A wrong copy or mode is off by >= 1e-3 (the eigenvalues of
-# the dense matrix near 1000 rad/s are ~4 rad/s apart), the window-only truncation of
-# the full path by 8e-5 here.
-TOL = 2e-6
+# Tolerance 2e-5 relative: the per-eigenvalue truncation tolerance is 1e-5 (change from
+# U_m to U_m + 1 at check speeds, a tenth of the wanted 1e-4; in between the outermost-block
+# energy share stays below a limit set from the measured change / share ratio); the
+# refinement itself is converged to 1e-10 and the dense reference to ~1e-12. A wrong copy
+# or mode is off by >= 1e-3 (the eigenvalues of the dense matrix near 1000 rad/s are
+# ~4 rad/s apart), the window-only truncation of the full path by 8e-5 here.
+TOL = 2e-5
 
 
 def test_every_reported_value_is_a_converged_full_order_eigenvalue_at_150_rpm(f1):
@@ -90,7 +90,7 @@ def test_every_reported_value_is_a_converged_full_order_eigenvalue_at_150_rpm(f1
     # the window-only truncation (the full path's rule) is off by more: the check can fail
     old = _sweep(f1, w, mode_truncation=False)[-1]
     d_old = [np.min(np.abs(ref - x)) / abs(x) for x in np.asarray(old.eigenvalues)]
-    assert max(d_old) > 10 * TOL
+    assert max(d_old) > 2 * TOL
 
 
 @pytest.mark.slow
@@ -117,9 +117,9 @@ def test_continuation_at_low_speed_gives_the_reduced_solve_exponents(f1):
     # 100-250 rpm (20 speeds): the continuation carries one value per exponent (copies and
     # the eigenvector MAC decide, see docs/reduced-sweep.md); at every speed its set must
     # hold the same exponents as a reduced solve there, modulo j 2 Omega and conjugation,
-    # to 1e-7 relative (both converged to the truncation tolerance 1e-6 in value changes,
-    # measured 1.2e-8 on the whole F.1 grid; another exponent is >= 1e-4 away), and the
-    # continuation must actually be used
+    # to TOL (the same eigenpairs, each within the truncation tolerance; measured 2.6e-7
+    # on the whole F.1 grid; another exponent is >= 1e-4 away), and the continuation must
+    # actually be used
     from rotorlab.solve.reduced_truncation import class_distance
 
     w = np.linspace(100.0, 250.0, 20) * RPM
@@ -130,5 +130,5 @@ def test_continuation_at_low_speed_gives_the_reduced_solve_exponents(f1):
         x, y = np.asarray(a.eigenvalues), np.asarray(b.eigenvalues)
         assert x.size == y.size == 6, a.omega / RPM
         d = class_distance(x[:, None], y[None, :], a.omega)
-        assert np.all(np.min(d, axis=1) <= 1e-7 * np.abs(x)), a.omega / RPM
-        assert np.all(np.min(d, axis=0) <= 1e-7 * np.abs(y)), a.omega / RPM
+        assert np.all(np.min(d, axis=1) <= TOL * np.abs(x)), a.omega / RPM
+        assert np.all(np.min(d, axis=0) <= TOL * np.abs(y)), a.omega / RPM
