@@ -366,7 +366,7 @@ class ReducedSweep:
             ConvergenceWarning(
                 f"{n} eigenvalues at {len(where)} speeds ({shown}{' ...' if len(where) > 5 else ''}"
                 f" rpm) not reported: their Hill truncation is not converged by U={self.u_max} "
-                "(raise u_max to get them)",
+                "(the API's u_max option raises it; --method floquet has no truncation)",
                 what=f"eigenvalues not reported: Hill truncation not converged by U={self.u_max}",
                 speed_rad_s=where[0].omega,
             ),
