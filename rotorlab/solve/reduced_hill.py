@@ -33,11 +33,11 @@ from scipy.linalg.lapack import zgbtrf, zgbtrs
 
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.hill_eigenproblem import hill_eig, hill_eigenproblem
+from rotorlab.solve.reduced_continuation import (
+    continue_pairs,
+)
 from rotorlab.solve.reduced_truncation import (
-    boundary_share,
-    class_gaps,
     pad_blocks,
-    selection_harmonics,
 )
 from rotorlab.solve.reduction import Reduction, reduce_system
 from rotorlab.solve.speed_results import SpeedEigen
@@ -56,16 +56,6 @@ REFINE_RESTARTS = 4
 WINDOW_FACTOR = 2.0
 #: relative size of the moved starts tried when a refinement stalls
 EPS_REL = 1e-3
-#: continuation stops within this relative distance of the cutoff (an eigenvalue may
-#: leave or enter the watched range)
-CONTINUE_CUTOFF_MARGIN = 0.03
-#: with one value per exponent (per-eigenvalue truncation): a continued eigenvector must
-#: keep this MAC with the previous speed's (else it may have moved to another exponent's
-#: harmonic copy, which is an eigenvalue of the same truncated operator)
-CONTINUE_MAC = 0.98
-#: ... and where a harmonic copy's share of an eigenvector's energy reaches this (the
-#: selection keeps copies within 0.9)
-CONTINUE_TIE = 0.75
 
 
 @dataclass
@@ -469,7 +459,7 @@ class ReducedHill:
         or moved by more than 30 % of the distance to the nearest other start or to the
         next harmonic copy (``2 Omega``), two of them met, an eigenvalue lies within 3 %
         of the cutoff (or did at ``prev``'s reduced solve: one may enter from above), or
-        an eigenvector's second-largest harmonic block holds ``CONTINUE_TIE`` of the
+        an eigenvector's second-largest harmonic block holds ``CONTINUE_TIE`` (:mod:`rotorlab.solve.reduced_continuation`) of the
         largest one's modal energy or more (another harmonic copy could be selected: near
         a parametric tongue, or for modes far above the harmonic window).
 
@@ -477,119 +467,30 @@ class ReducedHill:
         is refined at its own ``info["mode_harmonics"]``. With ``boundary_limit`` (or
         ``prev``'s per-eigenvalue ``info["mode_limit"]``), also
         None where a refined eigenvector holds more than that share of its energy in an
-        outermost harmonic block (:func:`boundary_share`: it needs a larger truncation).
+        outermost harmonic block (:func:`~rotorlab.solve.reduced_truncation.boundary_share`: it needs a larger truncation).
         ``by_exponent``: the set is one value per exponent, whichever harmonic copy
         (the per-eigenvalue truncation's sets): each refined eigenvector must keep a MAC
         of ``CONTINUE_MAC`` with its start (the same mode, not another exponent's copy)
         and move by less than 0.6 Omega; two values meeting is tested modulo
-        ``j 2 Omega`` and conjugation (:func:`class_gaps`, including an eigenvalue's own
+        ``j 2 Omega`` and conjugation (:func:`~rotorlab.solve.reduced_truncation.class_gaps`, including an eigenvalue's own
         conjugate: a tongue edge); harmonic-copy ties do not stop it.
         """
-        omega = float(omega)
-        if selection_harmonics(prev) != U or "blocks" not in prev.info:
-            return None
-        if not prev.info.get("cutoff_margin", 0.0) > CONTINUE_CUTOFF_MARGIN:
-            return None
-        lam0 = np.asarray(prev.eigenvalues, dtype=complex)
-        if lam0.size == 0:  # nothing to continue (at low speed all may be unconverged)
-            return None
-        xb = prev.info["blocks"]
-        ut = (xb.shape[0] - 1) // 2  # blocks padded to the largest per-eigenvalue U
-        if not by_exponent and not self._untied(xb, ut):
-            return None
-        pred = lam0.copy()
-        if (
-            before is not None
-            and selection_harmonics(before) == U
-            and np.size(before.eigenvalues) == lam0.size
-            and before.omega != prev.omega
-        ):
-            lb = np.asarray(before.eigenvalues)
-            near = np.argmin(np.abs(lam0[:, None] - lb[None, :]), axis=1)
-            if np.unique(near).size == lam0.size:  # one-to-one: extrapolate
-                pred = lam0 + (lam0 - lb[near]) * (omega - prev.omega) / (prev.omega - before.omega)
-        n = self.system.ndof
-        um = np.asarray(prev.info.get("mode_harmonics", np.full(lam0.size, ut)), dtype=int)
-        out = np.empty(lam0.size, dtype=complex)
-        full_blocks = np.zeros_like(xb)
-        resid = 0.0
-        shares = np.zeros(lam0.size)
-        lims = np.full(lam0.size, np.inf if boundary_limit is None else boundary_limit)
-        if boundary_limit is not None and np.size(prev.info.get("mode_limit", [])) == lam0.size:
-            lims = np.asarray(prev.info["mode_limit"], dtype=float)  # per eigenvalue
-        for a in range(lam0.size):
-            if by_exponent:
-                room = 0.6 * omega  # and the same eigenvector (below)
-            else:
-                others = np.delete(pred, a)
-                room = 0.3 * min(
-                    float(np.min(np.abs(others - pred[a]), initial=np.inf)), 2.0 * omega
-                )
-            x0 = pad_blocks(xb[:, :, a], int(um[a])).reshape(-1)
-            li, xi, _, stp = self.refine(omega, int(um[a]), pred[a], x0)
-            if not stp <= REFINE_TOL or abs(li - pred[a]) > room:
-                return None
-            if by_exponent and abs(np.vdot(x0, xi)) ** 2 < CONTINUE_MAC * float(
-                np.vdot(x0, x0).real * np.vdot(xi, xi).real
-            ):
-                return None  # not the continuation of this eigenvector: another mode's copy
-            xi = xi.reshape(-1, n)
-            shares[a] = boundary_share(xi)
-            if boundary_limit is not None and shares[a] > lims[a]:
-                return None  # this eigenpair needs a larger truncation
-            out[a], resid = li, max(resid, stp)
-            full_blocks[:, :, a] = pad_blocks(xi, ut)
-        scale = np.maximum(np.abs(out), omega)
-        if np.any(out.imag < -1e-9 * np.abs(out)) or np.any(
-            np.abs(out) > (1.0 - CONTINUE_CUTOFF_MARGIN) * self.cutoff_rad_s
-        ):
-            return None
-        if by_exponent:
-            if out.size and np.any(class_gaps(out, omega) <= 1e-6 * scale):
-                return None
-        elif out.size > 1:
-            gap = np.abs(out[:, None] - out[None, :]) + np.diag(np.full(out.size, np.inf))
-            if np.any(np.min(gap, axis=1) <= 1e-6 * scale):
-                return None
-        if not by_exponent and not self._untied(full_blocks, ut):
-            return None
-        res = self.assemble(
+        return continue_pairs(
+            self,
             omega,
-            ut,
-            out,
-            full_blocks,
-            reduced=None,
-            mode_harmonics=um,
-            boundary=shares,
-            per_value={"mode_limit": lims} if boundary_limit is not None else None,
+            U,
+            prev,
+            before,
+            boundary_limit=boundary_limit,
+            by_exponent=by_exponent,
+            refine_tol=REFINE_TOL,
         )
-        res.info["selection_harmonics"] = int(U)
-        res.info.update(
-            reduction_error=prev.info["reduction_error"],
-            refine_residual=resid,
-            refined=True,
-            cutoff_margin=prev.info["cutoff_margin"],
-            continued=True,
-        )
-        return res
 
-    def _untied(self, blocks: np.ndarray, U: int) -> bool:
-        """Whether no other harmonic copy of these eigenvectors is near being selected.
-
-        The selection's measure is the modal-coordinate energy per harmonic block (the
-        eigenvectors projected on the reduction basis); a copy shifted by k blocks has the
-        energies shifted by k and is selected once its block-0 energy reaches 0.9 of its
-        largest: True while every eigenvector's energy is largest in block u = 0 and its
-        second-largest block holds less than ``CONTINUE_TIE`` of that.
-        """
-        if blocks.shape[2] == 0:
-            return True
+    def modal_projection(self) -> np.ndarray:
+        """Pseudo-inverse of the reduction basis (full DOFs -> modal coordinates), cached."""
         if self._proj is None:
             self._proj = np.linalg.pinv(self.reduction.basis)
-        q = np.einsum("mn,unk->umk", self._proj, blocks)
-        em = np.sum(np.abs(q) ** 2, axis=1)
-        srt = np.sort(em, axis=0)
-        return bool(np.all(np.argmax(em, axis=0) == U) and np.all(srt[-2] < CONTINUE_TIE * srt[-1]))
+        return self._proj
 
     def assemble(
         self,
