@@ -24,6 +24,7 @@ not only estimated; its size (the total Newton correction) and the last Newton s
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,6 +33,12 @@ from scipy.linalg.lapack import zgbtrf, zgbtrs
 
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.hill_eigenproblem import hill_eig, hill_eigenproblem
+from rotorlab.solve.reduced_continuation import (
+    continue_pairs,
+)
+from rotorlab.solve.reduced_truncation import (
+    pad_blocks,
+)
 from rotorlab.solve.reduction import Reduction, reduce_system
 from rotorlab.solve.speed_results import SpeedEigen
 
@@ -49,12 +56,6 @@ REFINE_RESTARTS = 4
 WINDOW_FACTOR = 2.0
 #: relative size of the moved starts tried when a refinement stalls
 EPS_REL = 1e-3
-#: continuation stops within this relative distance of the cutoff (an eigenvalue may
-#: leave or enter the watched range)
-CONTINUE_CUTOFF_MARGIN = 0.03
-#: ... and where a harmonic copy's share of an eigenvector's energy reaches this (the
-#: selection keeps copies within 0.9)
-CONTINUE_TIE = 0.75
 
 
 @dataclass
@@ -107,13 +108,14 @@ class ReducedHill:
         A, B = hill_eigenproblem(self.reduction.system, omega, U)
         return hill_eig(A, B, U, vectors=vectors)
 
-    def truncation_error(self, e: SpeedEigen) -> float:
+    def truncation_error(self, e: SpeedEigen, *, checked: list | None = None) -> float:
         """Full-order truncation check of a refined result at U.
 
         Each eigenpair inside the harmonic window ``|lambda| <= 4 Omega (U + 1)`` (the
         window of :func:`rotorlab.solve.hill.eigen_hill`'s test; at least the lowest
         eigenvalue) is refined again at U + 1 (its vector padded with zero blocks); the
-        largest relative change is returned.
+        largest relative change is returned. ``checked``: a list that receives the refined
+        pairs at U + 1 (per eigenvalue, None outside the window).
         """
         U = int(e.info["harmonics"])
         n = self.system.ndof
@@ -123,13 +125,17 @@ class ReducedHill:
             return 0.0
         window = max(WINDOW_FACTOR * 2.0 * e.omega * (U + 1), float(np.min(np.abs(lam_all))))
         err = 0.0
+        found: list = [None] * lam_all.size
         for a, lam in enumerate(lam_all):
             if abs(lam) > window:
                 continue
             x = np.zeros((2 * U + 3, n), dtype=complex)
             x[1:-1] = blocks[:, :, a]
-            lam1, _, _, _ = self.refine(e.omega, U + 1, lam, x.reshape(-1))
+            lam1, x1, _, _ = self.refine(e.omega, U + 1, lam, x.reshape(-1))
+            found[a] = (lam1, x1.reshape(2 * U + 3, n))
             err = max(err, abs(lam1 - lam) / max(abs(lam1), e.omega, 1e-300))
+        if checked is not None:
+            checked[:] = found
         return float(err)
 
     def eigen_converged(
@@ -141,6 +147,8 @@ class ReducedHill:
         u_max: int,
         check: bool = True,
         refine: bool = False,
+        guess: Callable[[complex], int] | None = None,
+        checked: list | None = None,
     ) -> tuple[SpeedEigen, int]:
         """:meth:`eigen` at the smallest U >= ``start`` that passes the full-order
         truncation check (:meth:`truncation_error` <= ``tol``), capped at ``u_max``.
@@ -148,15 +156,18 @@ class ReducedHill:
         Returns the result (``info["converged"]``, ``info["convergence_error"]``) and the
         U to start the next speed with (one lower when the check passed by a factor 100).
         With ``check=False`` the result at ``start`` is returned unchecked (``converged``
-        None), refined on the full model only with ``refine=True``.
+        None), refined on the full model only with ``refine=True`` (then at the per-eigenvalue
+        truncations ``guess`` gives, see :meth:`eigen`). ``checked`` receives the last
+        check's refined pairs at U + 1 (:meth:`truncation_error`).
         """
         U = int(min(max(start, 1), u_max))
         while True:
-            e = self.eigen(omega, U, refine=check or refine)
             if not check:
+                e = self.eigen(omega, U, refine=refine, guess=guess)
                 e.info["converged"], e.info["convergence_error"] = None, None
                 return e, U
-            err = self.truncation_error(e)
+            e = self.eigen(omega, U, refine=True)
+            err = self.truncation_error(e, checked=checked)
             if err <= tol or U >= u_max:
                 break
             U += 1
@@ -209,7 +220,8 @@ class ReducedHill:
         rows = ((v_of + k_of)[:, None] * n + ii[None, :]).ravel()
         cols = (v_of[:, None] * n + jj[None, :]).ravel()
         pr, pc = pos[rows], pos[cols]
-        band_flat = (2 * bw + pr - pc) * N + pc  # into band[q].ravel(), shape (3 bw + 1, N)
+        # into the band without its bw fill-in rows, (3, 2 bw + 1, N) raveled, q = 0, 1, 2
+        core_flat = np.concatenate([(q * (2 * bw + 1) + bw + pr - pc) * N + pc for q in range(3)])
         # CSR of the stacked [A2; A1; A0] (3N x N) in the band order (the refinement
         # works on vectors in that order): entries q, then (pair, pattern) order
         r3 = np.concatenate([q * N + pr for q in range(3)])
@@ -229,7 +241,7 @@ class ReducedHill:
             "ks": ks,
             "k_index": k_of + hmax,
             "v_shift": (v_of - U).astype(float),
-            "band_flat": band_flat,
+            "core_flat": core_flat,
             "order": order,
             "indices": c3[order].astype(np.int32),
             "indptr": indptr,
@@ -238,13 +250,16 @@ class ReducedHill:
         return pat
 
     def _operator(self, omega: float, U: int) -> dict:
-        key = (float(omega), int(U))
+        key = ("op", float(omega), int(U))
         op = self._ops.get(key)
         if op is not None:
             return op
         pat = self._pattern(U)
         N, bw, ii, jj = pat["N"], pat["bw"], pat["ii"], pat["jj"]
-        Mk, Ck, Kk = self.system.matrices(omega)
+        mats = self._ops.get(("matrices", float(omega)))
+        if mats is None:
+            mats = self.system.matrices(omega)
+        Mk, Ck, Kk = mats
 
         def gather(parts: dict) -> np.ndarray:
             out = np.zeros((pat["ks"].size, ii.size), dtype=complex)
@@ -260,17 +275,21 @@ class ReducedHill:
         m_, c_, k_ = gather(Mk)[kx], gather(Ck)[kx], gather(Kk)[kx]
         d = (2j * omega * pat["v_shift"])[:, None]
         vals = np.stack([m_, 2.0 * d * m_ + c_, d * d * m_ + d * c_ + k_]).reshape(3, -1)
-        band = np.zeros((3, 3 * bw + 1, N), dtype=complex)
-        for q in range(3):
-            band[q].ravel()[pat["band_flat"]] = vals[q]
+        core = np.zeros(3 * (2 * bw + 1) * N, dtype=complex)
+        core[pat["core_flat"]] = vals.ravel()
+        core = core.reshape(3, -1)  # the band of A2, A1, A0 without the fill-in rows
         stacked = scipy.sparse.csr_matrix(
             (vals.ravel()[pat["order"]], pat["indices"], pat["indptr"]), shape=(3 * N, N)
         )  # [A2; A1; A0]
-        op = {"A": stacked, "band": band, "bw": bw, "N": N, "perm": pat["perm"], "pos": pat["pos"]}
-        ops = [k for k in self._ops if k[0] != "pattern"]
-        if len(ops) >= 3:  # a speed at U and U + 1 (truncation check) at a time
-            self._ops.pop(ops[0])
+        op = {"A": stacked, "core": core, "bw": bw, "N": N, "perm": pat["perm"], "pos": pat["pos"]}
+        # every truncation of the last two speeds is kept (per-eigenvalue truncations, the
+        # check at U + 1, a continuation's previous speed)
+        speeds = list(dict.fromkeys(k[1] for k in self._ops if k[0] != "pattern"))
+        if float(omega) not in speeds and len(speeds) >= 2:
+            for k in [k for k in self._ops if k[0] != "pattern" and k[1] == speeds[0]]:
+                del self._ops[k]
         self._ops[key] = op
+        self._ops[("matrices", float(omega))] = mats
         return op
 
     def refine(
@@ -307,19 +326,19 @@ class ReducedHill:
         return lam, x, float(total), float(step)
 
     @staticmethod
-    @staticmethod
     def _iterate(op: dict, lam: complex, x0: np.ndarray, scale: float, tol: float):
         # every vector in the band order (x_band = x[perm]); back at the end (x = x_band[pos])
         bw, perm, pos, N = op["bw"], op["perm"], op["pos"], op["N"]
         A = op["A"]
-        band = op["band"]
+        core = op["core"]
         x0 = x0[perm]
         w = x0 / np.linalg.norm(x0)
         x = x0 / np.vdot(w, x0)
         step = np.inf
         for _ in range(REFINE_RESTARTS + 1):
             sigma = lam
-            zs = np.tensordot(np.array([sigma * sigma, sigma, 1.0]), band, axes=1)
+            zs = np.zeros((3 * bw + 1, N), dtype=complex)
+            np.dot(np.array([sigma * sigma, sigma, 1.0]), core, out=zs[bw:].reshape(-1))
             lu, piv, info = zgbtrf(zs, bw, bw, overwrite_ab=1)
             if info != 0:  # exactly singular: sigma is an eigenvalue of the full operator
                 return sigma, x[pos], 0.0
@@ -342,12 +361,23 @@ class ReducedHill:
                     return lam, x[pos], float(step)
                 if step > REFINE_CONTRACTION * last:  # slow: renew the LU at lambda
                     break
+                # linear convergence at the rate step / last: what is left after this
+                # step is about step^2 / last (the next step's size)
+                if last < np.inf and step * step <= tol * last:
+                    return lam, x[pos], float(step * step / last)
                 last = step
         return lam, x[pos], float(step)
 
     # ---------------------------------------------------------------- one speed
 
-    def eigen(self, omega: float, U: int, *, refine: bool = True) -> SpeedEigen:
+    def eigen(
+        self,
+        omega: float,
+        U: int,
+        *,
+        refine: bool = True,
+        guess: Callable[[complex], int] | None = None,
+    ) -> SpeedEigen:
         """Watched basic eigenvalues at ``omega`` and truncation ``U``, refined on the full model.
 
         Returns a :class:`SpeedEigen` in the format of :func:`rotorlab.solve.hill.eigen_hill`
@@ -356,6 +386,12 @@ class ReducedHill:
         the reduced model's error), ``refine_residual`` (largest last Newton step) and
         ``cutoff_margin`` (smallest relative distance of a basic reduced eigenvalue's
         modulus to the cutoff).
+
+        ``guess`` (with ``refine``): the truncation ``U_m >= U`` at which each selected
+        eigenvalue (given its reduced value) is refined (its start padded with zero
+        blocks); the blocks are then padded to the largest ``U_m``, which becomes
+        ``info["harmonics"]``, with ``info["mode_harmonics"]`` per eigenvalue and
+        ``info["selection_harmonics"] = U``.
         """
         omega = float(omega)
         rs = self.reduction.system
@@ -376,19 +412,24 @@ class ReducedHill:
         V = self.reduction.basis
         reduced = lam[idx]
         out = np.empty(idx.size, dtype=complex)
-        full_blocks = np.empty((nb, n, idx.size), dtype=complex)
+        um = np.full(idx.size, U, dtype=int)
+        if refine and guess is not None:
+            um = np.maximum(np.array([int(guess(lam[i])) for i in idx], dtype=int), U)
+        ut = int(np.max(um, initial=U))
+        full_blocks = np.zeros((2 * ut + 1, n, idx.size), dtype=complex)
         red_err = 0.0
         resid = 0.0
         for a, i in enumerate(idx):
-            x0 = (blocks[:, :, i] @ V.T).reshape(-1)
+            x0 = pad_blocks(blocks[:, :, i] @ V.T, int(um[a]))
             if refine:
-                li, xi, tot, stp = self.refine(omega, U, lam[i], x0)
+                li, xi, tot, stp = self.refine(omega, int(um[a]), lam[i], x0.reshape(-1))
                 red_err, resid = max(red_err, tot), max(resid, stp)
             else:
                 li, xi = lam[i], x0
             out[a] = li
-            full_blocks[:, :, a] = xi.reshape(nb, n)
-        res = self._result(omega, U, out, full_blocks, reduced=reduced)
+            full_blocks[:, :, a] = pad_blocks(xi.reshape(-1, n), ut)
+        res = self.assemble(omega, ut, out, full_blocks, reduced=reduced, mode_harmonics=um)
+        res.info["selection_harmonics"] = int(U)
         res.info.update(
             reduction_error=red_err,
             refine_residual=resid,
@@ -399,7 +440,14 @@ class ReducedHill:
         return res
 
     def continued(
-        self, omega: float, U: int, prev: SpeedEigen, before: SpeedEigen | None = None
+        self,
+        omega: float,
+        U: int,
+        prev: SpeedEigen,
+        before: SpeedEigen | None = None,
+        *,
+        boundary_limit: float | None = None,
+        by_exponent: bool = False,
     ) -> SpeedEigen | None:
         """The refined eigenpairs of a neighbouring speed continued to ``omega`` (same U).
 
@@ -411,83 +459,40 @@ class ReducedHill:
         or moved by more than 30 % of the distance to the nearest other start or to the
         next harmonic copy (``2 Omega``), two of them met, an eigenvalue lies within 3 %
         of the cutoff (or did at ``prev``'s reduced solve: one may enter from above), or
-        an eigenvector's second-largest harmonic block holds ``CONTINUE_TIE`` of the
+        an eigenvector's second-largest harmonic block holds ``CONTINUE_TIE`` (:mod:`rotorlab.solve.reduced_continuation`) of the
         largest one's modal energy or more (another harmonic copy could be selected: near
         a parametric tongue, or for modes far above the harmonic window).
+
+        ``U`` is the selection truncation (``info["selection_harmonics"]``); each eigenpair
+        is refined at its own ``info["mode_harmonics"]``. With ``boundary_limit`` (or
+        ``prev``'s per-eigenvalue ``info["mode_limit"]``), also
+        None where a refined eigenvector holds more than that share of its energy in an
+        outermost harmonic block (:func:`~rotorlab.solve.reduced_truncation.boundary_share`: it needs a larger truncation).
+        ``by_exponent``: the set is one value per exponent, whichever harmonic copy
+        (the per-eigenvalue truncation's sets): each refined eigenvector must keep a MAC
+        of ``CONTINUE_MAC`` with its start (the same mode, not another exponent's copy)
+        and move by less than 0.6 Omega; two values meeting is tested modulo
+        ``j 2 Omega`` and conjugation (:func:`~rotorlab.solve.reduced_truncation.class_gaps`, including an eigenvalue's own
+        conjugate: a tongue edge); harmonic-copy ties do not stop it.
         """
-        omega = float(omega)
-        if int(prev.info["harmonics"]) != U or "blocks" not in prev.info:
-            return None
-        if not prev.info.get("cutoff_margin", 0.0) > CONTINUE_CUTOFF_MARGIN:
-            return None
-        lam0 = np.asarray(prev.eigenvalues, dtype=complex)
-        xb = prev.info["blocks"]
-        if not self._untied(xb, U):
-            return None
-        pred = lam0.copy()
-        if (
-            before is not None
-            and int(before.info["harmonics"]) == U
-            and np.size(before.eigenvalues) == lam0.size
-            and before.omega != prev.omega
-        ):
-            lb = np.asarray(before.eigenvalues)
-            near = np.argmin(np.abs(lam0[:, None] - lb[None, :]), axis=1)
-            if np.unique(near).size == lam0.size:  # one-to-one: extrapolate
-                pred = lam0 + (lam0 - lb[near]) * (omega - prev.omega) / (prev.omega - before.omega)
-        n = self.system.ndof
-        nb = 2 * U + 1
-        out = np.empty(lam0.size, dtype=complex)
-        full_blocks = np.empty((nb, n, lam0.size), dtype=complex)
-        resid = 0.0
-        for a in range(lam0.size):
-            others = np.delete(pred, a)
-            room = 0.3 * min(float(np.min(np.abs(others - pred[a]), initial=np.inf)), 2.0 * omega)
-            li, xi, _, stp = self.refine(omega, U, pred[a], xb[:, :, a].reshape(-1))
-            if not stp <= REFINE_TOL or abs(li - pred[a]) > room:
-                return None
-            out[a], resid = li, max(resid, stp)
-            full_blocks[:, :, a] = xi.reshape(nb, n)
-        scale = np.maximum(np.abs(out), omega)
-        if np.any(out.imag < -1e-9 * np.abs(out)) or np.any(
-            np.abs(out) > (1.0 - CONTINUE_CUTOFF_MARGIN) * self.cutoff_rad_s
-        ):
-            return None
-        if out.size > 1:
-            gap = np.abs(out[:, None] - out[None, :]) + np.diag(np.full(out.size, np.inf))
-            if np.any(np.min(gap, axis=1) <= 1e-6 * scale):
-                return None
-        if not self._untied(full_blocks, U):
-            return None
-        res = self._result(omega, U, out, full_blocks, reduced=None)
-        res.info.update(
-            reduction_error=prev.info["reduction_error"],
-            refine_residual=resid,
-            refined=True,
-            cutoff_margin=prev.info["cutoff_margin"],
-            continued=True,
+        return continue_pairs(
+            self,
+            omega,
+            U,
+            prev,
+            before,
+            boundary_limit=boundary_limit,
+            by_exponent=by_exponent,
+            refine_tol=REFINE_TOL,
         )
-        return res
 
-    def _untied(self, blocks: np.ndarray, U: int) -> bool:
-        """Whether no other harmonic copy of these eigenvectors is near being selected.
-
-        The selection's measure is the modal-coordinate energy per harmonic block (the
-        eigenvectors projected on the reduction basis); a copy shifted by k blocks has the
-        energies shifted by k and is selected once its block-0 energy reaches 0.9 of its
-        largest: True while every eigenvector's energy is largest in block u = 0 and its
-        second-largest block holds less than ``CONTINUE_TIE`` of that.
-        """
-        if blocks.shape[2] == 0:
-            return True
+    def modal_projection(self) -> np.ndarray:
+        """Pseudo-inverse of the reduction basis (full DOFs -> modal coordinates), cached."""
         if self._proj is None:
             self._proj = np.linalg.pinv(self.reduction.basis)
-        q = np.einsum("mn,unk->umk", self._proj, blocks)
-        em = np.sum(np.abs(q) ** 2, axis=1)
-        srt = np.sort(em, axis=0)
-        return bool(np.all(np.argmax(em, axis=0) == U) and np.all(srt[-2] < CONTINUE_TIE * srt[-1]))
+        return self._proj
 
-    def _result(
+    def assemble(
         self,
         omega: float,
         U: int,
@@ -495,8 +500,16 @@ class ReducedHill:
         full_blocks: np.ndarray,
         *,
         reduced: np.ndarray | None,
+        mode_harmonics: np.ndarray | None = None,
+        boundary: np.ndarray | None = None,
+        per_value: dict[str, np.ndarray] | None = None,
     ) -> SpeedEigen:
-        """A :class:`SpeedEigen` of the (refined) eigenpairs, sorted as :meth:`eigen`'s."""
+        """A :class:`SpeedEigen` of the (refined) eigenpairs, sorted as :meth:`eigen`'s.
+
+        ``full_blocks``: ``(2U + 1, n, k)`` displacement blocks (zero-padded beyond each
+        eigenpair's own truncation ``mode_harmonics``, default ``U``); ``boundary``: each
+        one's outermost-block energy share (``info["boundary_share"]``); ``per_value``:
+        further per-eigenvalue arrays for ``info`` (sorted with the eigenvalues)."""
         en = np.sum(np.abs(full_blocks) ** 2, axis=1)
         tot_en = en.sum(axis=0)
         en = en / np.where(tot_en > 0, tot_en, 1.0)
@@ -514,7 +527,16 @@ class ReducedHill:
             "blocks": full_blocks,
             "n_coordinates": int(self.reduction.system.ndof),
             "cutoff_rad_s": self.cutoff_rad_s,
+            "mode_harmonics": (
+                np.full(out.size, int(U), dtype=int)
+                if mode_harmonics is None
+                else np.asarray(mode_harmonics, dtype=int)[order]
+            ),
         }
+        if boundary is not None:
+            info["boundary_share"] = np.asarray(boundary, dtype=float)[order]
+        for k, v in (per_value or {}).items():
+            info[k] = np.asarray(v)[order]
         if reduced is not None:
             info["reduced_eigenvalues"] = reduced[order]
         return SpeedEigen(

@@ -31,6 +31,15 @@ from rotorlab.errors import ConvergenceWarning, SolverError
 from rotorlab.model.system import PeriodicSystem
 from rotorlab.solve.grid import speed_grid
 from rotorlab.solve.reduced_hill import DEFAULT_MODES, ReducedHill
+from rotorlab.solve.reduced_truncation import (
+    BOUNDARY_LIMIT,
+    class_distance,
+    class_gaps,
+    converge_modes,
+    harmonics_guess,
+    nearest_limits,
+    selection_harmonics,
+)
 from rotorlab.solve.results import CampbellResult
 from rotorlab.solve.speed_results import SpeedEigen
 from rotorlab.units import RAD_S_TO_RPM
@@ -43,6 +52,9 @@ MIN_SPEEDS = 10
 DEFAULT_TOL = 1e-6
 #: default largest U
 DEFAULT_U_MAX = 10
+#: default relative tolerance of the per-eigenvalue truncation (Campbell): a tenth of the
+#: 1e-4 to which frequencies are wanted
+DEFAULT_MODE_TOL = 1e-5
 #: full-order truncation check every this many speeds (and wherever U changed)
 CHECK_EVERY = 8
 #: options of the full path the reduced path understands (others: full path)
@@ -54,6 +66,8 @@ _KNOWN = {
     "check_every",
     "start_harmonics",
     "continuation",
+    "mode_truncation",
+    "mode_tol",
 }
 
 
@@ -137,6 +151,17 @@ class ReducedSweep:
         the set of eigenvalues could change). At the next reduced solve the continuation
         is compared with it; if the sets differ, the continued speeds since the last
         reduced solve are solved again by the reduced model.
+    mode_truncation
+        When every speed is refined (Campbell): each eigenvalue at its own truncation
+        (:func:`rotorlab.solve.reduced_truncation.converge_modes`: its eigenvector's
+        outermost harmonic blocks hold at most ``BOUNDARY_LIMIT`` of its energy, and at
+        the check speeds it changes by at most ``tol`` from ``U_m`` to ``U_m + 1``);
+        eigenvalues not converged by ``u_max`` are not reported. False: every eigenvalue
+        at the speed's U (converged inside the harmonic window only, like the full path).
+    mode_tol
+        Largest relative change from ``U_m`` to ``U_m + 1`` of an eigenvalue at the check
+        speeds (per-eigenvalue truncation; default 1e-5, a tenth of the 1e-4 to which
+        the frequencies are wanted).
     """
 
     def __init__(
@@ -150,6 +175,8 @@ class ReducedSweep:
         check_every: int = CHECK_EVERY,
         start_harmonics: int | None = None,
         continuation: bool = True,
+        mode_truncation: bool = True,
+        mode_tol: float = DEFAULT_MODE_TOL,
     ) -> None:
         if system.frame != "fixed" or not system.is_periodic:
             raise SolverError(
@@ -162,6 +189,9 @@ class ReducedSweep:
         self.check_every = max(1, int(check_every))
         self.start = 2 if start_harmonics is None else int(start_harmonics)
         self.continuation = bool(continuation)
+        self.mode_truncation = bool(mode_truncation)
+        self.mode_tol = float(mode_tol)
+        self.per_mode = False  # set by grid(): per-eigenvalue truncation in this run
         self.unconverged: list[float] = []
         self.recomputed = 0
 
@@ -171,13 +201,65 @@ class ReducedSweep:
         if not prev.info.get("refined") or prev.omega == 0.0:
             return None
         before = out[-2] if len(out) > 1 and out[-2].info.get("refined") else None
-        return self.solver.continued(om, U, prev, before)
+        limit = BOUNDARY_LIMIT if self.per_mode else None
+        return self.solver.continued(
+            om, U, prev, before, boundary_limit=limit, by_exponent=self.per_mode
+        )
+
+    def _same_set(self, e: SpeedEigen, out: list[SpeedEigen]) -> bool:
+        """Per-eigenvalue truncation only: whether the continued set, carried on to the
+        speed of the reduced solve ``e``, holds the same exponents as ``e`` (one to one,
+        modulo ``j 2 Omega`` and conjugation, to 10 ``tol``: both are converged full-order
+        values) -- where the extrapolation of :meth:`_agrees` was not close enough
+        (veering modes)."""
+        if not self.per_mode or not out or not out[-1].info.get("continued"):
+            return False
+        c = self._continue(float(e.omega), selection_harmonics(out[-1]), out)
+        a = np.asarray(e.eigenvalues, dtype=complex)
+        if c is None or np.size(c.eigenvalues) != a.size:
+            return False
+        if a.size == 0:
+            return True
+        d = class_distance(np.asarray(c.eigenvalues)[:, None], a[None, :], float(e.omega))
+        match = np.argmin(d, axis=1)
+        ok = d[np.arange(a.size), match] <= 10.0 * self.tol * np.abs(a[match])
+        return bool(np.unique(match).size == a.size and np.all(ok))
+
+    def _solve(
+        self, om: float, U: int, *, check: bool, refine: bool, prev: SpeedEigen | None
+    ) -> tuple[SpeedEigen, int]:
+        """The reduced solve at ``om`` (:meth:`ReducedHill.eigen_converged`), then, with
+        per-eigenvalue truncation, each eigenvalue at its own converged truncation."""
+        checked: list = []
+        # the per-eigenvalue options only with per-eigenvalue truncation (a wrapped solver
+        # of the stability sweep sees the plain call)
+        extra = (
+            {"guess": harmonics_guess(prev, U, u_max=self.u_max), "checked": checked}
+            if self.per_mode
+            else {}
+        )
+        e, nxt = self.solver.eigen_converged(
+            om, U, tol=self.tol, u_max=self.u_max, check=check, refine=refine, **extra
+        )
+        if self.per_mode:
+            e = converge_modes(
+                self.solver,
+                e,
+                tol=self.mode_tol,
+                u_max=self.u_max,
+                measure=check,
+                checked=checked,
+                limits=nearest_limits(prev, e.eigenvalues),
+            )
+        return e, nxt
 
     def _agrees(self, om: float, e: SpeedEigen, out: list[SpeedEigen]) -> bool:
         """Whether the reduced solve ``e`` at ``om`` selected the set the continuation
         carried: as many eigenvalues, each within 30 % of the distance to the nearest
         other one (and of ``2 Omega``) of one of the previous speeds' values extrapolated
-        to ``om`` (one to one; the truncation U may have changed at ``e``)."""
+        to ``om`` (one to one; the truncation U may have changed at ``e``). With
+        per-eigenvalue truncation the sets hold one value per exponent and the distances
+        are taken modulo ``j 2 Omega`` and conjugation."""
         prev = out[-1]
         a = np.asarray(prev.eigenvalues, dtype=complex)
         b = np.asarray(e.eigenvalues, dtype=complex)
@@ -190,12 +272,18 @@ class ReducedSweep:
             near = np.argmin(np.abs(a[:, None] - lb[None, :]), axis=1)
             if np.unique(near).size == a.size:
                 a = a + (a - lb[near]) * (om - prev.omega) / (prev.omega - out[-2].omega)
-        d = np.abs(a[:, None] - b[None, :])
+        if self.per_mode:  # one value per exponent, any harmonic copy
+            d = class_distance(a[:, None], b[None, :], om)
+            spacing = class_gaps(a, om, own=False)
+        else:
+            d = np.abs(a[:, None] - b[None, :])
+            spacing = np.min(
+                np.abs(a[:, None] - a[None, :]) + np.diag(np.full(a.size, np.inf)), axis=1
+            )
         match = np.argmin(d, axis=1)
         if np.unique(match).size != a.size:
             return False
-        spacing = np.abs(a[:, None] - a[None, :]) + np.diag(np.full(a.size, np.inf))
-        room = 0.3 * np.minimum(np.min(spacing, axis=1), 2.0 * om)
+        room = 0.3 * np.minimum(spacing, 2.0 * om)
         return bool(np.all(d[np.arange(a.size), match] <= room))
 
     @property
@@ -225,6 +313,7 @@ class ReducedSweep:
         # about as much as the reduced solve it saves when the values are not needed)
         cont = self.continuation and refine_all
         refine = refine_all
+        self.per_mode = self.mode_truncation and refine_all
         for i, om in enumerate(w):
             if om == 0.0:
                 out.append(_standstill(self.solver))
@@ -234,7 +323,7 @@ class ReducedSweep:
                 continue
             prev = out[-1] if out else None
             check = i - last_check >= self.check_every or U != (
-                prev.info["harmonics"] if prev else None
+                selection_harmonics(prev) if prev else None
             )
             e = None
             if cont and not check and prev is not None:
@@ -243,34 +332,46 @@ class ReducedSweep:
                 e.info["converged"], e.info["convergence_error"] = None, None
                 since.append(i)
             else:
-                e, U = self.solver.eigen_converged(
-                    float(om), U, tol=self.tol, u_max=self.u_max, check=check, refine=refine
-                )
+                e, U = self._solve(float(om), U, check=check, refine=refine, prev=prev)
                 if check:
                     last_check = i
                     if not e.info["converged"]:
                         self.unconverged.append(float(om))
-                if since and not self._agrees(float(om), e, out):
+                if since and not self._agrees(float(om), e, out) and not self._same_set(e, out):
                     # the reduced solve selected another set than the continuation carried:
                     # the continued speeds since the last reduced solve are solved again
                     for j in since:
-                        Uj = int(out[j].info["harmonics"])
-                        r, _ = self.solver.eigen_converged(
-                            float(w[j]),
-                            Uj,
-                            tol=self.tol,
-                            u_max=self.u_max,
-                            check=False,
-                            refine=refine,
+                        Uj = selection_harmonics(out[j])
+                        out[j], _ = self._solve(
+                            float(w[j]), Uj, check=False, refine=refine, prev=out[j - 1]
                         )
-                        out[j] = r
                     self.recomputed += len(since)
                 since = []
             out.append(e)
             if progress is not None:
                 progress(1)
         self._warn()
+        self._warn_unreported(out)
         return out
+
+    def _warn_unreported(self, out: list[SpeedEigen]) -> None:
+        """A warning naming the speeds where eigenvalues were not reported (their Hill
+        truncation was not converged by ``u_max``)."""
+        where = [e for e in out if e.info.get("unconverged_eigenvalues")]
+        if not where:
+            return
+        n = sum(len(e.info["unconverged_eigenvalues"]) for e in where)
+        shown = ", ".join(f"{e.omega * RAD_S_TO_RPM:.1f}" for e in where[:5])
+        warnings.warn(
+            ConvergenceWarning(
+                f"{n} eigenvalues at {len(where)} speeds ({shown}{' ...' if len(where) > 5 else ''}"
+                f" rpm) not reported: their Hill truncation is not converged by U={self.u_max} "
+                "(the API's u_max option raises it; --method floquet has no truncation)",
+                what=f"eigenvalues not reported: Hill truncation not converged by U={self.u_max}",
+                speed_rad_s=where[0].omega,
+            ),
+            stacklevel=3,
+        )
 
     def _warn(self) -> None:
         if self.unconverged:
@@ -291,6 +392,7 @@ class ReducedSweep:
         red = self.solver.reduction
         ce = [e.info.get("convergence_error") for e in eigs]
         ce = [c for c in ce if c is not None]
+        mc = [e.info["mode_truncation_change"] for e in eigs if "mode_truncation_change" in e.info]
         return {
             "n_modes": int(min(red.system.ndof, len(red.frequencies_rad_s))),
             "coordinates": int(red.system.ndof),
@@ -302,12 +404,25 @@ class ReducedSweep:
             "continued_speeds": int(sum(1 for e in eigs if e.info.get("continued"))),
             "recomputed_speeds": int(self.recomputed),
             "max_truncation_change": float(max(ce)) if ce else None,
+            "max_mode_truncation_change": float(max(mc)) if mc else None,
+            "unreported_eigenvalues": int(
+                sum(len(e.info.get("unconverged_eigenvalues", [])) for e in eigs)
+            ),
+            "unreported_speeds": int(sum(1 for e in eigs if e.info.get("unconverged_eigenvalues"))),
             "truncation_checks": len(ce),
             "per_speed_reduction_error": [
                 float(e.info["reduction_error"]) if e.info.get("refined") else None for e in eigs
             ],
             "basis": (
-                "values are full-order Hill eigenvalues at the U of each speed: the reduced "
+                (
+                    "values are full-order Hill eigenvalues, each at its own Hill truncation "
+                    "(its eigenvector's outermost harmonic blocks hold <= "
+                    f"{BOUNDARY_LIMIT:.0e} of its energy; unreported_eigenvalues: not "
+                    f"converged by U={self.u_max}): "
+                    if self.per_mode
+                    else "values are full-order Hill eigenvalues at the U of each speed: "
+                )
+                + "the reduced "
                 "model's eigenpairs refined on the full model; max_reduction_error is the "
                 "reduced model's own relative error (removed by the refinement), "
                 "max_refine_residual the last relative refinement step (what is left); "
@@ -317,7 +432,14 @@ class ReducedSweep:
 
 
 def _clean(info: dict[str, Any]) -> dict[str, Any]:
-    drop = ("harmonic_energy", "dominant_modes", "blocks", "reduced_eigenvalues", "cutoff_margin")
+    drop = (
+        "harmonic_energy",
+        "dominant_modes",
+        "blocks",
+        "reduced_eigenvalues",
+        "cutoff_margin",
+        "boundary_share",
+    )
     return {k: v for k, v in info.items() if k not in drop}
 
 
