@@ -300,30 +300,13 @@ def _decode_writer_layout(data, header_only: bool):
     n = len(data)
     if n < 12 or data[0] != 0x08:
         return None
-    t0 = shift = 0
-    pos = 1
-    while pos < n and shift < 64:  # varint t0_ns
-        b = data[pos]
-        pos += 1
-        t0 |= (b & 0x7F) << shift
-        if b < 0x80:
-            break
-        shift += 7
-    else:
-        return None
-    if pos + 10 > n or data[pos] != 0x11 or data[pos + 9] != 0x1A:
-        return None
-    rate = _F8.unpack_from(data, pos + 1)[0]
-    pos += 10
-    ln = shift = 0
-    while pos < n and shift < 64:  # varint byte length of the packed samples
-        b = data[pos]
-        pos += 1
-        ln |= (b & 0x7F) << shift
-        if b < 0x80:
-            break
-        shift += 7
-    else:
+    try:
+        t0, pos = _varint(data, 1)
+        if pos + 10 > n or data[pos] != 0x11 or data[pos + 9] != 0x1A:
+            return None
+        rate = _F8.unpack_from(data, pos + 1)[0]
+        ln, pos = _varint(data, pos + 10)  # byte length of the packed samples
+    except DecodeError:
         return None
     if pos + ln != n or ln % 8:
         return None
