@@ -16,6 +16,14 @@ jumps too. The rule used here:
   copy of a mode over that mode's distance to its nearest neighbour), so a branch keeps
   following one physical line whichever copy is basic; a new branch starts at the
   mode's dominant line;
+* a branch that ends where a branch starting at the next speed continues it shifted by
+  ``2 u Omega`` (``u = +-1, +-2``; unshifted it would not continue it) followed a copy
+  of that mode ``u`` harmonics away from the mode's own line (at low speed, where the
+  energy is spread, a new branch starts on whichever copy dominates): its points are
+  moved to the copy the later branch follows and the two branches joined, latest
+  hand-over first. The line is then drawn from the well-defined, high-speed side down
+  to where it holds ``LINE_SHARE_MIN`` of the energy, not as a fragment ``2 Omega``
+  below or above it (the exponents are unchanged: only which copy is shown);
 * a point is *defined* (drawn) where its line holds at least ``LINE_SHARE_MIN`` of the
   mode's energy: at very low speed the modes of a non-circular shaft are spread over
   many lines (the frozen rotor's frequency changes with its angle) and no single line
@@ -105,7 +113,8 @@ def track_lines(
     -----
     A branch is continued only by a copy within ``GATE_SLOPE`` speed steps (rad/s per
     rad/s) plus ``GATE_REL`` of its predicted value; otherwise it ends there and the
-    unmatched line starts a new branch (no strokes across the diagram).
+    unmatched line starts a new branch (no strokes across the diagram). Branches that
+    hand over to a copy of themselves are then joined (:func:`_merge_copy_jumps`).
     """
     S = len(vals)
     cols: list[dict[int, tuple[int, complex, float, float]]] = []  # per branch: s -> entry
@@ -158,6 +167,7 @@ def track_lines(
                 continue
             j = int(np.argmax(e))
             cols.append({s: (k, c[j], float(e[j]), _side_share(energies[s][:, k], sb[j]))})
+    cols = _merge_copy_jumps(speeds, vals, energies, cols)
     B = len(cols)
     idx = -np.ones((S, B), dtype=int)
     out = np.full((S, B), complex(np.nan, np.nan))
@@ -167,6 +177,89 @@ def track_lines(
         for s, (k, v, sh, sd) in col.items():
             idx[s, b], out[s, b], share[s, b], side[s, b] = k, v, sh, sd
     return idx, out, share, side
+
+
+def _merge_copy_jumps(
+    speeds: np.ndarray, vals: list[np.ndarray], energies: list[np.ndarray], cols: list[dict]
+) -> list[dict]:
+    """Branches that hand over to a copy of themselves, merged (rule: module docstring).
+
+    A branch ending at speed ``s - 1`` whose linear continuation, shifted by ``2 u
+    Omega`` (``u != 0``, ``|u| <= 2``), lies within the gate of a branch starting at
+    ``s`` (and unshifted does not) followed the mode's copy ``u`` harmonics away from
+    its line: its points are moved to that copy (share and sideband share of the
+    copy's line) and joined to the later branch. Latest hand-overs first, so chains
+    of fragments join one by one.
+    """
+    cols = [dict(c) for c in cols]
+    merged = True
+    while merged:
+        merged = False
+        ends = sorted(range(len(cols)), key=lambda b: -max(cols[b]) if cols[b] else 0)
+        starts: dict[int, list[int]] = {}
+        for b, col in enumerate(cols):
+            if col:
+                starts.setdefault(min(col), []).append(b)
+        for a in ends:
+            col = cols[a]
+            if not col:
+                continue
+            s1 = max(col)
+            s = s1 + 1
+            if s >= len(vals) or s not in starts:
+                continue
+            p = col[s1][1]
+            if s1 - 1 in col:
+                p = p + (p - col[s1 - 1][1]) / (speeds[s1] - speeds[s1 - 1]) * (
+                    speeds[s] - speeds[s1]
+                )
+            om = float(speeds[s])
+            gate = GATE_SLOPE * float(speeds[s] - speeds[s1]) + GATE_REL * abs(p)
+            for b in starts[s]:
+                if b == a:
+                    continue
+                f = cols[b][s][1].imag
+                if abs(f - p.imag) <= gate:
+                    continue  # a gap in one line, not a copy jump
+                u = round((f - p.imag) / (2.0 * om))
+                if not 1 <= abs(u) <= 2 or abs(f - p.imag - 2 * u * om) > gate:
+                    continue
+                moved = {
+                    t: _shifted(vals[t], energies[t], float(speeds[t]), e, u)
+                    for t, e in col.items()
+                }
+                if any(m is None for m in moved.values()):
+                    continue
+                cols[b].update(moved)
+                cols[a] = {}
+                merged = True
+                break
+            if merged:
+                break
+    return [c for c in cols if c]
+
+
+def _shifted(vals: np.ndarray, energy: np.ndarray, omega: float, entry: tuple, u: int):
+    """``entry`` (mode, value, share, sideband share) moved ``u`` harmonics up in
+    frequency; None if that line would be at negative frequency or outside the blocks."""
+    k, v = entry[0], entry[1]
+    en = energy[:, k]
+    U = (en.size - 1) // 2
+    lam = vals[k]
+    # the drawn line is lam + j 2 n Omega, or its conjugate (folded): find n
+    n = round((v.imag - lam.imag) / (2.0 * omega))
+    folded = not np.isclose(v, lam + 2j * omega * n, rtol=1e-9, atol=1e-12)
+    if folded:
+        n = round((-v.imag - lam.imag) / (2.0 * omega))
+    n_new = n - u if folded else n + u
+    if not -U <= n_new <= U:
+        return None
+    c = lam + 2j * omega * n_new
+    if (c.imag < 0) != folded or c.imag == 0:
+        return None
+    block = n_new + U
+    side = block + (1 if folded else -1)
+    return (k, np.conj(c) if folded else c, float(en[block]), _side_share(en, side))
 
 
 def _side_share(en: np.ndarray, block: int) -> float:
@@ -219,6 +312,6 @@ def campbell_lines(
         "whirl": whirl,
         "modes": modes,
         "defined": defined,
-        "rule": "rotorlab.solve.lines (harmonic copies tracked; share >= "
-        f"{LINE_SHARE_MIN} drawn, sidebands >= {SIDEBAND_SHARE_MIN})",
+        "rule": "rotorlab.solve.lines (harmonic copies tracked, copy hand-overs joined; "
+        f"share >= {LINE_SHARE_MIN} drawn, sidebands >= {SIDEBAND_SHARE_MIN})",
     }
