@@ -20,7 +20,9 @@ rad/s modes above are spread at these speeds too).
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from rotorlab.errors import ConvergenceWarning
 from rotorlab.model import load_model
 from rotorlab.solve.campbell_diagram import campbell
 from rotorlab.units import RPM_TO_RAD_S
@@ -53,7 +55,11 @@ def test_laval_aniso_low_speed_lines_are_not_copies():
     # FE rotor of Appendix F.1 (reduced sweep): before, the ~418 rad/s mode was drawn as
     # a descending fragment (its copy one harmonic below) up to 157.5 rpm, then jumped
     # 386 -> 418 rad/s into a new branch
-    res = campbell(load_model(MODELS / "laval_aniso.toml"), np.arange(0, 400.1, 7.5) * RPM_TO_RAD_S)
+    # below ~70 rpm the higher modes are not converged by U = 10 and are left out, with a warning
+    with pytest.warns(ConvergenceWarning, match="not reported"):
+        res = campbell(
+            load_model(MODELS / "laval_aniso.toml"), np.arange(0, 400.1, 7.5) * RPM_TO_RAD_S
+        )
     assert _copy_handovers(res, rpm_min=120.0, rpm_max=330.0, f_max=500.0) == []
     # and that mode is one drawn branch from 120 rpm up to the veering with the ~285 rad/s
     # mode near 217.5 rpm (420 - 6 Omega = 284.6 rad/s there: the exponent's energy moves
