@@ -50,45 +50,34 @@ class NonSync:
 
 
 @functools.lru_cache(maxsize=32)
-def _hann(nperseg: int) -> tuple[np.ndarray, float]:
-    """Periodic Hann window (as ``scipy.signal.welch``) and ``1 / sum(w**2)``."""
-    from scipy.signal import get_window
+def _stft(nperseg: int, sample_rate_hz: float):
+    """The ``scipy.signal.ShortTimeFFT`` of :func:`welch_psd` (cached: its set-up sums the
+    window in Python, which cost more than the FFTs of a dwell's tail)."""
+    from scipy.signal import ShortTimeFFT, get_window
 
-    win = get_window("hann", nperseg)
-    return win, 1.0 / float(win @ win)
+    win = get_window("hann", nperseg)  # periodic, as scipy.signal.welch
+    return ShortTimeFFT(
+        win,
+        nperseg - nperseg // 2,
+        sample_rate_hz,
+        fft_mode="onesided",
+        scale_to="psd",
+        phase_shift=None,
+    )
 
 
 def welch_psd(x: np.ndarray, sample_rate_hz: float, nperseg: int) -> tuple[np.ndarray, np.ndarray]:
     """``scipy.signal.welch(x, fs, nperseg=nperseg, detrend=False)`` (Hann, 50 % overlap,
-    one-sided density, mean of the segments) along the last axis.
-
-    The segments are a strided view of ``x``, windowed and transformed in one batched
-    ``scipy.fft.rfft`` (scipy's own Welch spends as much again in per-call set-up on the
-    tails of a dwell); equal to ``welch`` to rounding (tests/signal/test_welch_psd.py).
-
-    Raises
-    ------
-    ValueError
-        If ``x`` has fewer than ``nperseg`` samples.
-    """
-    from numpy.lib.stride_tricks import sliding_window_view
-    from scipy.fft import rfft
-
-    nper = int(nperseg)
+    one-sided density, mean of the segments) along the last axis, through a cached
+    ``ShortTimeFFT`` exactly as ``welch`` calls it (scipy's documented equivalence)."""
+    SFT = _stft(int(nperseg), float(sample_rate_hz))
     n = x.shape[-1]
-    if n < nper:
-        raise ValueError(f"welch_psd needs at least nperseg={nper} samples, got {n}")
-    win, inv_s2 = _hann(nper)
-    hop = nper - nper // 2
-    n_seg = (n - nper) // hop + 1
-    seg = sliding_window_view(x, nper, axis=-1)[..., : (n_seg - 1) * hop + 1 : hop, :]
-    F = rfft(seg * win, axis=-1)
-    pxx = F.real**2
-    pxx += F.imag**2
-    pxx = pxx.mean(axis=-2) if n_seg > 1 else pxx[..., 0, :]
-    pxx *= inv_s2 / float(sample_rate_hz)
-    pxx[..., 1 : -1 if nper % 2 == 0 else None] *= 2.0
-    return np.fft.rfftfreq(nper, 1.0 / float(sample_rate_hz)), pxx
+    pxx = SFT.spectrogram(
+        x, detr=None, p0=0, p1=(n - nperseg // 2) // SFT.hop, k_offset=nperseg // 2, axis=-1
+    )
+    pxx = np.moveaxis(pxx, -2, -1)  # (..., segments, freq)
+    pxx[..., 1 : -1 if SFT.mfft % 2 == 0 else None] *= 2.0
+    return SFT.f, (pxx.mean(axis=-2) if pxx.shape[-2] > 1 else pxx[..., 0, :])
 
 
 def _is_order(near: np.ndarray, order_set: np.ndarray) -> np.ndarray:
