@@ -132,8 +132,10 @@ def _edges(system, st_full, st_red) -> None:
 
 def _reported_vs_full(cb_full, cb_red, cutoff, rpm_max):
     """Largest relative distance of a reported reduced line point (speed < ``rpm_max``) to
-    the nearest harmonic copy of a full-path point at the same speed, and the number of
-    full-path points with no reduced point within 1e-4 (modulo copies)."""
+    the nearest copy (modulo ``j 2 Omega`` and conjugation) of a full-path point at the same
+    speed, and where it is."""
+    from rotorlab.solve.reduced_truncation import class_distance
+
     worst, where = 0.0, None
     for s in range(cb_red.speeds_rad_s.size):
         if cb_red.speeds_rpm[s] >= rpm_max:
@@ -143,11 +145,9 @@ def _reported_vs_full(cb_full, cb_red, cutoff, rpm_max):
         f = f[np.isfinite(f) & (np.abs(f) < cutoff)]
         if not f.size:
             continue
-        k = 2j * cb_full.speeds_rad_s[s] * np.arange(-12, 13)
-        c = np.concatenate([(f[:, None] + k).ravel(), (np.conj(f)[:, None] + k).ravel()])
-        c = np.where(c.imag < 0, np.conj(c), c)
-        for x in r:
-            d = float(np.min(np.abs(c - x))) / abs(x)
+        dist = class_distance(r[:, None], f[None, :], float(cb_full.speeds_rad_s[s])).min(axis=1)
+        for x, dx in zip(r, dist, strict=True):
+            d = float(dx) / abs(x)
             if d > worst:
                 worst, where = d, (float(cb_red.speeds_rpm[s]), abs(x))
     return worst, where
